@@ -10,13 +10,18 @@ Per occupant (vectorised over chunks of samples, default 4096, as arrays of samp
 2. operating point: seat stress lambda*m*g/S, pre-strain on the (density-scaled) static curve by
    np.interp on the inverse curve, foam constants by bilinear interpolation on the
    (pre-strain, amplitude) table with outside_table = "clamp", amplitude "auto" by the fixed-point
-   iteration of src/study/amplitude.rs (relative tolerance 1e-6, damped after 20 steps, 200 at most)
-   on the excitation's own quadrature grid;
+   iteration of src/study/amplitude.rs (from the median occupant's amplitude on the design, secant
+   steps, relative tolerance 1e-6, damped after 20 steps, 200 at most) on the excitation's own
+   quadrature grid;
 3. M(w) and T(w) (Eq. 13) on the study's grid (256 log-spaced points 0.5-20 Hz), peaks of |M| and
-   |T| bracketed by the grid maximum and refined by a vectorised golden-section search on the exact
-   Eq. 13 to 1e-6 Hz (as seatopt's refine_peak);
+   |T| bracketed as seatopt brackets them (a narrow bracket around the vertex of the parabola through
+   the grid maximum and its neighbours, the full bracket between the neighbours as fallback) and
+   refined by a vectorised golden-section search on the exact Eq. 13 to 1e-5 Hz, seatopt's
+   tolerance (seatopt uses Brent's method per sample, which needs fewer evaluations but branches
+   per sample; numpy's lockstep golden section is its natural form);
 4. a_wS = sqrt(sum q_j |T(f_j)|^2) and SEAT = a_wS / a_wP on the composite 6-point Gauss-Legendre
-   grid in ln f (40 panels/decade over 0.5-80 Hz, the spectrum's breakpoints as panel edges), with
+   grid in ln f (the study's panels_per_decade, default 12 as in seatopt, over 0.5-80 Hz, the
+   spectrum's breakpoints as panel edges), with
    the ISO 8041 Wk weighting and the ISO 7096 EM6 spectrum;
 5. constraints (pre_strain <= 0.55, static deflection <= 0.06 m), statistics per design (mean, sd,
    p5, p50, p95, max over every sample with a value, feasible share), samples and designs written
@@ -120,7 +125,7 @@ GL6_NODES = np.array([0.2386191860831969, 0.6612093864662645, 0.932469514203152]
 GL6_WEIGHTS = np.array([0.467913934572691, 0.3607615730481386, 0.1713244923791704])
 
 
-def integration_grid(lo, hi, breakpoints, panels_per_decade=40):
+def integration_grid(lo, hi, breakpoints, panels_per_decade=12):
     """Nodes f_j and weights w_j (Hz): composite 6-point Gauss-Legendre in ln f with panel edges at
     the spectrum's breakpoints inside (lo, hi), at least `panels_per_decade` panels per decade."""
     edges = [lo]
@@ -156,12 +161,12 @@ class Excitation:
     unweighted_rms: float = 0.0
 
     @classmethod
-    def build(cls, spectrum, weighting, band_hz=(0.5, 80.0)):
+    def build(cls, spectrum, weighting, band_hz=(0.5, 80.0), panels_per_decade=12):
         if spectrum not in SEAT_TEST:
             raise SystemExit(f"spectrum {spectrum!r}: only {sorted(SEAT_TEST)} are implemented here")
         if weighting not in WEIGHTINGS:
             raise SystemExit(f"weighting {weighting!r}: only {sorted(WEIGHTINGS)} are implemented here")
-        nodes, weights = integration_grid(band_hz[0], band_hz[1], seat_test_breakpoints(spectrum))
+        nodes, weights = integration_grid(band_hz[0], band_hz[1], seat_test_breakpoints(spectrum), panels_per_decade)
         g = seat_test_psd(spectrum, nodes)
         q = weights * g * weighting_factor_sq(weighting, nodes)
         d = weights * g / (TWO_PI * nodes) ** 4
@@ -244,6 +249,7 @@ class Study:
     weighting: str
     band_hz: tuple
     raw: dict = field(repr=False)
+    panels_per_decade: int = 12
 
     @classmethod
     def load(cls, path):
@@ -306,10 +312,11 @@ class Study:
             max_pre_strain=cons.get("max_pre_strain"), max_deflection_m=cons.get("max_static_deflection_m"),
             spectrum=ex["spectrum"], weighting=ex.get("weighting", "Wk"),
             band_hz=(float(ex.get("band_min_hz", 0.5)), float(ex.get("band_max_hz", 80.0))), raw=raw,
+            panels_per_decade=int(ex.get("panels_per_decade", 12)),
         )
 
     def excitation(self):
-        return Excitation.build(self.spectrum, self.weighting, self.band_hz)
+        return Excitation.build(self.spectrum, self.weighting, self.band_hz, self.panels_per_decade)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -337,7 +344,7 @@ def n_random(study: Study):
 # Evaluation
 # --------------------------------------------------------------------------------------------------
 INV_PHI = 0.6180339887498949
-PEAK_TOLERANCE_HZ = 1e-6
+PEAK_TOLERANCE_HZ = 1e-5  # src/seat.rs PEAK_TOLERANCE_HZ
 AMP_TOLERANCE = 1e-6
 RELAX_AFTER = 20
 MAX_ITERATIONS = 200
@@ -443,9 +450,20 @@ class Evaluator:
         return h
 
     # ---- the sample path -------------------------------------------------------------------------
-    def evaluate(self, occ: dict, thickness, density, area, plate, want_detail=True):
+    def amplitude_starts(self, h, rho, S, plate):
+        """Start of each sample's amplitude iteration, as seatopt's DesignContext: the converged
+        amplitude of the population's median occupant on that sample's design (NaN: none)."""
+        designs = np.stack([h, rho, S, plate], 1)
+        uniq, inverse = np.unique(designs, axis=0, return_inverse=True)
+        median = {nm: np.full(len(uniq), float(d.inverse_cdf(np.array(0.5)))) for nm, d in self.s.inputs}
+        out = self.evaluate(median, uniq[:, 0], uniq[:, 1], uniq[:, 2], uniq[:, 3], amp_start=np.nan)
+        return out["strain_amplitude"][inverse.ravel()]
+
+    def evaluate(self, occ: dict, thickness, density, area, plate, want_detail=True, amp_start=None):
         """Evaluate samples given occupant columns (arrays) and per-sample (or scalar) design values.
-        Returns a dict of arrays (objectives, operating point, status, flags)."""
+        Returns a dict of arrays (objectives, operating point, status, flags). `amp_start`: start
+        of the amplitude iteration (None: the median occupant's amplitude per design, as seatopt;
+        NaN: the table's geometric middle)."""
         s = self.s
         bm = np.asarray(occ["body_mass_kg"], float)
         n = len(bm)
@@ -504,7 +522,13 @@ class Evaluator:
         c_sq = c_re * c_re + c_im * c_im
         del Cn
         d = self.ex.d
-        amp = np.full(len(live), self.amp_start)
+        if amp_start is None:
+            start = self.amplitude_starts(h, rho, S, ms_plate)[live]
+        else:
+            start = np.full(len(live), amp_start)
+        amp = np.where(np.isfinite(start) & (start > 0), start, self.amp_start)
+        prev_a = np.full(len(live), np.nan)  # the previous iterate and its g, for the secant step
+        prev_g = np.full(len(live), np.nan)
         final = np.full(len(live), np.nan)
         iters = np.zeros(len(live), np.uint32)
         fail = np.zeros(len(live), np.int8)
@@ -524,10 +548,20 @@ class Evaluator:
             g = np.sqrt(r @ d) / h[gi]
             good = np.isfinite(g) & (g > 0)
             conv = good & (np.abs(g - amp[act]) <= AMP_TOLERANCE * amp[act])
-            final[act[conv]] = g[conv]
+            # The converged amplitude is the last iterate, whose response passed the test (as
+            # src/study/amplitude.rs returns it).
+            final[act[conv]] = amp[act][conv]
             iters[act[conv]] = it
             fail[act[~good]] = 4
-            nxt = g if it < RELAX_AFTER else 0.5 * (amp[act] + g)
+            # Secant on h = g - a through the last two iterates (src/study/amplitude.rs), the plain
+            # step when the secant is unusable; damped steps from RELAX_AFTER on.
+            a1, h1 = amp[act], g - amp[act]
+            a0, h0 = prev_a[act], prev_g[act] - prev_a[act]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                sec = a1 - h1 / ((h1 - h0) / (a1 - a0))
+            usable = np.isfinite(sec) & (sec > 0) & (np.abs(sec - a1) <= 10.0 * np.abs(h1))
+            nxt = np.where(usable, sec, g) if it < RELAX_AFTER else 0.5 * (amp[act] + g)
+            prev_a[act], prev_g[act] = a1, g
             keep = good & ~conv
             amp[act[keep]] = nxt[keep]
             act = act[keep]
@@ -607,9 +641,40 @@ class Evaluator:
                    clamp_a=clamp_a, e0=e0, thickness=h, density=rho, area=S, plate=ms_plate, factor=factor)
         return out
 
+    @staticmethod
+    def golden(lo, hi, f_of):
+        """Vectorised golden-section maximum of f_of (frequency array -> value array) on [lo, hi]
+        per row, to PEAK_TOLERANCE_HZ."""
+        x1 = hi - INV_PHI * (hi - lo)
+        x2 = lo + INV_PHI * (hi - lo)
+        f1, f2 = f_of(x1), f_of(x2)
+        while True:
+            act = hi - lo > PEAK_TOLERANCE_HZ
+            if not act.any():
+                break
+            up = act & (f1 < f2)  # maximum in [x1, hi]
+            down = act & ~(f1 < f2)  # maximum in [lo, x2]
+            lo = np.where(up, x1, lo)
+            hi = np.where(down, x2, hi)
+            nx1 = np.where(up, x2, np.where(down, hi - INV_PHI * (hi - lo), x1))
+            nx2 = np.where(up, lo + INV_PHI * (hi - lo), np.where(down, x1, x2))
+            nf1 = np.where(up, f2, f1)
+            nf2 = np.where(down, f1, f2)
+            fp = f_of(np.where(up, nx2, nx1))
+            x1, x2 = nx1, nx2
+            f1 = np.where(down, fp, nf1)
+            f2 = np.where(up, fp, nf2)
+        take1 = f1 >= f2
+        return np.where(take1, x1, x2), np.where(take1, f1, f2)
+
     def refine_peaks(self, m_abs, t_abs, exact):
-        """Golden section between the neighbours of each row's grid maximum, on the exact |M| and |T|,
-        to PEAK_TOLERANCE_HZ (src/seat.rs refine_peak); the grid value is kept if it is not beaten."""
+        """Peaks of the exact |M| and |T| to PEAK_TOLERANCE_HZ around each row's grid maximum, as
+        src/seat.rs refine_from_parabola brackets them: a narrow bracket (a tenth of the grid
+        spacing) around the vertex of the parabola through the grid maximum and its neighbours,
+        the full bracket between the neighbours where the maximum lands on a narrow edge (or the
+        grid maximum is at the grid's end); the grid value is kept if it is not beaten. The search
+        in each bracket is golden section, in lockstep over the rows (numpy's natural form; seatopt
+        uses Brent's method per sample)."""
         f = self.grid_hz
         n_pts = len(f)
         res = []
@@ -617,32 +682,28 @@ class Evaluator:
             i = np.argmax(vals, axis=1)
             rows = np.arange(len(i))
             vgrid = vals[rows, i]
-            lo = f[np.maximum(i - 1, 0)]
-            hi = f[np.minimum(i + 1, n_pts - 1)]
-            x1 = hi - INV_PHI * (hi - lo)
-            x2 = lo + INV_PHI * (hi - lo)
-            f1 = exact(x1)[which]
-            f2 = exact(x2)[which]
-            while True:
-                act = hi - lo > PEAK_TOLERANCE_HZ
-                if not act.any():
-                    break
-                up = act & (f1 < f2)  # maximum in [x1, hi]
-                down = act & ~(f1 < f2)  # maximum in [lo, x2]
-                lo = np.where(up, x1, lo)
-                hi = np.where(down, x2, hi)
-                nx1 = np.where(up, x2, np.where(down, hi - INV_PHI * (hi - lo), x1))
-                nx2 = np.where(up, lo + INV_PHI * (hi - lo), np.where(down, x1, x2))
-                nf1 = np.where(up, f2, f1)
-                nf2 = np.where(down, f1, f2)
-                probe = np.where(up, nx2, nx1)
-                fp = exact(probe)[which]
-                x1, x2 = nx1, nx2
-                f1 = np.where(down, fp, nf1)
-                f2 = np.where(up, fp, nf2)
-            take1 = f1 >= f2
-            x = np.where(take1, x1, x2)
-            v = np.where(take1, f1, f2)
+            x0, x1, x2 = f[np.maximum(i - 1, 0)], f[i], f[np.minimum(i + 1, n_pts - 1)]
+            # Parabola through the squared values (as seatopt).
+            y0 = vals[rows, np.maximum(i - 1, 0)] ** 2
+            y1 = vgrid**2
+            y2 = vals[rows, np.minimum(i + 1, n_pts - 1)] ** 2
+            with np.errstate(divide="ignore", invalid="ignore"):
+                den = (x0 - x1) * (x0 - x2) * (x1 - x2)
+                pa = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / den
+                pb = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / den
+                vertex = np.clip(-pb / (2.0 * pa), x0, x2)
+            interior = (i > 0) & (i < n_pts - 1) & (pa < 0)
+            vertex = np.where(interior, vertex, x1)
+            half = 0.05 * np.minimum(x1 - x0, x2 - x1)
+            lo, hi = np.maximum(vertex - half, x0), np.minimum(vertex + half, x2)
+            f_of = lambda x: exact(x)[which]  # noqa: E731
+            x, v = self.golden(lo, hi, f_of)
+            edge = ((np.abs(x - lo) <= 2 * PEAK_TOLERANCE_HZ) & (lo != x0)) | (
+                (np.abs(x - hi) <= 2 * PEAK_TOLERANCE_HZ) & (hi != x2))
+            full = ~interior | edge | (v < vgrid)
+            if full.any():
+                xf, vf = self.golden(x0, x2, f_of)
+                x, v = np.where(full, xf, x), np.where(full, vf, v)
             beat = v >= vgrid
             res.append((np.where(beat, x, f[i]), np.where(beat, v, vgrid)))
         return res

@@ -267,8 +267,9 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         Some((i, n)) => montecarlo::shard_range(blocks.len() as u64, i, n),
     };
     let (checkpoint, parts_dir, samples_path) = monte_carlo_paths(dir, options.shard);
+    let (checkpoint, parts_dir) = (&checkpoint, &parts_dir);
     let mut progress = if options.resume {
-        let text = std::fs::read_to_string(&checkpoint)
+        let text = std::fs::read_to_string(checkpoint)
             .map_err(|e| AppError::Run(format!("--resume: cannot read {}: {e}", checkpoint.display())))?;
         let p: MonteCarloProgress = serde_json::from_str(&text).map_err(|e| {
             AppError::Run(format!(
@@ -293,7 +294,7 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         }
         p
     } else {
-        let _ = std::fs::remove_dir_all(&parts_dir);
+        let _ = std::fs::remove_dir_all(parts_dir);
         MonteCarloProgress::new(study, options.shard, range.start)
     };
     let samples_in = |r: std::ops::Range<u64>| -> u64 {
@@ -306,31 +307,61 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     let bar = progress_bar(total, quiet);
     bar.set_position(samples_in(range.start..progress.next_block.max(range.start)));
     let meta = output::montecarlo::metadata(study);
+    let meta = &meta;
     let branches = spec.population.branches.len();
     let part_path = |g: u64| parts_dir.join(format!("part-{g:08}.parquet"));
     let mut context: Option<(usize, DesignContext)> = None;
-    // Blocks are evaluated on the rayon pool while a writer thread stores the previous block's part
-    // file and then its checkpoint (in that order, so a checkpoint never names a missing part).
-    type Job = (Option<(PathBuf, usize, Vec<montecarlo::SampleRow>)>, String);
+    // Block k + 1 is evaluated on the rayon pool while, beside it in the same pool (rayon::join),
+    // block k is folded into the statistics and encoded as its part file and checkpoint; an I/O
+    // thread, which mostly waits on the disk, then stores the part and, after it, the checkpoint
+    // (so a checkpoint never names a missing part). The compute threads never wait for the
+    // bookkeeping, and the process never runs more busy threads than the pool has.
+    struct Stored {
+        part: Option<(PathBuf, Vec<u8>)>,
+        checkpoint_text: String,
+    }
     let mut stopped = false;
+    let mut next_block = progress.next_block;
     std::thread::scope(|scope| -> Result<(), AppError> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Job>(1);
-        let writer = scope.spawn(|| -> Result<(), AppError> {
-            for (part, text) in rx {
-                if let Some((path, design, rows)) = part {
-                    output::montecarlo::write_part(&path, &spec.designs[design], &rows, branches, &meta)?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Stored>(2);
+        let io = scope.spawn(move || -> Result<(), AppError> {
+            for stored in rx {
+                if let Some((path, bytes)) = stored.part {
+                    output::parquet::write_bytes_atomic(&path, &bytes, true)?;
                 }
-                output::parquet::write_text_atomic(&checkpoint, &text)?;
+                output::parquet::write_text_atomic(checkpoint, &stored.checkpoint_text)?;
             }
             Ok(())
         });
+        // Fold an evaluated block into `progress` and encode what is to be stored.
+        let book = |progress: &mut MonteCarloProgress,
+                    (block, rows): (montecarlo::Block, Vec<montecarlo::SampleRow>)|
+         -> Result<Stored, AppError> {
+            montecarlo::accumulate(
+                &mut progress.summaries[block.design],
+                &rows,
+                &mut progress.reasons[block.design],
+            );
+            progress.next_block = block.index + 1;
+            let part = if spec.write_samples {
+                let bytes = output::montecarlo::encode_part(&spec.designs[block.design], &rows, branches, meta)
+                    .map_err(|e| AppError::Run(format!("{}: {e}", part_path(block.index).display())))?;
+                Some((part_path(block.index), bytes))
+            } else {
+                None
+            };
+            let checkpoint_text =
+                serde_json::to_string(&*progress).map_err(|e| AppError::Run(format!("checkpoint: {e}")))?;
+            Ok(Stored { part, checkpoint_text })
+        };
         let mut outcome = Ok(());
-        while progress.next_block < range.end {
+        let mut evaluated: Option<(montecarlo::Block, Vec<montecarlo::SampleRow>)> = None;
+        while next_block < range.end {
             if interrupted() {
                 stopped = true;
                 break;
             }
-            let block = blocks[progress.next_block as usize];
+            let block = blocks[next_block as usize];
             if context.as_ref().is_none_or(|(d, _)| *d != block.design) {
                 match DesignContext::new(study, &spec.designs[block.design]) {
                     Ok(ctx) => context = Some((block.design, ctx)),
@@ -341,32 +372,41 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
                 }
             }
             let ctx = &context.as_ref().expect("set above").1;
-            let rows = montecarlo::evaluate_block(ctx, block.start..block.end);
-            montecarlo::accumulate(
-                &mut progress.summaries[block.design],
-                &rows,
-                &mut progress.reasons[block.design],
+            let previous = evaluated.take();
+            let (rows, stored) = rayon::join(
+                || montecarlo::evaluate_block(ctx, block.start..block.end),
+                || previous.map(|p| book(&mut progress, p)).transpose(),
             );
-            progress.next_block += 1;
-            let text = match serde_json::to_string(&progress) {
-                Ok(t) => t,
+            let stored = match stored {
+                Ok(s) => s,
                 Err(e) => {
-                    outcome = Err(AppError::Run(format!("checkpoint: {e}")));
+                    outcome = Err(e);
                     break;
                 }
             };
-            let part = spec.write_samples.then(|| (part_path(block.index), block.design, rows));
-            if tx.send((part, text)).is_err() {
-                break; // the writer failed: its error is reported below
+            if let Some(stored) = stored
+                && tx.send(stored).is_err()
+            {
+                break; // the I/O thread failed: its error is reported below
             }
+            evaluated = Some((block, rows));
+            next_block += 1;
             bar.inc(block.end - block.start);
         }
+        // The last evaluated block (also after an interrupt: nothing computed is lost).
+        if let Some(last) = evaluated.take()
+            && outcome.is_ok()
+        {
+            match book(&mut progress, last) {
+                Ok(stored) => {
+                    let _ = tx.send(stored);
+                }
+                Err(e) => outcome = Err(e),
+            }
+        }
         drop(tx);
-        let written = writer
-            .join()
-            .map_err(|_| AppError::Run("the writer thread panicked".into()))?;
-        written?;
-        outcome
+        let written = io.join().map_err(|_| AppError::Run("the I/O thread panicked".into()))?;
+        outcome.and(written)
     })?;
     if stopped {
         bar.abandon();
@@ -382,7 +422,7 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     let mut written = Vec::new();
     if spec.write_samples {
         let parts: Vec<PathBuf> = range.clone().map(part_path).collect();
-        output::montecarlo::concatenate(&parts, &samples_path, &meta)?;
+        output::montecarlo::concatenate(&parts, &samples_path)?;
         written.push(samples_path.clone());
     }
     let result = montecarlo::MonteCarloResult {
@@ -399,8 +439,8 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     }
     // The checkpoint goes before the parts: a run killed in between leaves parts and no
     // checkpoint, which a fresh run clears; never a checkpoint without its parts.
-    let _ = std::fs::remove_file(&checkpoint);
-    let _ = std::fs::remove_dir_all(&parts_dir);
+    let _ = std::fs::remove_file(checkpoint);
+    let _ = std::fs::remove_dir_all(parts_dir);
     let elapsed = started.elapsed().as_secs_f64();
     if !quiet {
         for p in &written {
@@ -773,7 +813,7 @@ fn decode_rows(
     path: &Path,
 ) -> Result<Vec<crate::study::sensitivity::RowOutputs>, AppError> {
     let per_row = (width.0 + width.1) * 8;
-    if per_row == 0 || bytes.len() % per_row != 0 {
+    if per_row == 0 || !bytes.len().is_multiple_of(per_row) {
         return Err(AppError::Run(format!("{}: not a whole number of rows", path.display())));
     }
     Ok(bytes

@@ -177,3 +177,9 @@ fn parse_shard(text: &str) -> Result<(u64, u64), String> {
     }
     Ok((i, n))
 }
+
+/// mimalloc instead of the system allocator: population studies allocate and free small strings
+/// and vectors on every thread, and glibc's allocator made the threads wait on each other (two
+/// threads ran the Monte Carlo path 1.6× faster than one with it, 1.9× with mimalloc).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

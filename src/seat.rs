@@ -25,7 +25,8 @@
 //! (iω)^α is computed once per frequency and shared by every body with the same α.
 //!
 //! **Peaks** are located beyond the grid: the grid maximum of |M| (or |T|) brackets the peak between
-//! its neighbours, and a golden-section search on the exact scalar M(ω) refines it to 1e-5 Hz.
+//! its neighbours, and Brent's method (parabolic steps safeguarded by golden section) on the exact
+//! scalar M(ω) refines it to 1e-5 Hz.
 
 use crate::body::{BodyModel, ParallelBody};
 use crate::foam::{Foam, FoamError, FractionalZener, OutsideTable};
@@ -162,7 +163,7 @@ pub struct CushionOperatingPoint {
     /// Interpolated and density-scaled foam constants.
     pub constants: FractionalZener,
     /// Set when the point was outside the foam table and clamped to its edge.
-    pub clamped: Option<String>,
+    pub clamped: Option<crate::foam::Clamped>,
 }
 
 /// The inputs that fix a cushion's operating point.
@@ -514,6 +515,14 @@ mod simd {
                 ) {
                     super::super::coupled_pass(omega_sq, w_re, w_im, ab, c, out)
                 }
+                #[target_feature(enable = $features)]
+                pub unsafe fn weighted_sq_distance_in(weights: &[f64], re: &[f64], im: &[f64], c: f64) -> f64 {
+                    super::super::weighted_sq_distance_in(weights, re, im, c)
+                }
+                #[target_feature(enable = $features)]
+                pub unsafe fn argmax_sq_in(re: &[f64], im: &[f64]) -> (usize, f64) {
+                    super::super::argmax_sq_in(re, im)
+                }
             }
         };
     }
@@ -679,23 +688,158 @@ fn refine_around(frequency_hz: &[f64], i: usize, value_at_i: f64, tolerance_hz: 
     }
 }
 
-/// Index and value of the largest re² + im² (the first on ties).
-fn argmax_sq(re: &[f64], im: &[f64]) -> (usize, f64) {
-    let sq = |j: usize| re[j] * re[j] + im[j] * im[j];
-    // A branch-free maximum first (vectorises), then its first position.
-    let best = re
-        .iter()
-        .zip(im)
-        .fold(f64::NEG_INFINITY, |m, (r, i)| m.max(r * r + i * i));
-    let j = (0..re.len()).find(|&j| sq(j) == best).unwrap_or(0);
-    (j, sq(j))
+/// Σ w[j]·((c − re[j])² + im[j]²) over an excitation's nodes (see [`weighted_sq_distance_in`]),
+/// in the widest compiled variant this CPU runs (all give the same bits).
+pub(crate) fn weighted_sq_distance(weights: &[f64], re: &[f64], im: &[f64], c: f64) -> f64 {
+    simd_dispatch!(weighted_sq_distance_in(weights, re, im, c))
 }
 
-/// [`refine_around`] started from the vertex of the parabola through the grid maximum and its
-/// neighbours: golden section on a bracket a tenth of the grid spacing wide around the vertex,
-/// which needs about half the evaluations. When the maximum lands on an edge of that narrow
-/// bracket (the parabola was off), the full bracket between the neighbours is searched instead,
-/// so the result is never worse than [`refine_around`]'s.
+/// Σ w[j]·((c − re[j])² + im[j]²) over the nodes, the quadrature sums of the hot path: c = 0
+/// gives Σ w·|T|² (seat weighted r.m.s.), c = 1 gives Σ w·|1 − T|² (dynamic strain). Four
+/// interleaved partial sums: the additions of different lanes are independent, so they overlap
+/// in the pipeline (and vectorise) instead of waiting on one another. The order of summation is
+/// fixed, so the result does not depend on the machine or the thread count.
+#[inline(always)]
+fn weighted_sq_distance_in(weights: &[f64], re: &[f64], im: &[f64], c: f64) -> f64 {
+    let n = weights.len();
+    let (re, im) = (&re[..n], &im[..n]);
+    let (w4, w_tail) = weights.as_chunks::<4>();
+    let (re4, re_tail) = re.as_chunks::<4>();
+    let (im4, im_tail) = im.as_chunks::<4>();
+    let mut lanes = [0.0f64; 4];
+    for ((w, r), i) in w4.iter().zip(re4).zip(im4) {
+        for l in 0..4 {
+            let d = c - r[l];
+            lanes[l] += w[l] * (d * d + i[l] * i[l]);
+        }
+    }
+    let mut tail = 0.0;
+    for ((w, r), i) in w_tail.iter().zip(re_tail).zip(im_tail) {
+        let d = c - r;
+        tail += w * (d * d + i * i);
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
+/// Index and value of the largest re² + im² (the first on ties; NaN never wins), in the widest
+/// compiled variant this CPU runs.
+fn argmax_sq(re: &[f64], im: &[f64]) -> (usize, f64) {
+    simd_dispatch!(argmax_sq_in(re, im))
+}
+
+/// See [`argmax_sq`].
+#[inline(always)]
+fn argmax_sq_in(re: &[f64], im: &[f64]) -> (usize, f64) {
+    let n = re.len().min(im.len());
+    let (re, im) = (&re[..n], &im[..n]);
+    let sq = |j: usize| re[j] * re[j] + im[j] * im[j];
+    // The largest value first, by four interleaved running maxima (independent comparisons that
+    // vectorise), then the first position that holds it.
+    let (re4, re_tail) = re.as_chunks::<4>();
+    let (im4, _) = im.as_chunks::<4>();
+    let mut lanes = [f64::NEG_INFINITY; 4];
+    for (r, i) in re4.iter().zip(im4) {
+        for l in 0..4 {
+            let v = r[l] * r[l] + i[l] * i[l];
+            lanes[l] = if v > lanes[l] { v } else { lanes[l] };
+        }
+    }
+    let mut best = f64::NEG_INFINITY;
+    for v in lanes.into_iter().chain((n - re_tail.len()..n).map(sq)) {
+        if v > best {
+            best = v;
+        }
+    }
+    let j = (0..n).find(|&j| sq(j) == best).unwrap_or(0);
+    (j, if n > 0 { sq(j) } else { f64::NAN })
+}
+
+/// Maximum of `f` on [lo, hi] by Brent's method (R. P. Brent, *Algorithms for Minimization
+/// without Derivatives*, 1973, ch. 5): successive parabolic interpolation through the best three
+/// points, with a golden-section step whenever the parabola is not trusted, so it never does worse
+/// than golden section and converges superlinearly on a smooth peak. Starts from `x0` (inside the
+/// bracket) whose value `f0` is known. Stops when the bracket around the best point is within
+/// `tolerance` of it on both sides, i.e. the returned abscissa is within `tolerance` of the
+/// bracketed maximum.
+fn brent_max(lo: f64, hi: f64, x0: f64, f0: f64, tolerance: f64, f: impl Fn(f64) -> f64) -> (f64, f64) {
+    const GOLDEN: f64 = 0.381_966_011_250_105_1; // (3 − √5) / 2
+    // Minimise g = −f; the bracket [a, b] always holds the best point x.
+    let (mut a, mut b) = (lo.min(hi), lo.max(hi));
+    let mut x = x0.clamp(a, b);
+    let (mut w, mut v) = (x, x);
+    let mut gx = -f0;
+    let (mut gw, mut gv) = (gx, gx);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    // Half the requested tolerance per side, plus a relative floor at the precision of f64.
+    let absolute = 0.5 * tolerance;
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        let tol1 = absolute + 4.0 * f64::EPSILON * x.abs();
+        let tol2 = 2.0 * tol1;
+        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            // Parabola through (x, gx), (w, gw), (v, gv).
+            let r = (x - w) * (gx - gv);
+            let mut q = (x - v) * (gx - gw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            let previous = e;
+            e = d;
+            if p.abs() < (0.5 * q * previous).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = if x < m { tol1 } else { -tol1 };
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x < m { b - x } else { a - x };
+            d = GOLDEN * e;
+        }
+        let u = if d.abs() >= tol1 { x + d } else { x + tol1.copysign(d) };
+        let gu = -f(u);
+        if gu <= gx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, gv) = (w, gw);
+            (w, gw) = (x, gx);
+            (x, gx) = (u, gu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if gu <= gw || w == x {
+                (v, gv) = (w, gw);
+                (w, gw) = (u, gu);
+            } else if gu <= gv || v == x || v == w {
+                (v, gv) = (u, gu);
+            }
+        }
+    }
+    (x, -gx)
+}
+
+/// The peak of `f` around grid maximum `i` (value `values_sq.1`, neighbours `values_sq.0` and
+/// `values_sq.2`): Brent's method ([`brent_max`]) started from the vertex of the parabola through
+/// the three grid points, on a bracket a tenth of the grid spacing wide around it. When the
+/// maximum lands on an edge of that narrow bracket (the parabola was off), the full bracket
+/// between the neighbours is searched instead. The grid value is never lost: a refinement that
+/// does not beat it returns the grid point.
 fn refine_from_parabola(
     frequency_hz: &[f64],
     values_sq: (f64, f64, f64),
@@ -704,29 +848,41 @@ fn refine_from_parabola(
     f: impl Fn(f64) -> f64 + Copy,
 ) -> Peak {
     let n = frequency_hz.len();
-    if i == 0 || i + 1 >= n {
-        return refine_around(frequency_hz, i, values_sq.1, tolerance_hz, f);
-    }
-    let (x0, x1, x2) = (frequency_hz[i - 1], frequency_hz[i], frequency_hz[i + 1]);
+    let at_grid_edge = i == 0 || i + 1 >= n;
     let (y0, y1, y2) = values_sq;
+    let keep_best = |(x, v): (f64, f64)| Peak {
+        frequency_hz: if v >= y1 { x } else { frequency_hz[i] },
+        value: if v >= y1 { v } else { y1 },
+        at_grid_edge,
+    };
+    if n < 2 {
+        return Peak {
+            frequency_hz: frequency_hz[0],
+            value: y1,
+            at_grid_edge: true,
+        };
+    }
+    let (x0, x2) = (frequency_hz[i.saturating_sub(1)], frequency_hz[(i + 1).min(n - 1)]);
+    let x1 = frequency_hz[i];
+    let full = || keep_best(brent_max(x0, x2, x1, y1, tolerance_hz, f));
+    if at_grid_edge {
+        return full();
+    }
     let denom = (x0 - x1) * (x0 - x2) * (x1 - x2);
     let a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / denom;
     let b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / denom;
     if a.is_nan() || a >= 0.0 {
-        return refine_around(frequency_hz, i, y1, tolerance_hz, f);
+        return full();
     }
     let vertex = (-b / (2.0 * a)).clamp(x0, x2);
     let half = 0.05 * (x1 - x0).min(x2 - x1);
     let (lo, hi) = ((vertex - half).max(x0), (vertex + half).min(x2));
-    let narrow = refine_around(&[lo, vertex, hi], 1, f(vertex), tolerance_hz, f);
+    let (x, v) = brent_max(lo, hi, vertex, f(vertex), tolerance_hz, f);
     let at_edge = |x: f64, edge: f64, outer: f64| (x - edge).abs() <= 2.0 * tolerance_hz && edge != outer;
-    if at_edge(narrow.frequency_hz, lo, x0) || at_edge(narrow.frequency_hz, hi, x2) || narrow.value < y1 {
-        return refine_around(frequency_hz, i, y1, tolerance_hz, f);
+    if at_edge(x, lo, x0) || at_edge(x, hi, x2) || v < y1 {
+        return full();
     }
-    Peak {
-        at_grid_edge: false,
-        ..narrow
-    }
+    keep_best((x, v))
 }
 
 /// Peak apparent mass and peak transmissibility of a system.
@@ -785,6 +941,26 @@ mod tests {
     use super::*;
     use crate::body::Branch;
     use approx::assert_relative_eq;
+
+    proptest::proptest! {
+        /// The interleaved maximum finds what a plain scan finds: the first largest re² + im².
+        #[test]
+        fn argmax_sq_is_the_first_largest(
+            pairs in proptest::collection::vec((-4i8..4, -4i8..4), 1..40),
+        ) {
+            // Small integers: many ties, exact squares.
+            let re: Vec<f64> = pairs.iter().map(|p| p.0 as f64).collect();
+            let im: Vec<f64> = pairs.iter().map(|p| p.1 as f64).collect();
+            let sq: Vec<f64> = re.iter().zip(&im).map(|(r, i)| r * r + i * i).collect();
+            let mut expected = 0;
+            for j in 1..sq.len() {
+                if sq[j] > sq[expected] {
+                    expected = j;
+                }
+            }
+            proptest::prop_assert_eq!(argmax_sq(&re, &im), (expected, sq[expected]));
+        }
+    }
 
     fn paper_body() -> ParallelBody {
         ParallelBody::new(
@@ -916,6 +1092,43 @@ mod tests {
         assert!(FrequencyGrid::new(0.0, 10.0, 5, Spacing::Log).is_err());
         assert!(FrequencyGrid::new(5.0, 1.0, 5, Spacing::Linear).is_err());
         assert!(FrequencyGrid::new(1.0, 5.0, 1, Spacing::Linear).is_err());
+    }
+
+    #[test]
+    fn brent_finds_smooth_and_kinked_maxima_within_the_tolerance() {
+        use std::cell::Cell;
+        let tolerance = 1e-5;
+        for peak in [4.0123456, 4.05, 4.0999] {
+            let calls = Cell::new(0);
+            // Smooth, asymmetric peak (a resonance-like Lorentzian times a slope).
+            let smooth = |x: f64| {
+                calls.set(calls.get() + 1);
+                (1.0 + 0.1 * x) / (1.0 + 400.0 * (x - peak).powi(2))
+            };
+            // The maximiser of (1 + 0.1x)/(1 + 400(x − p)²) solves a quadratic.
+            let (c, k) = (0.1, 400.0);
+            let root = {
+                // d/dx: c(1 + k(x−p)²) − (1 + cx)·2k(x−p) = 0 → with y = x − p:
+                // −ck y² − 2k(1 + cp) y + c = 0
+                let (qa, qb, qc) = (-c * k, -2.0 * k * (1.0 + c * peak), c);
+                let y = (-qb - (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+                peak + y
+            };
+            // Within 1e-5 of the maximiser, f is within ½·|f"|·(1e-5)² ≈ 6e-8 of the maximum.
+            for (lo, hi, start, most) in [(3.9, 4.1, 4.0, 30), (root - 0.004, root + 0.006, root + 0.001, 9)] {
+                calls.set(0);
+                let (x, v) = brent_max(lo, hi, start, smooth(start), tolerance, smooth);
+                assert!((x - root).abs() <= tolerance, "{x} vs {root}");
+                assert!((v - smooth(root)).abs() < 1e-7, "{v}");
+                // On the narrow bracket golden section needs ln(0.01 / 1e-5) / ln(1.618) ≈ 15
+                // evaluations.
+                assert!(calls.get() <= most, "{} evaluations on [{lo}, {hi}]", calls.get());
+            }
+            // A kink (no parabola fits) still converges, through the golden-section steps.
+            let kink = |x: f64| -(x - peak).abs();
+            let (x, _) = brent_max(3.9, 4.1, 3.95, kink(3.95), tolerance, kink);
+            assert!((x - peak).abs() <= tolerance, "{x} vs {peak}");
+        }
     }
 
     #[test]

@@ -19,7 +19,7 @@ pub mod table;
 pub mod zener;
 
 pub use static_curve::StaticCurve;
-pub use table::{OperatingPoint, OperatingTable, OutsideTable, TableRow};
+pub use table::{Clamped, OperatingPoint, OperatingTable, OutsideTable, TableRow};
 pub use zener::FractionalZener;
 
 use thiserror::Error;

@@ -55,8 +55,35 @@ pub struct OperatingPoint {
     pub strain_amplitude: f64,
     /// Interpolated (and, in [`crate::foam::Foam`], density-scaled) constants.
     pub constants: FractionalZener,
-    /// `Some(description)` when the point was outside the table and clamped to its edge.
-    pub clamped: Option<String>,
+    /// Set when the point was outside the table and clamped to its edge.
+    pub clamped: Option<Clamped>,
+}
+
+/// What was clamped at an operating point outside the table: per axis, the requested value and
+/// the table edge used instead. Displayed as, e.g.,
+/// `pre_strain 0.55 clamped to table edge 0.5; strain_amplitude 0.2 clamped to table edge 0.1`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Clamped {
+    /// (requested, edge) when the pre-strain was outside the table.
+    pub pre_strain: Option<(f64, f64)>,
+    /// (requested, edge) when the amplitude was outside the table.
+    pub strain_amplitude: Option<(f64, f64)>,
+}
+
+impl fmt::Display for Clamped {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut sep = "";
+        for (quantity, axis) in [
+            ("pre_strain", self.pre_strain),
+            ("strain_amplitude", self.strain_amplitude),
+        ] {
+            if let Some((x, edge)) = axis {
+                write!(f, "{sep}{quantity} {x} clamped to table edge {edge}")?;
+                sep = "; ";
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A rectangular grid of fractional Zener constants over (pre-strain, amplitude).
@@ -160,14 +187,20 @@ impl OperatingTable {
         strain_amplitude: f64,
         policy: OutsideTable,
     ) -> Result<OperatingPoint, FoamError> {
-        let mut clamped = Vec::new();
-        let (i, u) = locate(&self.pre_strains, pre_strain, "pre_strain", policy, &mut clamped)?;
+        let mut clamped = Clamped::default();
+        let (i, u) = locate(
+            &self.pre_strains,
+            pre_strain,
+            "pre_strain",
+            policy,
+            &mut clamped.pre_strain,
+        )?;
         let (j, v) = locate(
             &self.amplitudes,
             strain_amplitude,
             "strain_amplitude",
             policy,
-            &mut clamped,
+            &mut clamped.strain_amplitude,
         )?;
         let (i1, j1) = (
             (i + 1).min(self.pre_strains.len() - 1),
@@ -198,11 +231,7 @@ impl OperatingTable {
             pre_strain,
             strain_amplitude,
             constants,
-            clamped: if clamped.is_empty() {
-                None
-            } else {
-                Some(clamped.join("; "))
-            },
+            clamped: (clamped != Clamped::default()).then_some(clamped),
         })
     }
 }
@@ -213,7 +242,7 @@ fn locate(
     x: f64,
     quantity: &'static str,
     policy: OutsideTable,
-    clamped: &mut Vec<String>,
+    clamped: &mut Option<(f64, f64)>,
 ) -> Result<(usize, f64), FoamError> {
     let (lo, hi) = (axis[0], axis[axis.len() - 1]);
     if !x.is_finite() {
@@ -236,7 +265,7 @@ fn locate(
             }
             OutsideTable::Clamp => {
                 let edge = x.clamp(lo, hi);
-                clamped.push(format!("{quantity} {x} clamped to table edge {edge}"));
+                *clamped = Some((x, edge));
                 edge
             }
         }
@@ -323,7 +352,7 @@ mod tests {
             "{e}"
         );
         let op = t.interpolate(0.55, 0.2, OutsideTable::Clamp).unwrap();
-        let flag = op.clamped.clone().unwrap();
+        let flag = op.clamped.unwrap().to_string();
         assert!(
             flag.contains("pre_strain 0.55") && flag.contains("strain_amplitude 0.2"),
             "{flag}"

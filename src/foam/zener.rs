@@ -24,6 +24,8 @@ pub struct FractionalZener {
     b_s_alpha: f64,
     c1_pa: f64,
     c2_pa_s_alpha: f64,
+    /// (cos, sin) of απ/2, the phase of (iω)^α at every ω (a function of α alone).
+    phase: (f64, f64),
 }
 
 impl FractionalZener {
@@ -65,12 +67,14 @@ impl FractionalZener {
                 ),
             );
         }
+        let angle = alpha * FRAC_PI_2;
         Ok(Self {
             k_pa,
             alpha,
             b_s_alpha,
             c1_pa,
             c2_pa_s_alpha,
+            phase: (angle.cos(), angle.sin()),
         })
     }
 
@@ -121,9 +125,12 @@ impl FractionalZener {
         num / den + self.k_pa
     }
 
-    /// Complex dynamic modulus G(ω) in Pa.
+    /// Complex dynamic modulus G(ω) in Pa. The phase of (iω)^α is kept with the law, so this
+    /// computes the same value as [`FractionalZener::fractional_power`] with one `powf` and no
+    /// trigonometry.
     pub fn modulus_pa(&self, omega_rad_s: f64) -> Complex64 {
-        self.modulus_from_power(Self::fractional_power(self.alpha, omega_rad_s))
+        let r = omega_rad_s.powf(self.alpha);
+        self.modulus_from_power(Complex64::new(r * self.phase.0, r * self.phase.1))
     }
 
     /// Storage modulus G'(ω) = Re G, Pa.
@@ -146,6 +153,15 @@ mod tests {
     /// model.md §4, (ε0 0.5, amplitude 0.1).
     fn law() -> FractionalZener {
         FractionalZener::new(40_000.0, 0.4, 0.02, 16_000.0, 4603.0).unwrap()
+    }
+
+    #[test]
+    fn modulus_with_the_kept_phase_equals_the_polar_power() {
+        let g = law();
+        for w in [0.0, 0.3, 1.0, 31.4, 500.0, 1e6] {
+            let polar = g.modulus_from_power(FractionalZener::fractional_power(g.alpha(), w));
+            assert_eq!(g.modulus_pa(w), polar, "at {w} rad/s");
+        }
     }
 
     #[test]

@@ -181,7 +181,7 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
         Column::new(
             "operating_point_clamped".into(),
             ops.iter()
-                .map(|o| o.and_then(|o| o.clamped.clone()))
+                .map(|o| o.and_then(|o| o.clamped.map(|c| c.to_string())))
                 .collect::<Vec<Option<String>>>(),
         ),
     ];

@@ -275,62 +275,144 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
     s
 }
 
-/// Write one block of samples as its own Parquet file (atomically).
-pub fn write_part(
-    path: &Path,
+/// Compression of `samples.parquet`: zstd at level 1, which on these tables compresses as well as
+/// the default level 3 at less cost (zstd prepares smaller tables for every page). Part files are
+/// written with it too, so that joining them copies their compressed pages unchanged
+/// ([`concatenate`]).
+pub fn samples_compression() -> ParquetCompression {
+    ParquetCompression::Zstd(Some(
+        polars_parquet::write::ZstdLevel::try_new(1).expect("zstd has a level 1"),
+    ))
+}
+
+/// One block of samples encoded as a Parquet file in memory (a part file's content), on the
+/// calling thread.
+pub fn encode_part(
     design: &Design,
     rows: &[SampleRow],
     branches: usize,
     meta: &[(String, String)],
-) -> Result<(), OutputError> {
-    let mut df = samples_frame(design, rows, branches).map_err(|e| OutputError::Table {
-        path: path.to_owned(),
-        reason: e.to_string(),
-    })?;
-    // Parts are intermediate (concatenated at the end): fast LZ4 rather than zstd.
-    super::parquet::write_parquet_atomic_with(path, &mut df, meta, ParquetCompression::Lz4Raw)
+) -> Result<Vec<u8>, String> {
+    let mut df = samples_frame(design, rows, branches).map_err(|e| format!("building the samples table: {e}"))?;
+    super::parquet::encode_parquet(&mut df, meta, samples_compression())
+        .map_err(|e| format!("encoding the samples: {e}"))
 }
 
-/// Concatenate Parquet files (same schema) into `path`, one row group per input file, atomically;
-/// memory holds one input file at a time.
-pub fn concatenate(parts: &[PathBuf], path: &Path, meta: &[(String, String)]) -> Result<(), OutputError> {
+/// Concatenate Parquet files with the same schema into `path`, atomically: every row group of
+/// every input, in order, with its compressed pages copied byte for byte (nothing is decoded or
+/// re-encoded), and the key-value metadata of the first input (which holds the Arrow schema that
+/// polars and pyarrow read the column types from). Memory holds one input file at a time.
+pub fn concatenate(parts: &[PathBuf], path: &Path) -> Result<(), OutputError> {
+    use polars_parquet::parquet::read::{get_page_iterator, read_metadata};
+    use polars_parquet::parquet::write::{DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions};
+    use std::io::{BufWriter, Cursor};
+
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
     }
     let tmp = temporary_path(path);
     let result = (|| {
-        let mut writer: Option<polars::io::parquet::write::BatchedWriter<File>> = None;
+        let mut writer: Option<FileWriter<BufWriter<File>>> = None;
+        let mut key_value = None;
         for part in parts {
-            let file = File::open(part).map_err(|e| OutputError::io(part, e))?;
-            let df = ParquetReader::new(file)
-                .finish()
-                .map_err(|e| OutputError::io(part, e))?;
-            if writer.is_none() {
-                let out = File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
-                writer = Some(
-                    ParquetWriter::new(out)
-                        .with_compression(ParquetCompression::Zstd(None))
-                        .with_key_value_metadata(Some(KeyValueMetadata::from_static(meta.to_vec())))
-                        .batched(df.schema())
-                        .map_err(|e| OutputError::io(path, e))?,
-                );
+            let bytes = std::fs::read(part).map_err(|e| OutputError::io(part, e))?;
+            let buffer = polars_buffer::Buffer::from(bytes);
+            let metadata = read_metadata(&mut Cursor::new(buffer.clone())).map_err(|e| OutputError::io(part, e))?;
+            let writer = match &mut writer {
+                Some(w) => {
+                    if w.schema().columns().len() != metadata.schema().columns().len()
+                        || w.schema().fields() != metadata.schema().fields()
+                    {
+                        return Err(OutputError::io(part, "its schema differs from the first part's"));
+                    }
+                    w
+                }
+                None => {
+                    key_value = metadata.key_value_metadata().clone();
+                    let out = File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
+                    let options = WriteOptions {
+                        write_statistics: true,
+                        version: Version::V1,
+                    };
+                    writer.insert(FileWriter::new(
+                        BufWriter::new(out),
+                        metadata.schema().clone(),
+                        options,
+                        Some("seatopt (polars-parquet)".to_owned()),
+                    ))
+                }
+            };
+            for group in &metadata.row_groups {
+                let columns: Vec<_> = group
+                    .parquet_columns()
+                    .iter()
+                    .map(|column| {
+                        get_page_iterator(column, Cursor::new(buffer.clone()), Vec::new(), usize::MAX).map(|pages| {
+                            DynStreamingIterator::new(OwnedPages {
+                                pages,
+                                current: None,
+                                flat: column.descriptor().descriptor.max_rep_level == 0,
+                            })
+                        })
+                    })
+                    .collect();
+                writer
+                    .write(group.num_rows() as u64, DynIter::new(columns.into_iter()))
+                    .map_err(|e| OutputError::io(part, e))?;
             }
-            writer
-                .as_mut()
-                .expect("created above")
-                .write_batch(&df)
-                .map_err(|e| OutputError::io(path, e))?;
         }
-        let Some(w) = writer else {
+        let Some(mut w) = writer else {
             return Err(OutputError::io(path, "no parts to concatenate"));
         };
-        w.finish().map_err(|e| OutputError::io(path, e))?;
+        w.end(key_value).map_err(|e| OutputError::io(path, e))?;
+        let file = w
+            .into_inner()
+            .into_inner()
+            .map_err(|e| OutputError::io(&tmp, e.error()))?;
+        file.sync_all().map_err(|e| OutputError::io(&tmp, e))?;
         std::fs::rename(&tmp, path).map_err(|e| OutputError::io(path, e))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// The pages of one column chunk as the writer takes them (a fallible streaming iterator that
+/// owns the page it lends).
+struct OwnedPages {
+    pages: polars_parquet::parquet::read::PageReader,
+    current: Option<polars_parquet::parquet::page::CompressedPage>,
+    /// No repetition levels: one value per row.
+    flat: bool,
+}
+
+impl polars_parquet::parquet::FallibleStreamingIterator for OwnedPages {
+    type Item = polars_parquet::parquet::page::CompressedPage;
+    type Error = polars_parquet::parquet::error::ParquetError;
+
+    fn advance(&mut self) -> Result<(), Self::Error> {
+        use polars_parquet::parquet::page::CompressedPage;
+        self.current = self.pages.next().transpose()?;
+        // A page read back does not know its row count, which the writer records; in a flat
+        // column (every samples column) each value is one row.
+        if let Some(CompressedPage::Data(page)) = &mut self.current
+            && page.num_rows.is_none()
+        {
+            if self.flat {
+                page.num_rows = Some(page.num_values());
+            } else {
+                return Err(polars_parquet::parquet::error::ParquetError::FeatureNotSupported(
+                    "copying the pages of a nested column".to_owned(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn get(&self) -> Option<&Self::Item> {
+        self.current.as_ref()
+    }
 }
 
 /// Recompute the statistics of every design from samples tables read in order (what

@@ -64,6 +64,45 @@ pub fn write_parquet_atomic_with(
     result
 }
 
+/// `df` encoded as a Parquet file in memory, on the calling thread (no parallel column
+/// encoding: callers that run beside a compute pool use this so as not to oversubscribe it).
+pub fn encode_parquet(
+    df: &mut DataFrame,
+    metadata: &[(String, String)],
+    compression: ParquetCompression,
+) -> PolarsResult<Vec<u8>> {
+    let mut bytes = Vec::new();
+    let kv = (!metadata.is_empty()).then(|| KeyValueMetadata::from_static(metadata.to_vec()));
+    ParquetWriter::new(&mut bytes)
+        .with_compression(compression)
+        .with_key_value_metadata(kv)
+        .set_parallel(false)
+        .finish(df)?;
+    Ok(bytes)
+}
+
+/// Write bytes to `path` atomically (a temporary sibling renamed into place), flushed to disk
+/// first when `durable`.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8], durable: bool) -> Result<(), OutputError> {
+    use std::io::Write as _;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
+    }
+    let tmp = temporary_path(path);
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
+        file.write_all(bytes).map_err(|e| OutputError::io(&tmp, e))?;
+        if durable {
+            file.sync_all().map_err(|e| OutputError::io(&tmp, e))?;
+        }
+        std::fs::rename(&tmp, path).map_err(|e| OutputError::io(path, e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
 /// Write a text file atomically (same rule as Parquet files).
 pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), OutputError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

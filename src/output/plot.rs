@@ -580,7 +580,7 @@ fn log_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
     for (v, m) in candidates {
         if labelled.contains(&m) {
             if decades_only {
-                let label = if decade_index % every == 0 {
+                let label = if decade_index.is_multiple_of(every) {
                     format_log(v)
                 } else {
                     String::new()
@@ -2030,14 +2030,14 @@ struct ScatterData<'a> {
 fn scatter_figure(d: ScatterData<'_>) -> Result<ScatterFigure, PlotError> {
     let k = d.columns.len();
     let n = d.columns.first().map_or(0, Vec::len);
-    if let Some(cb) = d.colour_by {
-        if cb.values.len() != n {
-            return Err(PlotError::LengthMismatch {
-                what: format!("colour values `{}` of chart `{}`", cb.label, d.title),
-                expected: n,
-                found: cb.values.len(),
-            });
-        }
+    if let Some(cb) = d.colour_by
+        && cb.values.len() != n
+    {
+        return Err(PlotError::LengthMismatch {
+            what: format!("colour values `{}` of chart `{}`", cb.label, d.title),
+            expected: n,
+            found: cb.values.len(),
+        });
     }
     let size = if k <= 2 { FIGURE_SIZE_PX } else { TALL_FIGURE_SIZE_PX };
     let (w, h) = (size.0 as i32, size.1 as i32);

@@ -9,11 +9,13 @@
 //!     εa = g(εa) = (1/h) · √( ∫ G(f) / (2πf)⁴ · |1 − T(f; εa)|² df )     (r.m.s. dynamic strain)
 //! ```
 //!
-//! on the excitation's own integration grid. seatopt solves εa = g(εa) by fixed-point iteration
-//! from the geometric middle of the table's amplitudes, to a relative change below
-//! [`TOLERANCE`]; after [`RELAX_AFTER`] plain steps it averages successive iterates (damped
-//! iteration) to settle oscillation, and gives up after [`MAX_ITERATIONS`], reporting
-//! non-convergence instead of a number.
+//! on the excitation's own integration grid. seatopt solves εa = g(εa) from the geometric middle of
+//! the table's amplitudes: a plain fixed-point step first, then secant steps on h(εa) = g(εa) − εa
+//! through the last two iterates (superlinear, where plain iteration only gains a constant factor
+//! per step), falling back to the plain step when the secant is unusable. It stops when
+//! |g(εa) − εa| ≤ [`TOLERANCE`]·εa and returns that εa. After [`RELAX_AFTER`] steps it averages
+//! successive iterates (damped iteration) to settle oscillation, and gives up after
+//! [`MAX_ITERATIONS`], reporting non-convergence instead of a number.
 //!
 //! Note that the integral runs over the excitation band only (default 0.5–80 Hz): below 0.5 Hz a
 //! seat-test spectrum carries almost no displacement, but a flat acceleration PSD down to very low
@@ -87,21 +89,24 @@ pub fn rms_strain(
         .kernel
         .evaluate(body, plate_mass_kg, Some(cushion), &mut scratch.curve);
     let c = &scratch.curve;
-    let sum: f64 = excitation
-        .displacement_weights()
-        .iter()
-        .enumerate()
-        .map(|(j, d)| {
-            let re = 1.0 - c.transmissibility_re[j];
-            let im = -c.transmissibility_im[j];
-            d * (re * re + im * im)
-        })
-        .sum();
+    // Σ d·|1 − T|² over the nodes.
+    let sum = crate::seat::weighted_sq_distance(
+        excitation.displacement_weights(),
+        &c.transmissibility_re,
+        &c.transmissibility_im,
+        1.0,
+    );
     sum.sqrt() / cushion.thickness_m()
 }
 
-/// Solve εa = g(εa) (module docs). `inputs.strain_amplitude` is ignored (the start is the
-/// table's geometric middle amplitude).
+/// Solve εa = g(εa) (module docs), starting from `inputs.strain_amplitude` when it is a positive
+/// number (a guess, e.g. the solution for a similar occupant), else from the table's geometric
+/// middle amplitude.
+///
+/// The pre-strain does not depend on the amplitude: it is resolved once, before the iteration.
+/// The returned operating point is the last iterate εa, the one whose response passed the
+/// convergence test, so its constants, its amplitude and the response left in `scratch.curve`
+/// all belong to the same cushion (|g(εa) − εa| ≤ [`TOLERANCE`]·εa).
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     foam: &Foam,
@@ -114,12 +119,23 @@ pub fn solve(
     scratch: &mut AmplitudeScratch,
 ) -> Result<AmplitudeSolution, AmplitudeError> {
     let amps = foam.table().amplitudes();
-    let mut amp = (amps[0] * amps[amps.len() - 1]).sqrt();
+    let mut amp = if inputs.strain_amplitude.is_finite() && inputs.strain_amplitude > 0.0 {
+        inputs.strain_amplitude
+    } else {
+        (amps[0] * amps[amps.len() - 1]).sqrt()
+    };
+    let pre_strain_auto = inputs.pre_strain.is_none();
     let mut inputs = *inputs;
+    if pre_strain_auto {
+        let seat_stress_pa = seat_load_n / inputs.contact_area_m2;
+        inputs.pre_strain = Some(foam.pre_strain(seat_stress_pa, inputs.density_kg_per_m3)?);
+    }
+    // The last two iterates and their g, for the secant step.
+    let mut last: Option<(f64, f64)> = None;
     let mut previous = amp;
     for iteration in 1..=MAX_ITERATIONS {
         inputs.strain_amplitude = amp;
-        let op = resolve_operating_point(foam, seat_load_n, &inputs, policy)?;
+        let mut op = resolve_operating_point(foam, seat_load_n, &inputs, policy)?;
         let cushion = Cushion::new(inputs.thickness_m, inputs.contact_area_m2, op.constants).map_err(|e| {
             AmplitudeError::Cushion {
                 strain_amplitude: amp,
@@ -131,22 +147,38 @@ pub fn solve(
             return Err(AmplitudeError::NotFinite { value: g });
         }
         if (g - amp).abs() <= TOLERANCE * amp {
-            // One last resolve at the fixed point so constants and amplitude agree exactly.
-            inputs.strain_amplitude = g;
-            let operating_point = resolve_operating_point(foam, seat_load_n, &inputs, policy)?;
+            op.pre_strain_auto = pre_strain_auto;
             return Ok(AmplitudeSolution {
-                operating_point,
+                operating_point: op,
                 iterations: iteration,
             });
         }
         previous = amp;
-        amp = if iteration < RELAX_AFTER { g } else { 0.5 * (amp + g) };
+        let next = if iteration >= RELAX_AFTER {
+            0.5 * (amp + g)
+        } else {
+            match last {
+                Some((a0, g0)) => secant(a0, g0 - a0, amp, g - amp).unwrap_or(g),
+                None => g,
+            }
+        };
+        last = Some((amp, g));
+        amp = next;
     }
     Err(AmplitudeError::NotConverged {
         iterations: MAX_ITERATIONS,
         previous,
         last: amp,
     })
+}
+
+/// The root of the line through (a0, h0) and (a1, h1), h(a) = g(a) − a, when it is a usable
+/// amplitude: finite, positive, and no further from a1 than ten plain steps (a flat secant far from
+/// the root would throw the iteration out of the table).
+fn secant(a0: f64, h0: f64, a1: f64, h1: f64) -> Option<f64> {
+    let slope = (h1 - h0) / (a1 - a0);
+    let next = a1 - h1 / slope;
+    (next.is_finite() && next > 0.0 && (next - a1).abs() <= 10.0 * h1.abs()).then_some(next)
 }
 
 #[cfg(test)]
@@ -201,6 +233,8 @@ mod tests {
             )
             .unwrap();
             let op = &sol.operating_point;
+            // The response left in the scratch is the returned cushion's.
+            let left = scratch.curve.clone();
             // The returned amplitude reproduces itself through the response.
             let cushion = Cushion::new(d.thickness_m, d.contact_area_m2, op.constants).unwrap();
             let g = rms_strain(
@@ -211,10 +245,12 @@ mod tests {
                 &mut scratch,
             );
             assert!(
-                (g - op.strain_amplitude).abs() < 1e-5 * g,
+                (g - op.strain_amplitude).abs() <= TOLERANCE * op.strain_amplitude,
                 "{g} vs {}",
                 op.strain_amplitude
             );
+            assert_eq!(left, scratch.curve);
+            assert!(op.pre_strain_auto);
             assert!(op.strain_amplitude > last, "amplitude must grow with the excitation");
             last = op.strain_amplitude;
         }

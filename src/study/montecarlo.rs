@@ -9,8 +9,9 @@
 //!    design's (density-scaled) static curve, foam constants interpolated at (pre-strain,
 //!    amplitude), the amplitude given or `"auto"` ([`super::amplitude`]);
 //! 3. M(ω) and T(ω) on the study's (coarse) frequency grid by the batch kernel, peaks refined by
-//!    golden section on the exact Eq. 13 to 1e-5 Hz, so a 256-point grid suffices;
-//! 4. under an excitation: a_wS and SEAT on the excitation's own quadrature grid.
+//!    Brent's method on the exact Eq. 13 to 1e-5 Hz, so a 256-point grid suffices;
+//! 4. under an excitation: a_wS and SEAT on the excitation's own quadrature grid (with amplitude
+//!    `"auto"`, from the response the amplitude iteration left at its nodes).
 //!
 //! Objectives per sample: [`OBJECTIVES`]. Constraints (`[constraints]`) mark a sample
 //! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
@@ -20,7 +21,7 @@
 //! Work is split into blocks of `block_size` samples; a block is evaluated in parallel (rayon) and
 //! handed, in order, to a [`SampleSink`] and to the statistics. Since every draw depends only on
 //! (seed, index) and blocks are reduced in index order, results are bit-identical for any thread
-//! count, and memory is bounded by one block.
+//! count, and memory is bounded by a few blocks, whatever the sample count.
 
 use super::amplitude::{self, AmplitudeScratch};
 use super::design::Design;
@@ -182,6 +183,11 @@ pub struct DesignContext<'a> {
     pub design: Design,
     pub excitation: Option<Excitation>,
     pub frequency_factor: f64,
+    /// Start of every sample's amplitude iteration (`"auto"`): the converged amplitude of the
+    /// population's median occupant on this design, NaN when there is none. Only the number of
+    /// iterations depends on it, and it depends on the design alone, so results stay identical
+    /// for any thread count, order or sharding.
+    pub amplitude_start: f64,
 }
 
 impl<'a> DesignContext<'a> {
@@ -197,14 +203,24 @@ impl<'a> DesignContext<'a> {
             (Some(s), Some(e)) => s.factor(e.unweighted_rms_m_per_s2()),
             _ => 1.0,
         };
-        Ok(Self {
+        let mut ctx = Self {
             study,
             foam,
             spec,
             design: design.clone(),
             excitation,
             frequency_factor,
-        })
+            amplitude_start: f64::NAN,
+        };
+        if let (Amplitude::Auto, Some(_)) = (spec.strain_amplitude, &ctx.excitation) {
+            let median = spec.population.median();
+            let mut scratch = Scratch::new(&ctx);
+            let row = evaluate_occupant(&ctx, 0, median, &mut scratch);
+            if row.operating_point.strain_amplitude > 0.0 {
+                ctx.amplitude_start = row.operating_point.strain_amplitude;
+            }
+        }
+        Ok(ctx)
     }
 }
 
@@ -279,7 +295,7 @@ pub fn evaluate_occupant(
         },
         strain_amplitude: match ctx.spec.strain_amplitude {
             Amplitude::Given(a) => a,
-            Amplitude::Auto => f64::NAN,
+            Amplitude::Auto => ctx.amplitude_start,
         },
     };
     let resolved = match (ctx.spec.strain_amplitude, &ctx.excitation, &mut scratch.nodes) {
@@ -293,16 +309,16 @@ pub fn evaluate_occupant(
             ex,
             nodes,
         )
-        .map(|s| (s.operating_point, s.iterations as u32))
+        .map(|s| (s.operating_point, s.iterations as u32, true))
         .map_err(|e| match e {
             amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, f.to_string()),
             other => (Status::Failed, other.to_string()),
         }),
         _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
-            .map(|o| (o, 0))
+            .map(|o| (o, 0, false))
             .map_err(|e| (Status::Infeasible, e.to_string())),
     };
-    let (cop, iterations) = match resolved {
+    let (cop, iterations, nodes_hold_response) = match resolved {
         Ok(x) => x,
         Err((status, why)) => {
             // The pre-strain may still be known (e.g. amplitude outside the table).
@@ -350,17 +366,17 @@ pub fn evaluate_occupant(
         cop.static_deflection_m,
     ];
     if let (Some(ex), Some(nodes)) = (&ctx.excitation, &mut scratch.nodes) {
-        nodes.kernel.evaluate(
-            system.body(),
-            system.plate_mass_kg(),
-            system.cushion(),
-            &mut nodes.curve,
-        );
+        // The amplitude iteration leaves the response of this very cushion at the nodes.
+        if !nodes_hold_response {
+            nodes.kernel.evaluate(
+                system.body(),
+                system.plate_mass_kg(),
+                system.cushion(),
+                &mut nodes.curve,
+            );
+        }
         let c = &nodes.curve;
-        let t_sq: Vec<f64> = (0..c.len())
-            .map(|j| c.transmissibility_re[j].powi(2) + c.transmissibility_im[j].powi(2))
-            .collect();
-        let seat = ex.seat_weighted_rms_fast(&t_sq);
+        let seat = ex.seat_weighted_rms_from_transmissibility(&c.transmissibility_re, &c.transmissibility_im);
         obj[4] = seat;
         obj[5] = seat / ex.floor_weighted_rms_m_per_s2();
     }
@@ -415,17 +431,17 @@ pub fn accumulate(
             Status::Failed => summary.failed += 1,
             Status::Infeasible => {}
         }
-        if r.status != Status::Ok {
-            if let Some(why) = &r.reason {
-                // Group by the rule, not the number: cut at the first digit.
-                let key: String = why
-                    .split(|c: char| c.is_ascii_digit())
-                    .next()
-                    .unwrap_or(why)
-                    .trim()
-                    .to_owned();
-                *reasons.entry(key).or_default() += 1;
-            }
+        if r.status != Status::Ok
+            && let Some(why) = &r.reason
+        {
+            // Group by the rule, not the number: cut at the first digit.
+            let key: String = why
+                .split(|c: char| c.is_ascii_digit())
+                .next()
+                .unwrap_or(why)
+                .trim()
+                .to_owned();
+            *reasons.entry(key).or_default() += 1;
         }
         for (s, v) in summary.stats.iter_mut().zip(r.objectives) {
             s.push(v);

@@ -267,7 +267,7 @@ impl Nsga2 {
     /// A checked optimiser for a problem of shape `dims`; `seed` fixes every random draw.
     pub fn new(config: Nsga2Config, dims: ProblemDims, seed: u64) -> Result<Self, Nsga2Error> {
         let n = config.population_size;
-        if n < 4 || n % 2 != 0 {
+        if n < 4 || !n.is_multiple_of(2) {
             return Err(Nsga2Error::PopulationSize(n));
         }
         let probability = |name: &'static str, value: f64| {

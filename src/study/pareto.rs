@@ -466,13 +466,13 @@ impl Checker<'_> {
                 format!("must be between 1 and 10^6, got {generations}"),
             ));
         }
-        if let Some(r) = &rp.reference_point {
-            if r.len() != objs.len() || r.iter().any(|v| !v.is_finite()) {
-                return Err(self.error(
-                    &pk.key("reference_point"),
-                    format!("needs one finite value per objective ({})", objs.len()),
-                ));
-            }
+        if let Some(r) = &rp.reference_point
+            && (r.len() != objs.len() || r.iter().any(|v| !v.is_finite()))
+        {
+            return Err(self.error(
+                &pk.key("reference_point"),
+                format!("needs one finite value per objective ({})", objs.len()),
+            ));
         }
         let mut config = Nsga2Config {
             population_size: population as usize,

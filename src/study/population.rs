@@ -88,13 +88,29 @@ impl PartialEq for SharedSamples {
     }
 }
 
-/// A lazily computed cache that takes no part in comparisons.
+/// A lazily computed cache that takes no part in comparisons: what every draw of a population
+/// shares (the inputs' truncation ranges, which inputs are random, every input's median).
 #[derive(Debug, Clone, Default)]
-pub struct Truncation(std::sync::OnceLock<Vec<(f64, f64)>>);
+pub struct Truncation(std::sync::OnceLock<PreparedInputs>);
+
+/// See [`Truncation`].
+#[derive(Debug, Clone)]
+pub struct PreparedInputs {
+    /// [F(min), F(max)] per input.
+    ranges: Vec<(f64, f64)>,
+    /// Indices of the random inputs.
+    random: Vec<usize>,
+    /// Value at u = 1/2 per input (what a fixed input always takes).
+    medians: Vec<f64>,
+}
 
 impl Truncation {
-    fn get_or_init(&self, f: impl FnOnce() -> Vec<(f64, f64)>) -> &Vec<(f64, f64)> {
-        self.0.get_or_init(f)
+    fn get_or_init(&self, inputs: &[&Distribution]) -> &PreparedInputs {
+        self.0.get_or_init(|| PreparedInputs {
+            ranges: inputs.iter().map(|d| d.u_range()).collect(),
+            random: (0..inputs.len()).filter(|&i| inputs[i].is_random()).collect(),
+            medians: inputs.iter().map(|d| d.inverse_cdf(0.5)).collect(),
+        })
     }
 }
 
@@ -181,18 +197,16 @@ impl Population {
             return subjects[rng.random_range(0..subjects.len())].clone();
         }
         let inputs = self.inputs();
-        let ranges = self
-            .truncation
-            .get_or_init(|| inputs.iter().map(|d| d.u_range()).collect());
-        let random: Vec<usize> = (0..inputs.len()).filter(|&i| inputs[i].is_random()).collect();
+        let prepared = self.truncation.get_or_init(&inputs);
+        let random = &prepared.random;
         let xi: Vec<f64> = random.iter().map(|_| StandardNormal.sample(&mut rng)).collect();
         let z: Vec<f64> = match &self.cholesky {
             None => xi,
             Some(l) => (0..xi.len()).map(|r| (0..=r).map(|c| l[r][c] * xi[c]).sum()).collect(),
         };
-        let mut values: Vec<f64> = inputs.iter().map(|d| d.inverse_cdf(0.5)).collect();
+        let mut values = prepared.medians.clone();
         for (k, &i) in random.iter().enumerate() {
-            values[i] = inputs[i].inverse_cdf_in(super::distribution::normal_cdf(z[k]), ranges[i]);
+            values[i] = inputs[i].inverse_cdf_in(super::distribution::normal_cdf(z[k]), prepared.ranges[i]);
         }
         OccupantSample {
             body_mass_kg: values[0],
@@ -308,10 +322,10 @@ impl Checker<'_> {
         let bounds = || -> Result<Bounds, StudyError> {
             let min = t.min.map(|x| in_range(&at.key("min"), x)).transpose()?;
             let max = t.max.map(|x| in_range(&at.key("max"), x)).transpose()?;
-            if let (Some(a), Some(b)) = (min, max) {
-                if b <= a {
-                    return Err(self.error(&at.key("max"), format!("must be above min ({a}), got {b}")));
-                }
+            if let (Some(a), Some(b)) = (min, max)
+                && b <= a
+            {
+                return Err(self.error(&at.key("max"), format!("must be above min ({a}), got {b}")));
             }
             Ok(Bounds { min, max })
         };
