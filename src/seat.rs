@@ -343,6 +343,9 @@ pub struct CurveKernel {
     a_im: Vec<f64>,
     b_re: Vec<f64>,
     b_im: Vec<f64>,
+    /// Per-point terms of [`CurveKernel::strain_and_seat_sums`].
+    strain_terms: Vec<f64>,
+    seat_terms: Vec<f64>,
 }
 
 impl CurveKernel {
@@ -356,6 +359,8 @@ impl CurveKernel {
             a_im: vec![0.0; n],
             b_re: vec![0.0; n],
             b_im: vec![0.0; n],
+            strain_terms: vec![0.0; n],
+            seat_terms: vec![0.0; n],
         }
     }
 
@@ -428,6 +433,48 @@ impl CurveKernel {
 
     /// H = A/B: start from A = m0, B = 1, then per branch A ← A·d + n·B, B ← B·d with the branch
     /// term's numerator n = m(1 + iωc/k) and denominator d = 1 − ω² m/k + iωc/k (both divided by k).
+    /// The two quadrature sums of a cushion under an excitation, without storing the curve:
+    /// (Σ w_strain·|1 − T|², Σ w_seat·|T|²) over the grid. With Q = B·S·P − ω²h·A·D,
+    /// 1 − T = −ω²h·A·D / Q and T = B·S·P / Q, so each point needs |Q|² and no complex division.
+    /// The sums use four interleaved partial sums in a fixed order (the same bits in every SIMD
+    /// variant and on every thread count).
+    pub fn strain_and_seat_sums(
+        &mut self,
+        body: &ParallelBody,
+        cushion: &Cushion,
+        strain_weights: &[f64],
+        seat_weights: &[f64],
+    ) -> (f64, f64) {
+        assert!(strain_weights.len() == self.grid.len() && seat_weights.len() == self.grid.len());
+        if self.body.as_ref() != Some(body) {
+            self.accumulate_body(body);
+            self.body = Some(body.clone());
+        }
+        let law = cushion.law;
+        if self.powers.as_ref().is_none_or(|p| p.alpha != law.alpha()) {
+            self.powers = Some(FractionalPowers::new(&self.grid, law.alpha()));
+        }
+        let powers = self.powers.as_ref().expect("set above");
+        simd_dispatch!(sums_pass(
+            &self.grid.omega_sq,
+            &powers.re,
+            &powers.im,
+            (&self.a_re, &self.a_im, &self.b_re, &self.b_im),
+            CoupledConstants {
+                plate_mass_kg: 0.0, // M is not needed for the sums
+                thickness_m: cushion.thickness_m,
+                area_m2: cushion.contact_area_m2,
+                k: law.k_pa(),
+                b: law.b_s_alpha(),
+                c1: law.c1_pa(),
+                c2: law.c2_pa_s_alpha(),
+            },
+            (strain_weights, seat_weights),
+            (&mut self.strain_terms, &mut self.seat_terms),
+        ));
+        (lane_sums(&self.strain_terms), lane_sums(&self.seat_terms))
+    }
+
     fn accumulate_body(&mut self, body: &ParallelBody) {
         self.a_re.fill(body.frame_mass_kg());
         self.a_im.fill(0.0);
@@ -516,8 +563,16 @@ mod simd {
                     super::super::coupled_pass(omega_sq, w_re, w_im, ab, c, out)
                 }
                 #[target_feature(enable = $features)]
-                pub unsafe fn weighted_sq_distance_in(weights: &[f64], re: &[f64], im: &[f64], c: f64) -> f64 {
-                    super::super::weighted_sq_distance_in(weights, re, im, c)
+                pub unsafe fn sums_pass(
+                    omega_sq: &[f64],
+                    w_re: &[f64],
+                    w_im: &[f64],
+                    ab: (&[f64], &[f64], &[f64], &[f64]),
+                    c: CoupledConstants,
+                    weights: (&[f64], &[f64]),
+                    terms: (&mut [f64], &mut [f64]),
+                ) {
+                    super::super::sums_pass(omega_sq, w_re, w_im, ab, c, weights, terms)
                 }
                 #[target_feature(enable = $features)]
                 pub unsafe fn argmax_sq_in(re: &[f64], im: &[f64]) -> (usize, f64) {
@@ -617,6 +672,56 @@ fn coupled_pass(
     }
 }
 
+/// [`CurveKernel::strain_and_seat_sums`]'s pass: the closing step of [`coupled_pass`] reduced to
+/// the two weighted terms w_strain·|ω²h·A·D|² / |Q|² (= w·|1 − T|²) and w_seat·|B·S·P|² / |Q|²
+/// (= w·|T|²) per point, stored (a loop that stores vectorises; the sums follow in
+/// [`lane_sums`]).
+#[inline(always)]
+fn sums_pass(
+    omega_sq: &[f64],
+    w_re: &[f64],
+    w_im: &[f64],
+    (a_re, a_im, b_re, b_im): (&[f64], &[f64], &[f64], &[f64]),
+    c: CoupledConstants,
+    (strain_weights, seat_weights): (&[f64], &[f64]),
+    (strain_terms, seat_terms): (&mut [f64], &mut [f64]),
+) {
+    let n = omega_sq.len();
+    let (omega_sq, w_re, w_im) = (&omega_sq[..n], &w_re[..n], &w_im[..n]);
+    let (a_re, a_im, b_re, b_im) = (&a_re[..n], &a_im[..n], &b_re[..n], &b_im[..n]);
+    let (strain_weights, seat_weights) = (&strain_weights[..n], &seat_weights[..n]);
+    let (strain_terms, seat_terms) = (&mut strain_terms[..n], &mut seat_terms[..n]);
+    for i in 0..n {
+        let d_re = 1.0 + c.b * w_re[i];
+        let d_im = c.b * w_im[i];
+        let sp_re = c.area_m2 * (c.k * d_re + c.c1 + c.c2 * w_re[i]);
+        let sp_im = c.area_m2 * (c.k * d_im + c.c2 * w_im[i]);
+        let s = omega_sq[i] * c.thickness_m;
+        let ad_re = s * (a_re[i] * d_re - a_im[i] * d_im);
+        let ad_im = s * (a_re[i] * d_im + a_im[i] * d_re);
+        let bsp_re = b_re[i] * sp_re - b_im[i] * sp_im;
+        let bsp_im = b_re[i] * sp_im + b_im[i] * sp_re;
+        let q_re = bsp_re - ad_re;
+        let q_im = bsp_im - ad_im;
+        let inv = 1.0 / (q_re * q_re + q_im * q_im);
+        strain_terms[i] = strain_weights[i] * ((ad_re * ad_re + ad_im * ad_im) * inv);
+        seat_terms[i] = seat_weights[i] * ((bsp_re * bsp_re + bsp_im * bsp_im) * inv);
+    }
+}
+
+/// Σ x over a slice with four interleaved partial sums, in a fixed order (the lanes' additions do
+/// not wait on one another; the result does not depend on the machine).
+fn lane_sums(x: &[f64]) -> f64 {
+    let (x4, tail) = x.as_chunks::<4>();
+    let mut lanes = [0.0f64; 4];
+    for v in x4 {
+        for l in 0..4 {
+            lanes[l] += v[l];
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail.iter().sum::<f64>()
+}
+
 /// A located maximum of a response magnitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peak {
@@ -686,39 +791,6 @@ fn refine_around(frequency_hz: &[f64], i: usize, value_at_i: f64, tolerance_hz: 
             at_grid_edge,
         }
     }
-}
-
-/// Σ w[j]·((c − re[j])² + im[j]²) over an excitation's nodes (see [`weighted_sq_distance_in`]),
-/// in the widest compiled variant this CPU runs (all give the same bits).
-pub(crate) fn weighted_sq_distance(weights: &[f64], re: &[f64], im: &[f64], c: f64) -> f64 {
-    simd_dispatch!(weighted_sq_distance_in(weights, re, im, c))
-}
-
-/// Σ w[j]·((c − re[j])² + im[j]²) over the nodes, the quadrature sums of the hot path: c = 0
-/// gives Σ w·|T|² (seat weighted r.m.s.), c = 1 gives Σ w·|1 − T|² (dynamic strain). Four
-/// interleaved partial sums: the additions of different lanes are independent, so they overlap
-/// in the pipeline (and vectorise) instead of waiting on one another. The order of summation is
-/// fixed, so the result does not depend on the machine or the thread count.
-#[inline(always)]
-fn weighted_sq_distance_in(weights: &[f64], re: &[f64], im: &[f64], c: f64) -> f64 {
-    let n = weights.len();
-    let (re, im) = (&re[..n], &im[..n]);
-    let (w4, w_tail) = weights.as_chunks::<4>();
-    let (re4, re_tail) = re.as_chunks::<4>();
-    let (im4, im_tail) = im.as_chunks::<4>();
-    let mut lanes = [0.0f64; 4];
-    for ((w, r), i) in w4.iter().zip(re4).zip(im4) {
-        for l in 0..4 {
-            let d = c - r[l];
-            lanes[l] += w[l] * (d * d + i[l] * i[l]);
-        }
-    }
-    let mut tail = 0.0;
-    for ((w, r), i) in w_tail.iter().zip(re_tail).zip(im_tail) {
-        let d = c - r;
-        tail += w * (d * d + i * i);
-    }
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
 /// Index and value of the largest re² + im² (the first on ties; NaN never wins), in the widest
@@ -1092,6 +1164,32 @@ mod tests {
         assert!(FrequencyGrid::new(0.0, 10.0, 5, Spacing::Log).is_err());
         assert!(FrequencyGrid::new(5.0, 1.0, 5, Spacing::Linear).is_err());
         assert!(FrequencyGrid::new(1.0, 5.0, 1, Spacing::Linear).is_err());
+    }
+
+    #[test]
+    fn strain_and_seat_sums_equal_the_sums_over_the_curve() {
+        // Weighted sums of |1 − T|² and |T|² from the stored curve (T by complex division) and
+        // from the fused pass (|·|² over |Q|², no division): equal to rounding.
+        let grid = FrequencyGrid::new(0.5, 80.0, 171, Spacing::Log).unwrap();
+        let n = grid.len();
+        let w1: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        let w2: Vec<f64> = (0..n).map(|i| (i as f64 * 0.1).sin().abs() + 0.1).collect();
+        let body = paper_body();
+        for thickness in [0.05, 0.1, 0.15] {
+            let cushion = paper_cushion(thickness);
+            let mut kernel = CurveKernel::new(grid.clone());
+            let mut curve = Curve::default();
+            kernel.evaluate(&body, 8.1, Some(&cushion), &mut curve);
+            let (mut strain, mut seat) = (0.0, 0.0);
+            for i in 0..n {
+                let (t_re, t_im) = (curve.transmissibility_re[i], curve.transmissibility_im[i]);
+                strain += w1[i] * ((1.0 - t_re).powi(2) + t_im * t_im);
+                seat += w2[i] * (t_re * t_re + t_im * t_im);
+            }
+            let (fused_strain, fused_seat) = kernel.strain_and_seat_sums(&body, &cushion, &w1, &w2);
+            assert_relative_eq!(fused_strain, strain, max_relative = 1e-12);
+            assert_relative_eq!(fused_seat, seat, max_relative = 1e-12);
+        }
     }
 
     #[test]

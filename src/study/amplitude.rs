@@ -38,6 +38,9 @@ pub const MAX_ITERATIONS: usize = 200;
 pub struct AmplitudeSolution {
     pub operating_point: CushionOperatingPoint,
     pub iterations: usize,
+    /// a_wS of the returned cushion under the excitation, m/s² (from the same node pass as its
+    /// strain).
+    pub seat_weighted_rms_m_per_s2: f64,
 }
 
 /// Why no amplitude was found.
@@ -76,8 +79,7 @@ impl AmplitudeScratch {
     }
 }
 
-/// The r.m.s. dynamic strain of a cushion under `excitation`, with the response left in
-/// `scratch.curve` (on the excitation's nodes).
+/// The r.m.s. dynamic strain of a cushion under `excitation` ([`strain_and_seat`]).
 pub fn rms_strain(
     body: &ParallelBody,
     plate_mass_kg: f64,
@@ -85,18 +87,26 @@ pub fn rms_strain(
     excitation: &Excitation,
     scratch: &mut AmplitudeScratch,
 ) -> f64 {
-    scratch
-        .kernel
-        .evaluate(body, plate_mass_kg, Some(cushion), &mut scratch.curve);
-    let c = &scratch.curve;
-    // Σ d·|1 − T|² over the nodes.
-    let sum = crate::seat::weighted_sq_distance(
+    strain_and_seat(body, plate_mass_kg, cushion, excitation, scratch).0
+}
+
+/// The r.m.s. dynamic strain of a cushion under `excitation` and the seat weighted r.m.s. a_wS
+/// (m/s²), from one pass over the excitation's nodes: εa = √(Σ d·|1 − T|²) / h and
+/// a_wS = √(Σ q·|T|²) ([`CurveKernel::strain_and_seat_sums`]). The plate mass does not enter T.
+pub fn strain_and_seat(
+    body: &ParallelBody,
+    _plate_mass_kg: f64,
+    cushion: &Cushion,
+    excitation: &Excitation,
+    scratch: &mut AmplitudeScratch,
+) -> (f64, f64) {
+    let (strain_sum, seat_sum) = scratch.kernel.strain_and_seat_sums(
+        body,
+        cushion,
         excitation.displacement_weights(),
-        &c.transmissibility_re,
-        &c.transmissibility_im,
-        1.0,
+        excitation.seat_weights(),
     );
-    sum.sqrt() / cushion.thickness_m()
+    (strain_sum.sqrt() / cushion.thickness_m(), seat_sum.sqrt())
 }
 
 /// Solve εa = g(εa) (module docs), starting from `inputs.strain_amplitude` when it is a positive
@@ -105,8 +115,8 @@ pub fn rms_strain(
 ///
 /// The pre-strain does not depend on the amplitude: it is resolved once, before the iteration.
 /// The returned operating point is the last iterate εa, the one whose response passed the
-/// convergence test, so its constants, its amplitude and the response left in `scratch.curve`
-/// all belong to the same cushion (|g(εa) − εa| ≤ [`TOLERANCE`]·εa).
+/// convergence test, so its constants, its amplitude and
+/// its a_wS all belong to the same cushion (|g(εa) − εa| ≤ [`TOLERANCE`]·εa).
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     foam: &Foam,
@@ -142,7 +152,7 @@ pub fn solve(
                 reason: e.to_string(),
             }
         })?;
-        let g = rms_strain(body, plate_mass_kg, &cushion, excitation, scratch);
+        let (g, seat) = strain_and_seat(body, plate_mass_kg, &cushion, excitation, scratch);
         if !(g.is_finite() && g > 0.0) {
             return Err(AmplitudeError::NotFinite { value: g });
         }
@@ -151,6 +161,7 @@ pub fn solve(
             return Ok(AmplitudeSolution {
                 operating_point: op,
                 iterations: iteration,
+                seat_weighted_rms_m_per_s2: seat,
             });
         }
         previous = amp;
@@ -233,8 +244,6 @@ mod tests {
             )
             .unwrap();
             let op = &sol.operating_point;
-            // The response left in the scratch is the returned cushion's.
-            let left = scratch.curve.clone();
             // The returned amplitude reproduces itself through the response.
             let cushion = Cushion::new(d.thickness_m, d.contact_area_m2, op.constants).unwrap();
             let g = rms_strain(
@@ -249,7 +258,15 @@ mod tests {
                 "{g} vs {}",
                 op.strain_amplitude
             );
-            assert_eq!(left, scratch.curve);
+            // The a_wS of the same pass is the returned cushion's.
+            let (_, seat) = strain_and_seat(
+                &s.occupant.as_ref().unwrap().body,
+                case.plate_mass_kg,
+                &cushion,
+                ex,
+                &mut scratch,
+            );
+            assert_eq!(seat, sol.seat_weighted_rms_m_per_s2);
             assert!(op.pre_strain_auto);
             assert!(op.strain_amplitude > last, "amplitude must grow with the excitation");
             last = op.strain_amplitude;

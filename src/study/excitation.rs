@@ -71,6 +71,12 @@ impl Excitation {
         self.grid.nodes_hz()
     }
 
+    /// Quadrature weights of the frequency-weighted floor acceleration PSD at
+    /// [`Excitation::nodes_hz`] (a_wS² = Σ q·|T|²).
+    pub fn seat_weights(&self) -> &[f64] {
+        &self.weighted_psd_weights
+    }
+
     /// Quadrature weights of the plate displacement PSD at [`Excitation::nodes_hz`], m²
     /// (see the field docs).
     pub fn displacement_weights(&self) -> &[f64] {
@@ -144,13 +150,6 @@ impl Excitation {
             .map(|(q, t)| q * t)
             .sum::<f64>()
             .sqrt()
-    }
-
-    /// [`Excitation::seat_weighted_rms_fast`] from T itself (real and imaginary parts at the
-    /// nodes): the hot path of population studies.
-    pub fn seat_weighted_rms_from_transmissibility(&self, t_re: &[f64], t_im: &[f64]) -> f64 {
-        debug_assert!(t_re.len() == self.weighted_psd_weights.len() && t_im.len() == t_re.len());
-        crate::seat::weighted_sq_distance(&self.weighted_psd_weights, t_re, t_im, 0.0).sqrt()
     }
 
     /// SEAT, comfort band and eVDV from |T|² at [`Excitation::nodes_hz`].
@@ -382,16 +381,6 @@ cushion = false
             let m = e.metrics(&ones).unwrap();
             assert!((m.value.seat - 1.0).abs() < 1e-12, "{ex}: {}", m.value.seat);
             assert!((e.seat_weighted_rms_fast(&ones) - e.floor_weighted_rms_m_per_s2()).abs() < 1e-12);
-            // The interleaved hot-path sum agrees with the plain one to rounding.
-            let n = e.nodes_hz().len();
-            let t_re: Vec<f64> = (0..n).map(|j| 1.0 + 0.5 * (j as f64 * 0.37).sin()).collect();
-            let t_im: Vec<f64> = (0..n).map(|j| 0.3 * (j as f64 * 0.11).cos()).collect();
-            let t_sq: Vec<f64> = t_re.iter().zip(&t_im).map(|(r, i)| r * r + i * i).collect();
-            let (fast, plain) = (
-                e.seat_weighted_rms_from_transmissibility(&t_re, &t_im),
-                e.seat_weighted_rms_fast(&t_sq),
-            );
-            assert!((fast - plain).abs() <= 1e-13 * plain, "{fast} vs {plain}");
         }
     }
 

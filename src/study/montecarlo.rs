@@ -11,7 +11,7 @@
 //! 3. M(ω) and T(ω) on the study's (coarse) frequency grid by the batch kernel, peaks refined by
 //!    Brent's method on the exact Eq. 13 to 1e-5 Hz, so a 256-point grid suffices;
 //! 4. under an excitation: a_wS and SEAT on the excitation's own quadrature grid (with amplitude
-//!    `"auto"`, from the response the amplitude iteration left at its nodes).
+//!    `"auto"`, from the amplitude iteration's last pass over its nodes).
 //!
 //! Objectives per sample: [`OBJECTIVES`]. Constraints (`[constraints]`) mark a sample
 //! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
@@ -309,16 +309,22 @@ pub fn evaluate_occupant(
             ex,
             nodes,
         )
-        .map(|s| (s.operating_point, s.iterations as u32, true))
+        .map(|s| {
+            (
+                s.operating_point,
+                s.iterations as u32,
+                Some(s.seat_weighted_rms_m_per_s2),
+            )
+        })
         .map_err(|e| match e {
             amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, f.to_string()),
             other => (Status::Failed, other.to_string()),
         }),
         _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
-            .map(|o| (o, 0, false))
+            .map(|o| (o, 0, None))
             .map_err(|e| (Status::Infeasible, e.to_string())),
     };
-    let (cop, iterations, nodes_hold_response) = match resolved {
+    let (cop, iterations, seat_from_amplitude) = match resolved {
         Ok(x) => x,
         Err((status, why)) => {
             // The pre-strain may still be known (e.g. amplitude outside the table).
@@ -366,17 +372,12 @@ pub fn evaluate_occupant(
         cop.static_deflection_m,
     ];
     if let (Some(ex), Some(nodes)) = (&ctx.excitation, &mut scratch.nodes) {
-        // The amplitude iteration leaves the response of this very cushion at the nodes.
-        if !nodes_hold_response {
-            nodes.kernel.evaluate(
-                system.body(),
-                system.plate_mass_kg(),
-                system.cushion(),
-                &mut nodes.curve,
-            );
-        }
-        let c = &nodes.curve;
-        let seat = ex.seat_weighted_rms_from_transmissibility(&c.transmissibility_re, &c.transmissibility_im);
+        // The amplitude iteration's last pass over the nodes was this very cushion's.
+        let seat = match (seat_from_amplitude, system.cushion()) {
+            (Some(seat), _) => seat,
+            (None, Some(cushion)) => amplitude::strain_and_seat(system.body(), d.plate_mass_kg, cushion, ex, nodes).1,
+            (None, None) => ex.floor_weighted_rms_m_per_s2(),
+        };
         obj[4] = seat;
         obj[5] = seat / ex.floor_weighted_rms_m_per_s2();
     }
