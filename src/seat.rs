@@ -379,10 +379,7 @@ impl CurveKernel {
         ] {
             v.resize(n, 0.0);
         }
-        if self.body.as_ref() != Some(body) {
-            self.accumulate_body(body);
-            self.body = Some(body.clone());
-        }
+        self.set_body(body);
         match cushion {
             None => {
                 // Rigid seat: M = ms + A/B, T = 1.
@@ -406,33 +403,20 @@ impl CurveKernel {
                 }
             }
             Some(c) => {
-                let law = c.law;
-                if self.powers.as_ref().is_none_or(|p| p.alpha != law.alpha()) {
-                    self.powers = Some(FractionalPowers::new(&self.grid, law.alpha()));
-                }
+                self.set_powers(c.law.alpha());
                 let powers = self.powers.as_ref().expect("set above");
                 simd_dispatch!(coupled_pass(
                     &self.grid.omega_sq,
                     &powers.re,
                     &powers.im,
                     (&self.a_re, &self.a_im, &self.b_re, &self.b_im),
-                    CoupledConstants {
-                        plate_mass_kg,
-                        thickness_m: c.thickness_m,
-                        area_m2: c.contact_area_m2,
-                        k: law.k_pa(),
-                        b: law.b_s_alpha(),
-                        c1: law.c1_pa(),
-                        c2: law.c2_pa_s_alpha(),
-                    },
+                    CoupledConstants::new(plate_mass_kg, c),
                     out,
                 ));
             }
         }
     }
 
-    /// H = A/B: start from A = m0, B = 1, then per branch A ← A·d + n·B, B ← B·d with the branch
-    /// term's numerator n = m(1 + iωc/k) and denominator d = 1 − ω² m/k + iωc/k (both divided by k).
     /// The two quadrature sums of a cushion under an excitation, without storing the curve:
     /// (Σ w_strain·|1 − T|², Σ w_seat·|T|²) over the grid. With Q = B·S·P − ω²h·A·D,
     /// 1 − T = −ω²h·A·D / Q and T = B·S·P / Q, so each point needs |Q|² and no complex division.
@@ -446,35 +430,38 @@ impl CurveKernel {
         seat_weights: &[f64],
     ) -> (f64, f64) {
         assert!(strain_weights.len() == self.grid.len() && seat_weights.len() == self.grid.len());
-        if self.body.as_ref() != Some(body) {
-            self.accumulate_body(body);
-            self.body = Some(body.clone());
-        }
-        let law = cushion.law;
-        if self.powers.as_ref().is_none_or(|p| p.alpha != law.alpha()) {
-            self.powers = Some(FractionalPowers::new(&self.grid, law.alpha()));
-        }
+        self.set_body(body);
+        self.set_powers(cushion.law.alpha());
         let powers = self.powers.as_ref().expect("set above");
         simd_dispatch!(sums_pass(
             &self.grid.omega_sq,
             &powers.re,
             &powers.im,
             (&self.a_re, &self.a_im, &self.b_re, &self.b_im),
-            CoupledConstants {
-                plate_mass_kg: 0.0, // M is not needed for the sums
-                thickness_m: cushion.thickness_m,
-                area_m2: cushion.contact_area_m2,
-                k: law.k_pa(),
-                b: law.b_s_alpha(),
-                c1: law.c1_pa(),
-                c2: law.c2_pa_s_alpha(),
-            },
+            CoupledConstants::new(0.0, cushion), // M (and so the plate mass) is not needed
             (strain_weights, seat_weights),
             (&mut self.strain_terms, &mut self.seat_terms),
         ));
         (lane_sums(&self.strain_terms), lane_sums(&self.seat_terms))
     }
 
+    /// H = A/B of `body` in the buffers (kept while the same body is evaluated again).
+    fn set_body(&mut self, body: &ParallelBody) {
+        if self.body.as_ref() != Some(body) {
+            self.accumulate_body(body);
+            self.body = Some(body.clone());
+        }
+    }
+
+    /// (iω)^α over the grid in `self.powers` (kept while α does not change).
+    fn set_powers(&mut self, alpha: f64) {
+        if self.powers.as_ref().is_none_or(|p| p.alpha != alpha) {
+            self.powers = Some(FractionalPowers::new(&self.grid, alpha));
+        }
+    }
+
+    /// H = A/B: start from A = m0, B = 1, then per branch A ← A·d + n·B, B ← B·d with the branch
+    /// term's numerator n = m(1 + iωc/k) and denominator d = 1 − ω² m/k + iωc/k (both divided by k).
     fn accumulate_body(&mut self, body: &ParallelBody) {
         self.a_re.fill(body.frame_mass_kg());
         self.a_im.fill(0.0);
@@ -628,6 +615,60 @@ struct CoupledConstants {
     c2: f64,
 }
 
+impl CoupledConstants {
+    fn new(plate_mass_kg: f64, c: &Cushion) -> Self {
+        Self {
+            plate_mass_kg,
+            thickness_m: c.thickness_m,
+            area_m2: c.contact_area_m2,
+            k: c.law.k_pa(),
+            b: c.law.b_s_alpha(),
+            c1: c.law.c1_pa(),
+            c2: c.law.c2_pa_s_alpha(),
+        }
+    }
+}
+
+/// The closing step's products at one point (complex numbers as (re, im)).
+#[derive(Debug, Clone, Copy)]
+struct ClosingTerms {
+    /// S·P, P = k·D + C1 + C2·w, D = 1 + b·w, w = (iω)^α.
+    sp: (f64, f64),
+    /// ω²h·A·D.
+    ad: (f64, f64),
+    /// B·S·P.
+    bsp: (f64, f64),
+    /// Q = B·S·P − ω²h·A·D (M = ms + A·S·P/Q, T = B·S·P/Q).
+    q: (f64, f64),
+}
+
+/// [`ClosingTerms`] at one point, shared by [`coupled_pass`] and [`sums_pass`] (always inlined,
+/// so each SIMD variant compiles it with its own features).
+#[inline(always)]
+fn closing_terms(
+    omega_sq: f64,
+    (w_re, w_im): (f64, f64),
+    (a_re, a_im): (f64, f64),
+    (b_re, b_im): (f64, f64),
+    c: CoupledConstants,
+) -> ClosingTerms {
+    let d_re = 1.0 + c.b * w_re;
+    let d_im = c.b * w_im;
+    let sp_re = c.area_m2 * (c.k * d_re + c.c1 + c.c2 * w_re);
+    let sp_im = c.area_m2 * (c.k * d_im + c.c2 * w_im);
+    let s = omega_sq * c.thickness_m;
+    let ad_re = s * (a_re * d_re - a_im * d_im);
+    let ad_im = s * (a_re * d_im + a_im * d_re);
+    let bsp_re = b_re * sp_re - b_im * sp_im;
+    let bsp_im = b_re * sp_im + b_im * sp_re;
+    ClosingTerms {
+        sp: (sp_re, sp_im),
+        ad: (ad_re, ad_im),
+        bsp: (bsp_re, bsp_im),
+        q: (bsp_re - ad_re, bsp_im - ad_im),
+    }
+}
+
 /// The per-frequency closing step of the kernel: one complex reciprocal per point.
 #[inline(always)]
 fn coupled_pass(
@@ -646,20 +687,18 @@ fn coupled_pass(
     let t_re = &mut out.transmissibility_re[..n];
     let t_im = &mut out.transmissibility_im[..n];
     for i in 0..n {
-        // D = 1 + b w, P = k D + C1 + C2 w, SP = S·P
-        let d_re = 1.0 + c.b * w_re[i];
-        let d_im = c.b * w_im[i];
-        let sp_re = c.area_m2 * (c.k * d_re + c.c1 + c.c2 * w_re[i]);
-        let sp_im = c.area_m2 * (c.k * d_im + c.c2 * w_im[i]);
-        // A·D scaled by ω² h
-        let s = omega_sq[i] * c.thickness_m;
-        let ad_re = s * (a_re[i] * d_re - a_im[i] * d_im);
-        let ad_im = s * (a_re[i] * d_im + a_im[i] * d_re);
-        // B·SP
-        let bsp_re = b_re[i] * sp_re - b_im[i] * sp_im;
-        let bsp_im = b_re[i] * sp_im + b_im[i] * sp_re;
-        let q_re = bsp_re - ad_re;
-        let q_im = bsp_im - ad_im;
+        let ClosingTerms {
+            sp: (sp_re, sp_im),
+            bsp: (bsp_re, bsp_im),
+            q: (q_re, q_im),
+            ..
+        } = closing_terms(
+            omega_sq[i],
+            (w_re[i], w_im[i]),
+            (a_re[i], a_im[i]),
+            (b_re[i], b_im[i]),
+            c,
+        );
         let inv = 1.0 / (q_re * q_re + q_im * q_im);
         let (qi_re, qi_im) = (q_re * inv, -q_im * inv);
         // A·SP / Q
@@ -692,17 +731,18 @@ fn sums_pass(
     let (strain_weights, seat_weights) = (&strain_weights[..n], &seat_weights[..n]);
     let (strain_terms, seat_terms) = (&mut strain_terms[..n], &mut seat_terms[..n]);
     for i in 0..n {
-        let d_re = 1.0 + c.b * w_re[i];
-        let d_im = c.b * w_im[i];
-        let sp_re = c.area_m2 * (c.k * d_re + c.c1 + c.c2 * w_re[i]);
-        let sp_im = c.area_m2 * (c.k * d_im + c.c2 * w_im[i]);
-        let s = omega_sq[i] * c.thickness_m;
-        let ad_re = s * (a_re[i] * d_re - a_im[i] * d_im);
-        let ad_im = s * (a_re[i] * d_im + a_im[i] * d_re);
-        let bsp_re = b_re[i] * sp_re - b_im[i] * sp_im;
-        let bsp_im = b_re[i] * sp_im + b_im[i] * sp_re;
-        let q_re = bsp_re - ad_re;
-        let q_im = bsp_im - ad_im;
+        let ClosingTerms {
+            ad: (ad_re, ad_im),
+            bsp: (bsp_re, bsp_im),
+            q: (q_re, q_im),
+            ..
+        } = closing_terms(
+            omega_sq[i],
+            (w_re[i], w_im[i]),
+            (a_re[i], a_im[i]),
+            (b_re[i], b_im[i]),
+            c,
+        );
         let inv = 1.0 / (q_re * q_re + q_im * q_im);
         strain_terms[i] = strain_weights[i] * ((ad_re * ad_re + ad_im * ad_im) * inv);
         seat_terms[i] = seat_weights[i] * ((bsp_re * bsp_re + bsp_im * bsp_im) * inv);
