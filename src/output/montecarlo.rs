@@ -279,8 +279,8 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
 /// the default level 3 at less cost (zstd prepares smaller tables for every page). Part files are
 /// written with it too, so that joining them copies their compressed pages unchanged
 /// ([`concatenate`]).
-pub fn samples_compression() -> ParquetCompression {
-    ParquetCompression::Zstd(Some(
+pub fn samples_compression() -> polars_parquet::write::CompressionOptions {
+    polars_parquet::write::CompressionOptions::Zstd(Some(
         polars_parquet::write::ZstdLevel::try_new(1).expect("zstd has a level 1"),
     ))
 }
@@ -293,9 +293,8 @@ pub fn encode_part(
     branches: usize,
     meta: &[(String, String)],
 ) -> Result<Vec<u8>, String> {
-    let mut df = samples_frame(design, rows, branches).map_err(|e| format!("building the samples table: {e}"))?;
-    super::parquet::encode_parquet(&mut df, meta, samples_compression())
-        .map_err(|e| format!("encoding the samples: {e}"))
+    let df = samples_frame(design, rows, branches).map_err(|e| format!("building the samples table: {e}"))?;
+    super::parquet::encode_parquet(&df, meta, samples_compression()).map_err(|e| format!("encoding the samples: {e}"))
 }
 
 /// Concatenate Parquet files with the same schema into `path`, atomically: every row group of

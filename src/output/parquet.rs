@@ -66,18 +66,67 @@ pub fn write_parquet_atomic_with(
 
 /// `df` encoded as a Parquet file in memory, on the calling thread (no parallel column
 /// encoding: callers that run beside a compute pool use this so as not to oversubscribe it).
+///
+/// Floating-point columns are written Plain. polars' own writer first tries a dictionary for every
+/// numeric column, estimating its cardinality, which for sampled values (all distinct) is work
+/// thrown away; other columns keep polars' encodings (dictionaries for strings and integers).
+/// The Arrow schema is stored in the key-value metadata, as polars does, so readers get the same
+/// column types.
 pub fn encode_parquet(
-    df: &mut DataFrame,
+    df: &DataFrame,
     metadata: &[(String, String)],
-    compression: ParquetCompression,
+    compression: polars_parquet::write::CompressionOptions,
 ) -> PolarsResult<Vec<u8>> {
+    use polars_parquet::write::FallibleStreamingIterator as _;
+    use polars_parquet::write::{
+        DynIter, DynStreamingIterator, Encoding, FileWriter, KeyValue, StatisticsOptions, Version, WriteOptions,
+        array_to_columns, get_dtype_encoding, schema_to_metadata_key, to_parquet_schema,
+    };
+    let schema = df.schema().to_arrow(CompatLevel::newest());
+    let parquet_schema = to_parquet_schema(&schema)?;
+    let encodings: Vec<Vec<Encoding>> = schema
+        .iter_values()
+        .map(|f| match f.dtype {
+            ArrowDataType::Float64 | ArrowDataType::Float32 => vec![Encoding::Plain],
+            ref other => get_dtype_encoding(other),
+        })
+        .collect();
+    let options = WriteOptions {
+        statistics: StatisticsOptions::default(),
+        compression,
+        version: Version::V1,
+        data_page_size: None,
+    };
     let mut bytes = Vec::new();
-    let kv = (!metadata.is_empty()).then(|| KeyValueMetadata::from_static(metadata.to_vec()));
-    ParquetWriter::new(&mut bytes)
-        .with_compression(compression)
-        .with_key_value_metadata(kv)
-        .set_parallel(false)
-        .finish(df)?;
+    let mut writer = FileWriter::new_with_parquet_schema(&mut bytes, schema.clone(), parquet_schema.clone(), options);
+    for batch in df.iter_chunks(CompatLevel::newest(), false) {
+        if batch.is_empty() {
+            continue;
+        }
+        let mut columns = Vec::with_capacity(batch.columns().len());
+        for ((array, type_), encoding) in batch.columns().iter().zip(parquet_schema.fields()).zip(&encodings) {
+            for pages in array_to_columns(array, type_.clone(), options, encoding)? {
+                let compressed = polars_parquet::write::Compressor::new_from_vec(
+                    pages.map(|page| {
+                        page.map_err(|e| {
+                            polars_parquet::parquet::error::ParquetError::FeatureNotSupported(e.to_string())
+                        })
+                    }),
+                    options.compression,
+                    Vec::new(),
+                )
+                .map_err(PolarsError::from);
+                columns.push(Ok(DynStreamingIterator::new(compressed)));
+            }
+        }
+        writer.write(batch.len() as u64, DynIter::new(columns.into_iter()))?;
+    }
+    let mut key_value = vec![schema_to_metadata_key(&schema)];
+    key_value.extend(metadata.iter().map(|(k, v)| KeyValue {
+        key: k.clone(),
+        value: Some(v.clone()),
+    }));
+    writer.end(Some(key_value))?;
     Ok(bytes)
 }
 
