@@ -23,7 +23,7 @@
 
 use crate::body::ParallelBody;
 use crate::foam::{Foam, FoamError, OutsideTable};
-use crate::seat::{Curve, CurveKernel, Cushion, CushionInputs, CushionOperatingPoint, resolve_operating_point};
+use crate::seat::{CurveKernel, Cushion, CushionInputs, CushionOperatingPoint, resolve_operating_point};
 use crate::study::Excitation;
 
 /// Relative change of εa at which the iteration stops.
@@ -64,7 +64,6 @@ pub enum AmplitudeError {
 #[derive(Debug, Clone)]
 pub struct AmplitudeScratch {
     pub kernel: CurveKernel,
-    pub curve: Curve,
 }
 
 impl AmplitudeScratch {
@@ -74,7 +73,6 @@ impl AmplitudeScratch {
             kernel: CurveKernel::new(crate::seat::FrequencyGrid::from_frequencies(
                 excitation.nodes_hz().to_vec(),
             )),
-            curve: Curve::default(),
         }
     }
 }
@@ -82,20 +80,19 @@ impl AmplitudeScratch {
 /// The r.m.s. dynamic strain of a cushion under `excitation` ([`strain_and_seat`]).
 pub fn rms_strain(
     body: &ParallelBody,
-    plate_mass_kg: f64,
     cushion: &Cushion,
     excitation: &Excitation,
     scratch: &mut AmplitudeScratch,
 ) -> f64 {
-    strain_and_seat(body, plate_mass_kg, cushion, excitation, scratch).0
+    strain_and_seat(body, cushion, excitation, scratch).0
 }
 
 /// The r.m.s. dynamic strain of a cushion under `excitation` and the seat weighted r.m.s. a_wS
 /// (m/s²), from one pass over the excitation's nodes: εa = √(Σ d·|1 − T|²) / h and
-/// a_wS = √(Σ q·|T|²) ([`CurveKernel::strain_and_seat_sums`]). The plate mass does not enter T.
+/// a_wS = √(Σ q·|T|²) ([`CurveKernel::strain_and_seat_sums`]). T, and so both, do not depend on
+/// the plate mass.
 pub fn strain_and_seat(
     body: &ParallelBody,
-    _plate_mass_kg: f64,
     cushion: &Cushion,
     excitation: &Excitation,
     scratch: &mut AmplitudeScratch,
@@ -124,7 +121,6 @@ pub fn solve(
     inputs: &CushionInputs,
     policy: OutsideTable,
     body: &ParallelBody,
-    plate_mass_kg: f64,
     excitation: &Excitation,
     scratch: &mut AmplitudeScratch,
 ) -> Result<AmplitudeSolution, AmplitudeError> {
@@ -152,7 +148,7 @@ pub fn solve(
                 reason: e.to_string(),
             }
         })?;
-        let (g, seat) = strain_and_seat(body, plate_mass_kg, &cushion, excitation, scratch);
+        let (g, seat) = strain_and_seat(body, &cushion, excitation, scratch);
         if !(g.is_finite() && g > 0.0) {
             return Err(AmplitudeError::NotFinite { value: g });
         }
@@ -238,7 +234,6 @@ mod tests {
                 &inputs,
                 OutsideTable::Clamp,
                 &s.occupant.as_ref().unwrap().body,
-                case.plate_mass_kg,
                 ex,
                 &mut scratch,
             )
@@ -246,26 +241,14 @@ mod tests {
             let op = &sol.operating_point;
             // The returned amplitude reproduces itself through the response.
             let cushion = Cushion::new(d.thickness_m, d.contact_area_m2, op.constants).unwrap();
-            let g = rms_strain(
-                &s.occupant.as_ref().unwrap().body,
-                case.plate_mass_kg,
-                &cushion,
-                ex,
-                &mut scratch,
-            );
+            let g = rms_strain(&s.occupant.as_ref().unwrap().body, &cushion, ex, &mut scratch);
             assert!(
                 (g - op.strain_amplitude).abs() <= TOLERANCE * op.strain_amplitude,
                 "{g} vs {}",
                 op.strain_amplitude
             );
             // The a_wS of the same pass is the returned cushion's.
-            let (_, seat) = strain_and_seat(
-                &s.occupant.as_ref().unwrap().body,
-                case.plate_mass_kg,
-                &cushion,
-                ex,
-                &mut scratch,
-            );
+            let (_, seat) = strain_and_seat(&s.occupant.as_ref().unwrap().body, &cushion, ex, &mut scratch);
             assert_eq!(seat, sol.seat_weighted_rms_m_per_s2);
             assert!(op.pre_strain_auto);
             assert!(op.strain_amplitude > last, "amplitude must grow with the excitation");

@@ -104,7 +104,6 @@ fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, StudyError> 
                 &inputs,
                 study.outside_table,
                 &body,
-                case.plate_mass_kg,
                 excitation,
                 &mut scratch,
             )

@@ -299,27 +299,20 @@ pub fn evaluate_occupant(
         },
     };
     let resolved = match (ctx.spec.strain_amplitude, &ctx.excitation, &mut scratch.nodes) {
-        (Amplitude::Auto, Some(ex), Some(nodes)) => amplitude::solve(
-            ctx.foam,
-            load,
-            &inputs,
-            ctx.study.outside_table,
-            &body,
-            d.plate_mass_kg,
-            ex,
-            nodes,
-        )
-        .map(|s| {
-            (
-                s.operating_point,
-                s.iterations as u32,
-                Some(s.seat_weighted_rms_m_per_s2),
-            )
-        })
-        .map_err(|e| match e {
-            amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, f.to_string()),
-            other => (Status::Failed, other.to_string()),
-        }),
+        (Amplitude::Auto, Some(ex), Some(nodes)) => {
+            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, &body, ex, nodes)
+                .map(|s| {
+                    (
+                        s.operating_point,
+                        s.iterations as u32,
+                        Some(s.seat_weighted_rms_m_per_s2),
+                    )
+                })
+                .map_err(|e| match e {
+                    amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, f.to_string()),
+                    other => (Status::Failed, other.to_string()),
+                })
+        }
         _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
             .map(|o| (o, 0, None))
             .map_err(|e| (Status::Infeasible, e.to_string())),
@@ -375,7 +368,7 @@ pub fn evaluate_occupant(
         // The amplitude iteration's last pass over the nodes was this very cushion's.
         let seat = match (seat_from_amplitude, system.cushion()) {
             (Some(seat), _) => seat,
-            (None, Some(cushion)) => amplitude::strain_and_seat(system.body(), d.plate_mass_kg, cushion, ex, nodes).1,
+            (None, Some(cushion)) => amplitude::strain_and_seat(system.body(), cushion, ex, nodes).1,
             (None, None) => ex.floor_weighted_rms_m_per_s2(),
         };
         obj[4] = seat;
