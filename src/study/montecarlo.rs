@@ -184,9 +184,9 @@ pub struct DesignContext<'a> {
     pub excitation: Option<Excitation>,
     pub frequency_factor: f64,
     /// Start of every sample's amplitude iteration (`"auto"`): the converged amplitude of the
-    /// population's median occupant on this design, NaN when there is none. Only the number of
-    /// iterations depends on it, and it depends on the design alone, so results stay identical
-    /// for any thread count, order or sharding.
+    /// population's median occupant on this design, NaN when there is none. It changes the path
+    /// of the iteration, not its answer beyond the tolerance, and it depends on the design alone,
+    /// so results stay identical for any thread count, order or sharding.
     pub amplitude_start: f64,
 }
 
