@@ -828,16 +828,6 @@ fn decode_rows(
         .collect())
 }
 
-fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), AppError> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| output::OutputError::io(dir, e))?;
-    }
-    let tmp = output::parquet::temporary_path(path);
-    std::fs::write(&tmp, bytes).map_err(|e| output::OutputError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| output::OutputError::io(path, e))?;
-    Ok(())
-}
-
 fn run_sensitivity(study: &Study, dir: &Path, options: &RunOptions, started: Instant) -> Result<ExitCode, AppError> {
     use crate::study::montecarlo::OBJECTIVES;
     use crate::study::sensitivity;
@@ -899,7 +889,7 @@ fn run_sensitivity(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         }
         let c = progress.next_chunk;
         let out = sensitivity::evaluate_rows(study, chunk_rows(c)).map_err(AppError::Run)?;
-        write_bytes_atomic(&part(c), &encode_rows(&out))?;
+        output::parquet::write_bytes_atomic(&part(c), &encode_rows(&out), false)?;
         progress.next_chunk += 1;
         let text = serde_json::to_string(&progress).map_err(|e| AppError::Run(e.to_string()))?;
         output::parquet::write_text_atomic(&checkpoint, &text)?;
@@ -913,7 +903,11 @@ fn run_sensitivity(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     }
     if let Some((i, n)) = options.shard {
         let rows_dir = dir.join("rows");
-        write_bytes_atomic(&rows_dir.join(format!("part-{i}-of-{n}.bin")), &encode_rows(&all))?;
+        output::parquet::write_bytes_atomic(
+            &rows_dir.join(format!("part-{i}-of-{n}.bin")),
+            &encode_rows(&all),
+            false,
+        )?;
         let meta = SensitivityShard {
             study_sha256: study.source.sha256.clone(),
             study_path: study.source.path.display().to_string(),

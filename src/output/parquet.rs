@@ -33,16 +33,6 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 
 /// Write `df` to `path` as Parquet (zstd), with optional key-value metadata, atomically.
 pub fn write_parquet_atomic(path: &Path, df: &mut DataFrame, metadata: &[(String, String)]) -> Result<(), OutputError> {
-    write_parquet_atomic_with(path, df, metadata, ParquetCompression::Zstd(None))
-}
-
-/// [`write_parquet_atomic`] with a chosen compression (e.g. fast LZ4 for intermediate files).
-pub fn write_parquet_atomic_with(
-    path: &Path,
-    df: &mut DataFrame,
-    metadata: &[(String, String)],
-    compression: ParquetCompression,
-) -> Result<(), OutputError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
     }
@@ -51,7 +41,7 @@ pub fn write_parquet_atomic_with(
         let file = std::fs::File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
         let kv = (!metadata.is_empty()).then(|| KeyValueMetadata::from_static(metadata.to_vec()));
         ParquetWriter::new(&file)
-            .with_compression(compression)
+            .with_compression(ParquetCompression::Zstd(None))
             .with_key_value_metadata(kv)
             .finish(df)
             .map_err(|e| OutputError::io(path, e))?;

@@ -141,17 +141,6 @@ impl Excitation {
         self.weighted_psd_weights.iter().sum::<f64>().sqrt()
     }
 
-    /// Seat weighted r.m.s. a_wS (m/s²) from |T|² at [`Excitation::nodes_hz`] (one dot product).
-    pub fn seat_weighted_rms_fast(&self, transmissibility_sq: &[f64]) -> f64 {
-        debug_assert_eq!(transmissibility_sq.len(), self.weighted_psd_weights.len());
-        self.weighted_psd_weights
-            .iter()
-            .zip(transmissibility_sq)
-            .map(|(q, t)| q * t)
-            .sum::<f64>()
-            .sqrt()
-    }
-
     /// SEAT, comfort band and eVDV from |T|² at [`Excitation::nodes_hz`].
     pub fn metrics(&self, transmissibility_sq: &[f64]) -> Result<ExcitationMetrics, crate::iso2631::IsoError> {
         let value = seat_value(&self.spectrum, self.weighting, &self.grid, transmissibility_sq)?;
@@ -380,7 +369,9 @@ cushion = false
             let ones = vec![1.0; e.nodes_hz().len()];
             let m = e.metrics(&ones).unwrap();
             assert!((m.value.seat - 1.0).abs() < 1e-12, "{ex}: {}", m.value.seat);
-            assert!((e.seat_weighted_rms_fast(&ones) - e.floor_weighted_rms_m_per_s2()).abs() < 1e-12);
+            // The hot path's weights give a_wS = a_wP when |T| = 1.
+            let hot: f64 = e.seat_weights().iter().sum::<f64>().sqrt();
+            assert!((hot - e.floor_weighted_rms_m_per_s2()).abs() < 1e-12);
         }
     }
 

@@ -68,8 +68,8 @@ pub struct Population {
     /// Measured subjects resampled by bootstrap (uniformly, with replacement); when set, the
     /// distributions above hold the subjects' medians and are not sampled.
     pub subjects: Option<Vec<OccupantSample>>,
-    /// The inputs' truncation ranges [F(min), F(max)], computed on first use.
-    pub truncation: Truncation,
+    /// What every draw shares (truncation ranges, random inputs, medians), computed on first use.
+    pub prepared: Prepared,
     /// Every occupant of a small population, drawn once for studies that evaluate the same
     /// occupants on many designs (DOE, Pareto search); see [`Population::sample_shared`].
     pub shared: SharedSamples,
@@ -91,9 +91,9 @@ impl PartialEq for SharedSamples {
 /// A lazily computed cache that takes no part in comparisons: what every draw of a population
 /// shares (the inputs' truncation ranges, which inputs are random, every input's median).
 #[derive(Debug, Clone, Default)]
-pub struct Truncation(std::sync::OnceLock<PreparedInputs>);
+pub struct Prepared(std::sync::OnceLock<PreparedInputs>);
 
-/// See [`Truncation`].
+/// See [`Prepared`].
 #[derive(Debug, Clone)]
 pub struct PreparedInputs {
     /// [F(min), F(max)] per input.
@@ -104,7 +104,7 @@ pub struct PreparedInputs {
     medians: Vec<f64>,
 }
 
-impl Truncation {
+impl Prepared {
     fn get_or_init(&self, inputs: &[&Distribution]) -> &PreparedInputs {
         self.0.get_or_init(|| PreparedInputs {
             ranges: inputs.iter().map(|d| d.u_range()).collect(),
@@ -114,7 +114,7 @@ impl Truncation {
     }
 }
 
-impl PartialEq for Truncation {
+impl PartialEq for Prepared {
     fn eq(&self, _: &Self) -> bool {
         true
     }
@@ -197,7 +197,7 @@ impl Population {
             return subjects[rng.random_range(0..subjects.len())].clone();
         }
         let inputs = self.inputs();
-        let prepared = self.truncation.get_or_init(&inputs);
+        let prepared = self.prepared.get_or_init(&inputs);
         let random = &prepared.random;
         let xi: Vec<f64> = random.iter().map(|_| StandardNormal.sample(&mut rng)).collect();
         let z: Vec<f64> = match &self.cholesky {
@@ -455,7 +455,7 @@ impl Checker<'_> {
             cholesky: None,
             softening: None,
             subjects: None,
-            truncation: Truncation::default(),
+            prepared: Prepared::default(),
             shared: SharedSamples::default(),
         };
         if let Some(c) = &raw.correlation {
@@ -654,7 +654,7 @@ impl Checker<'_> {
             cholesky: None,
             softening: None,
             subjects: Some(subjects),
-            truncation: Truncation::default(),
+            prepared: Prepared::default(),
             shared: SharedSamples::default(),
         };
         self.softening(raw, at, &mut population)?;
@@ -702,7 +702,7 @@ mod tests {
             cholesky: None,
             softening: None,
             subjects: None,
-            truncation: Truncation::default(),
+            prepared: Prepared::default(),
             shared: SharedSamples::default(),
         };
         if correlated {
