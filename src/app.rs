@@ -312,30 +312,64 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     let part_path = |g: u64| parts_dir.join(format!("part-{g:08}.parquet"));
     let mut context: Option<(usize, DesignContext)> = None;
     // Block k + 1 is evaluated on the rayon pool while, beside it in the same pool (rayon::join),
-    // block k is folded into the statistics and encoded as its part file and checkpoint; an I/O
-    // thread, which mostly waits on the disk, then stores the part and, after it, the checkpoint
-    // (so a checkpoint never names a missing part). The compute threads never wait for the
-    // bookkeeping, and the process never runs more busy threads than the pool has.
+    // block k is folded into the statistics and encoded as its part file (and, when one is due,
+    // the checkpoint); an I/O thread, which mostly waits on the disk, then stores the part and,
+    // after it, the checkpoint (so a checkpoint never names a missing part). The compute threads
+    // never wait for the bookkeeping, and the process never runs more busy threads than the pool
+    // has. A checkpoint is written at most every CHECKPOINT_INTERVAL and always after the last
+    // block evaluated (at the end or on an interrupt): a run killed outright loses at most that
+    // much work, and a study of many designs does not serialise its statistics after every block.
     struct Stored {
         part: Option<(PathBuf, Vec<u8>)>,
-        checkpoint_text: String,
+        checkpoint_text: Option<String>,
     }
+    const CHECKPOINT_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
+    let mut last_checkpoint = Instant::now();
     let mut stopped = false;
+    let mut samples: Option<output::montecarlo::SamplesAppender> = None;
     let mut next_block = progress.next_block;
     std::thread::scope(|scope| -> Result<(), AppError> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Stored>(2);
-        let io = scope.spawn(move || -> Result<(), AppError> {
-            for stored in rx {
-                if let Some((path, bytes)) = stored.part {
-                    output::parquet::write_bytes_atomic(&path, &bytes, true)?;
+        let resumed_at = progress.next_block.max(range.start);
+        let samples_path = &samples_path;
+        let io = scope.spawn(
+            move || -> Result<Option<output::montecarlo::SamplesAppender>, AppError> {
+                // samples.parquet grows with the parts: first those stored before a resume, then each
+                // new part right after it is stored.
+                let mut samples = match spec.write_samples {
+                    true => Some(output::montecarlo::SamplesAppender::new(samples_path)?),
+                    false => None,
+                };
+                if let Some(samples) = &mut samples {
+                    for g in range.start..resumed_at {
+                        let path = part_path(g);
+                        let bytes = std::fs::read(&path).map_err(|e| {
+                            AppError::Run(format!(
+                                "--resume: {}: {e} (a part named by the checkpoint)",
+                                path.display()
+                            ))
+                        })?;
+                        samples.append(&path, bytes)?;
+                    }
                 }
-                output::parquet::write_text_atomic(checkpoint, &stored.checkpoint_text)?;
-            }
-            Ok(())
-        });
+                for stored in rx {
+                    if let Some((path, bytes)) = stored.part {
+                        output::parquet::write_bytes_atomic(&path, &bytes, true)?;
+                        if let Some(samples) = &mut samples {
+                            samples.append(&path, bytes)?;
+                        }
+                    }
+                    if let Some(text) = &stored.checkpoint_text {
+                        output::parquet::write_text_atomic(checkpoint, text)?;
+                    }
+                }
+                Ok(samples)
+            },
+        );
         // Fold an evaluated block into `progress` and encode what is to be stored.
         let book = |progress: &mut MonteCarloProgress,
-                    (block, rows): (montecarlo::Block, Vec<montecarlo::SampleRow>)|
+                    (block, rows): (montecarlo::Block, Vec<montecarlo::SampleRow>),
+                    checkpoint_due: bool|
          -> Result<Stored, AppError> {
             montecarlo::accumulate(
                 &mut progress.summaries[block.design],
@@ -350,8 +384,9 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
             } else {
                 None
             };
-            let checkpoint_text =
-                serde_json::to_string(&*progress).map_err(|e| AppError::Run(format!("checkpoint: {e}")))?;
+            let checkpoint_text = checkpoint_due
+                .then(|| serde_json::to_string(&*progress).map_err(|e| AppError::Run(format!("checkpoint: {e}"))))
+                .transpose()?;
             Ok(Stored { part, checkpoint_text })
         };
         let mut outcome = Ok(());
@@ -373,9 +408,13 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
             }
             let ctx = &context.as_ref().expect("set above").1;
             let previous = evaluated.take();
+            let checkpoint_due = previous.is_some() && last_checkpoint.elapsed() >= CHECKPOINT_INTERVAL;
+            if checkpoint_due {
+                last_checkpoint = Instant::now();
+            }
             let (rows, stored) = rayon::join(
                 || montecarlo::evaluate_block(ctx, block.start..block.end),
-                || previous.map(|p| book(&mut progress, p)).transpose(),
+                || previous.map(|p| book(&mut progress, p, checkpoint_due)).transpose(),
             );
             let stored = match stored {
                 Ok(s) => s,
@@ -397,7 +436,7 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         if let Some(last) = evaluated.take()
             && outcome.is_ok()
         {
-            match book(&mut progress, last) {
+            match book(&mut progress, last, true) {
                 Ok(stored) => {
                     let _ = tx.send(stored);
                 }
@@ -406,7 +445,8 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         }
         drop(tx);
         let written = io.join().map_err(|_| AppError::Run("the I/O thread panicked".into()))?;
-        outcome.and(written)
+        samples = outcome.and(written)?;
+        Ok(())
     })?;
     if stopped {
         bar.abandon();
@@ -420,9 +460,8 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     }
     bar.finish_and_clear();
     let mut written = Vec::new();
-    if spec.write_samples {
-        let parts: Vec<PathBuf> = range.clone().map(part_path).collect();
-        output::montecarlo::concatenate(&parts, &samples_path)?;
+    if let Some(samples) = samples {
+        samples.finish()?;
         written.push(samples_path.clone());
     }
     let result = montecarlo::MonteCarloResult {

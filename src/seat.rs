@@ -134,6 +134,38 @@ impl<B: BodyModel> SeatSystem<B> {
         (h * t + self.plate_mass_kg, t)
     }
 
+    /// (|M(ω)|², |T(ω)|²), what the peak search maximises, in the batch kernel's algebra: with
+    /// H = A/B ([`BodyModel::apparent_mass_fraction`]), P = k·D + C1 + C2·w, D = 1 + b·w,
+    /// w = (iω)^α and Q = B·S·P − ω²h·A·D, M = (ms·Q + A·S·P)/Q and T = B·S·P/Q, so each
+    /// magnitude costs one real division and no complex one. Equal to [`SeatSystem::response`]'s
+    /// magnitudes to rounding (a test checks 1e-12).
+    pub fn response_sq(&self, omega_rad_s: f64) -> (f64, f64) {
+        let (a, b) = self.body.apparent_mass_fraction(omega_rad_s);
+        match &self.cushion {
+            None => ((a + b * self.plate_mass_kg).norm_sqr() / b.norm_sqr(), 1.0),
+            Some(c) => {
+                let w = c.law.power(omega_rad_s);
+                let t = closing_terms(
+                    omega_rad_s * omega_rad_s,
+                    (w.re, w.im),
+                    (a.re, a.im),
+                    (b.re, b.im),
+                    CoupledConstants::new(self.plate_mass_kg, c),
+                );
+                let (q, sp, bsp) = (
+                    Complex64::new(t.q.0, t.q.1),
+                    Complex64::new(t.sp.0, t.sp.1),
+                    Complex64::new(t.bsp.0, t.bsp.1),
+                );
+                let q_sq = q.norm_sqr();
+                (
+                    (q * self.plate_mass_kg + a * sp).norm_sqr() / q_sq,
+                    bsp.norm_sqr() / q_sq,
+                )
+            }
+        }
+    }
+
     /// Apparent mass M(ω) in kg (Eq. 13).
     pub fn apparent_mass_kg(&self, omega_rad_s: f64) -> Complex64 {
         self.response(omega_rad_s).0
@@ -346,6 +378,9 @@ pub struct CurveKernel {
     /// Per-point terms of [`CurveKernel::strain_and_seat_sums`].
     strain_terms: Vec<f64>,
     seat_terms: Vec<f64>,
+    /// |M|² and |T|² of [`CurveKernel::magnitudes_sq`].
+    m_sq: Vec<f64>,
+    t_sq: Vec<f64>,
 }
 
 impl CurveKernel {
@@ -361,6 +396,8 @@ impl CurveKernel {
             b_im: vec![0.0; n],
             strain_terms: vec![0.0; n],
             seat_terms: vec![0.0; n],
+            m_sq: vec![0.0; n],
+            t_sq: vec![0.0; n],
         }
     }
 
@@ -417,6 +454,43 @@ impl CurveKernel {
         }
     }
 
+    /// |M|² and |T|² of `body` on `plate_mass_kg` and `cushion` over the grid, for a caller that
+    /// needs only the peaks: the arithmetic of [`CurveKernel::evaluate`] followed by re² + im², so
+    /// the same bits, but in one pass that keeps H = A/B, M and T in registers (for bodies of up to
+    /// four branches; others go through [`CurveKernel::evaluate`]).
+    pub fn magnitudes_sq(&mut self, body: &ParallelBody, plate_mass_kg: f64, cushion: &Cushion) -> (&[f64], &[f64]) {
+        self.set_powers(cushion.law.alpha());
+        let c = CoupledConstants::new(plate_mass_kg, cushion);
+        let branches = body.branches();
+        let m0 = body.frame_mass_kg();
+        let powers = self.powers.as_ref().expect("set above");
+        let (w, w2, p_re, p_im) = (&self.grid.omega_rad_s, &self.grid.omega_sq, &powers.re, &powers.im);
+        let out = (&mut self.m_sq[..], &mut self.t_sq[..]);
+        macro_rules! fused {
+            ($n:literal) => {{
+                let t: [BranchTerms; $n] = std::array::from_fn(|p| BranchTerms::of(&branches[p]));
+                simd_dispatch!(magnitudes_pass(w, w2, (p_re, p_im), (m0, &t), c, out))
+            }};
+        }
+        match branches.len() {
+            0 => fused!(0),
+            1 => fused!(1),
+            2 => fused!(2),
+            3 => fused!(3),
+            4 => fused!(4),
+            _ => {
+                let mut curve = Curve::default();
+                self.evaluate(body, plate_mass_kg, Some(cushion), &mut curve);
+                for i in 0..curve.len() {
+                    let sq = |re: &[f64], im: &[f64]| re[i] * re[i] + im[i] * im[i];
+                    self.m_sq[i] = sq(&curve.apparent_mass_re_kg, &curve.apparent_mass_im_kg);
+                    self.t_sq[i] = sq(&curve.transmissibility_re, &curve.transmissibility_im);
+                }
+            }
+        }
+        (&self.m_sq, &self.t_sq)
+    }
+
     /// The two quadrature sums of a cushion under an excitation, without storing the curve:
     /// (Σ w_strain·|1 − T|², Σ w_seat·|T|²) over the grid. With Q = B·S·P − ω²h·A·D,
     /// 1 − T = −ω²h·A·D / Q and T = B·S·P / Q, so each point needs |Q|² and no complex division.
@@ -449,7 +523,11 @@ impl CurveKernel {
     fn set_body(&mut self, body: &ParallelBody) {
         if self.body.as_ref() != Some(body) {
             self.accumulate_body(body);
-            self.body = Some(body.clone());
+            // Into the kept body's allocation (one body per sample: no allocation per sample).
+            match &mut self.body {
+                Some(kept) => kept.clone_from(body),
+                None => self.body = Some(body.clone()),
+            }
         }
     }
 
@@ -468,12 +546,7 @@ impl CurveKernel {
         self.b_re.fill(1.0);
         self.b_im.fill(0.0);
         for br in body.branches() {
-            let m = br.mass_kg();
-            let branch = BranchTerms {
-                mass_kg: m,
-                m_over_k: m / br.stiffness_n_per_m(),
-                c_over_k: br.damping_n_s_per_m() / br.stiffness_n_per_m(),
-            };
+            let branch = BranchTerms::of(br);
             simd_dispatch!(branch_pass(
                 &self.grid.omega_rad_s,
                 &self.grid.omega_sq,
@@ -565,6 +638,21 @@ mod simd {
                 pub unsafe fn argmax_sq_in(re: &[f64], im: &[f64]) -> (usize, f64) {
                     super::super::argmax_sq_in(re, im)
                 }
+                #[target_feature(enable = $features)]
+                pub unsafe fn magnitudes_pass<const N: usize>(
+                    omega: &[f64],
+                    omega_sq: &[f64],
+                    w: (&[f64], &[f64]),
+                    body: (f64, &[BranchTerms; N]),
+                    c: CoupledConstants,
+                    out: (&mut [f64], &mut [f64]),
+                ) {
+                    super::super::magnitudes_pass::<N>(omega, omega_sq, w, body, c, out)
+                }
+                #[target_feature(enable = $features)]
+                pub unsafe fn argmax_in(x: &[f64]) -> (usize, f64) {
+                    super::super::argmax_in(x)
+                }
             }
         };
     }
@@ -580,6 +668,91 @@ struct BranchTerms {
     c_over_k: f64,
 }
 
+impl BranchTerms {
+    fn of(br: &crate::body::Branch) -> Self {
+        let m = br.mass_kg();
+        Self {
+            mass_kg: m,
+            m_over_k: m / br.stiffness_n_per_m(),
+            c_over_k: br.damping_n_s_per_m() / br.stiffness_n_per_m(),
+        }
+    }
+}
+
+/// [`branch_pass`]'s update at one point: (A, B) ← (A·d + n·B, B·d).
+#[inline(always)]
+fn branch_step(
+    omega: f64,
+    omega_sq: f64,
+    (a_r, a_i, b_r, b_i): (f64, f64, f64, f64),
+    t: BranchTerms,
+) -> (f64, f64, f64, f64) {
+    let d_re = 1.0 - omega_sq * t.m_over_k;
+    let d_im = omega * t.c_over_k;
+    let n_re = t.mass_kg;
+    let n_im = t.mass_kg * d_im;
+    (
+        a_r * d_re - a_i * d_im + n_re * b_r - n_im * b_i,
+        a_r * d_im + a_i * d_re + n_re * b_i + n_im * b_r,
+        b_r * d_re - b_i * d_im,
+        b_r * d_im + b_i * d_re,
+    )
+}
+
+/// [`coupled_pass`]'s M and T at one point, as ((M re, M im), (T re, T im)).
+#[inline(always)]
+fn closing_step(
+    omega_sq: f64,
+    w: (f64, f64),
+    (a_re, a_im): (f64, f64),
+    b: (f64, f64),
+    c: CoupledConstants,
+) -> ((f64, f64), (f64, f64)) {
+    let ClosingTerms {
+        sp: (sp_re, sp_im),
+        bsp: (bsp_re, bsp_im),
+        q: (q_re, q_im),
+        ..
+    } = closing_terms(omega_sq, w, (a_re, a_im), b, c);
+    let inv = 1.0 / (q_re * q_re + q_im * q_im);
+    let (qi_re, qi_im) = (q_re * inv, -q_im * inv);
+    // A·SP / Q
+    let asp_re = a_re * sp_re - a_im * sp_im;
+    let asp_im = a_re * sp_im + a_im * sp_re;
+    (
+        (
+            c.plate_mass_kg + asp_re * qi_re - asp_im * qi_im,
+            asp_re * qi_im + asp_im * qi_re,
+        ),
+        (bsp_re * qi_re - bsp_im * qi_im, bsp_re * qi_im + bsp_im * qi_re),
+    )
+}
+
+/// [`branch_pass`] over every branch, then [`coupled_pass`], then re² + im² of M and T, per
+/// point in registers (the same operations in the same order, so the same bits).
+#[inline(always)]
+fn magnitudes_pass<const N: usize>(
+    omega: &[f64],
+    omega_sq: &[f64],
+    (w_re, w_im): (&[f64], &[f64]),
+    (frame_mass_kg, branches): (f64, &[BranchTerms; N]),
+    c: CoupledConstants,
+    (m_sq, t_sq): (&mut [f64], &mut [f64]),
+) {
+    let n = omega.len();
+    let (omega, omega_sq, w_re, w_im) = (&omega[..n], &omega_sq[..n], &w_re[..n], &w_im[..n]);
+    let (m_sq, t_sq) = (&mut m_sq[..n], &mut t_sq[..n]);
+    for i in 0..n {
+        let mut ab = (frame_mass_kg, 0.0, 1.0, 0.0);
+        for t in branches {
+            ab = branch_step(omega[i], omega_sq[i], ab, *t);
+        }
+        let ((m_re, m_im), (t_re, t_im)) = closing_step(omega_sq[i], (w_re[i], w_im[i]), (ab.0, ab.1), (ab.2, ab.3), c);
+        m_sq[i] = m_re * m_re + m_im * m_im;
+        t_sq[i] = t_re * t_re + t_im * t_im;
+    }
+}
+
 /// A ← A·d + n·B, B ← B·d over the grid, with n = m(1 + iωc/k), d = 1 − ω² m/k + iωc/k.
 #[inline(always)]
 fn branch_pass(
@@ -592,15 +765,8 @@ fn branch_pass(
     let (omega, omega_sq) = (&omega[..n], &omega_sq[..n]);
     let (a_re, a_im, b_re, b_im) = (&mut a_re[..n], &mut a_im[..n], &mut b_re[..n], &mut b_im[..n]);
     for i in 0..n {
-        let d_re = 1.0 - omega_sq[i] * t.m_over_k;
-        let d_im = omega[i] * t.c_over_k;
-        let n_re = t.mass_kg;
-        let n_im = t.mass_kg * d_im;
-        let (a_r, a_i, b_r, b_i) = (a_re[i], a_im[i], b_re[i], b_im[i]);
-        a_re[i] = a_r * d_re - a_i * d_im + n_re * b_r - n_im * b_i;
-        a_im[i] = a_r * d_im + a_i * d_re + n_re * b_i + n_im * b_r;
-        b_re[i] = b_r * d_re - b_i * d_im;
-        b_im[i] = b_r * d_im + b_i * d_re;
+        (a_re[i], a_im[i], b_re[i], b_im[i]) =
+            branch_step(omega[i], omega_sq[i], (a_re[i], a_im[i], b_re[i], b_im[i]), t);
     }
 }
 
@@ -687,27 +853,13 @@ fn coupled_pass(
     let t_re = &mut out.transmissibility_re[..n];
     let t_im = &mut out.transmissibility_im[..n];
     for i in 0..n {
-        let ClosingTerms {
-            sp: (sp_re, sp_im),
-            bsp: (bsp_re, bsp_im),
-            q: (q_re, q_im),
-            ..
-        } = closing_terms(
+        ((m_re[i], m_im[i]), (t_re[i], t_im[i])) = closing_step(
             omega_sq[i],
             (w_re[i], w_im[i]),
             (a_re[i], a_im[i]),
             (b_re[i], b_im[i]),
             c,
         );
-        let inv = 1.0 / (q_re * q_re + q_im * q_im);
-        let (qi_re, qi_im) = (q_re * inv, -q_im * inv);
-        // A·SP / Q
-        let asp_re = a_re[i] * sp_re - a_im[i] * sp_im;
-        let asp_im = a_re[i] * sp_im + a_im[i] * sp_re;
-        m_re[i] = c.plate_mass_kg + asp_re * qi_re - asp_im * qi_im;
-        m_im[i] = asp_re * qi_im + asp_im * qi_re;
-        t_re[i] = bsp_re * qi_re - bsp_im * qi_im;
-        t_im[i] = bsp_re * qi_im + bsp_im * qi_re;
     }
 }
 
@@ -866,6 +1018,43 @@ fn argmax_sq_in(re: &[f64], im: &[f64]) -> (usize, f64) {
     (j, if n > 0 { sq(j) } else { f64::NAN })
 }
 
+/// Index and value of the largest element (the first on ties; NaN never wins), in the widest
+/// compiled variant this CPU runs.
+fn argmax(x: &[f64]) -> (usize, f64) {
+    simd_dispatch!(argmax_in(x))
+}
+
+/// See [`argmax`]: eight interleaved running maxima with their positions (independent
+/// comparisons and selects that vectorise; on a tie a lane keeps its earlier position), then the
+/// best lane, the earliest position among equal values.
+#[inline(always)]
+fn argmax_in(x: &[f64]) -> (usize, f64) {
+    let (x8, tail) = x.as_chunks::<8>();
+    let mut best = [f64::NEG_INFINITY; 8];
+    let mut at = [0u64; 8];
+    for (k, v) in x8.iter().enumerate() {
+        for l in 0..8 {
+            let bigger = v[l] > best[l];
+            best[l] = if bigger { v[l] } else { best[l] };
+            at[l] = if bigger { (8 * k + l) as u64 } else { at[l] };
+        }
+    }
+    let (mut value, mut index) = (f64::NEG_INFINITY, usize::MAX);
+    let lanes = best.iter().zip(&at).map(|(&v, &i)| (v, i as usize));
+    let rest = tail.iter().enumerate().map(|(j, &v)| (v, x.len() - tail.len() + j));
+    for (v, i) in lanes.chain(rest) {
+        if v > value || (v == value && i < index && v > f64::NEG_INFINITY) {
+            (value, index) = (v, i);
+        }
+    }
+    if index == usize::MAX {
+        // Nothing above −∞: the first value that is not NaN, if any.
+        let j = x.iter().position(|v| !v.is_nan()).unwrap_or(0);
+        return (j, x.get(j).copied().unwrap_or(f64::NAN));
+    }
+    (index, value)
+}
+
 /// Maximum of `f` on [lo, hi] by Brent's method (R. P. Brent, *Algorithms for Minimization
 /// without Derivatives*, 1973, ch. 5): successive parabolic interpolation through the best three
 /// points, with a golden-section step whenever the parabola is not trusted, so it never does worse
@@ -1014,32 +1203,62 @@ impl Response {
     /// Locate the peaks of |M| and |T| of `system` from its curve on `grid`.
     pub fn locate<B: BodyModel>(system: &SeatSystem<B>, grid: &FrequencyGrid, curve: &Curve) -> Self {
         // Search on squared magnitudes (monotone in |·|, no square roots in the loop).
-        let f_hz = grid.frequency_hz();
-        let neighbours = |re: &[f64], im: &[f64], i: usize, v: f64| {
+        let neighbours = |re: &[f64], im: &[f64], (i, v): (usize, f64)| {
             let sq = |j: usize| re[j] * re[j] + im[j] * im[j];
             let last = re.len() - 1;
-            (sq(i.saturating_sub(1)), v, sq((i + 1).min(last)))
+            (i, (sq(i.saturating_sub(1)), v, sq((i + 1).min(last))))
         };
-        let (i, v) = argmax_sq(&curve.apparent_mass_re_kg, &curve.apparent_mass_im_kg);
-        let values = neighbours(&curve.apparent_mass_re_kg, &curve.apparent_mass_im_kg, i, v);
+        let m = neighbours(
+            &curve.apparent_mass_re_kg,
+            &curve.apparent_mass_im_kg,
+            argmax_sq(&curve.apparent_mass_re_kg, &curve.apparent_mass_im_kg),
+        );
+        let t = system.cushion().is_some().then(|| {
+            neighbours(
+                &curve.transmissibility_re,
+                &curve.transmissibility_im,
+                argmax_sq(&curve.transmissibility_re, &curve.transmissibility_im),
+            )
+        });
+        Self::refine(system, grid.frequency_hz(), m, t)
+    }
+
+    /// [`Response::locate`] from the squared magnitudes |M|² and |T|² on `grid`
+    /// ([`CurveKernel::magnitudes_sq`]) of a system with a cushion.
+    pub fn locate_sq<B: BodyModel>(system: &SeatSystem<B>, grid: &FrequencyGrid, m_sq: &[f64], t_sq: &[f64]) -> Self {
+        let neighbours = |x: &[f64]| {
+            let (i, v) = argmax(x);
+            (i, (x[i.saturating_sub(1)], v, x[(i + 1).min(x.len() - 1)]))
+        };
+        let t = system.cushion().is_some().then(|| neighbours(t_sq));
+        Self::refine(system, grid.frequency_hz(), neighbours(m_sq), t)
+    }
+
+    /// Refine the grid maxima (index, squared values at i − 1, i, i + 1) of |M| and, with a
+    /// cushion, |T|.
+    fn refine<B: BodyModel>(
+        system: &SeatSystem<B>,
+        f_hz: &[f64],
+        (i, values): (usize, (f64, f64, f64)),
+        transmissibility: Option<(usize, (f64, f64, f64))>,
+    ) -> Self {
         let mut apparent_mass = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| {
-            system.apparent_mass_kg(2.0 * PI * f).norm_sqr()
+            system.response_sq(2.0 * PI * f).0
         });
         apparent_mass.value = apparent_mass.value.sqrt();
-        let transmissibility = if system.cushion().is_none() {
-            Peak {
+        let transmissibility = match transmissibility {
+            None => Peak {
                 frequency_hz: f_hz[0],
                 value: 1.0,
                 at_grid_edge: false,
+            },
+            Some((i, values)) => {
+                let mut p = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| {
+                    system.response_sq(2.0 * PI * f).1
+                });
+                p.value = p.value.sqrt();
+                p
             }
-        } else {
-            let (i, v) = argmax_sq(&curve.transmissibility_re, &curve.transmissibility_im);
-            let values = neighbours(&curve.transmissibility_re, &curve.transmissibility_im, i, v);
-            let mut p = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| {
-                system.transmissibility(2.0 * PI * f).norm_sqr()
-            });
-            p.value = p.value.sqrt();
-            p
         };
         Self {
             apparent_mass,
@@ -1055,6 +1274,29 @@ mod tests {
     use approx::assert_relative_eq;
 
     proptest::proptest! {
+        /// The lane-wise arg-max finds what a plain scan finds: the first largest value.
+        #[test]
+        fn argmax_is_the_first_largest(
+            x in proptest::collection::vec(proptest::prop_oneof![
+                proptest::strategy::Strategy::prop_map(-3i32..4, f64::from),
+                proptest::num::f64::NORMAL,
+                proptest::strategy::Just(f64::NAN),
+                proptest::strategy::Just(f64::NEG_INFINITY),
+            ], 0..70)
+        ) {
+            let mut expect = (0, x.first().copied().unwrap_or(f64::NAN));
+            let mut found = false;
+            for (j, &v) in x.iter().enumerate() {
+                if v > expect.1 || (!found && !v.is_nan()) {
+                    expect = (j, v);
+                    found = true;
+                }
+            }
+            let got = argmax(&x);
+            proptest::prop_assert_eq!(got.0, expect.0);
+            proptest::prop_assert!(got.1 == expect.1 || (got.1.is_nan() && expect.1.is_nan()), "{x:?}: {got:?} vs {expect:?}");
+        }
+
         /// The interleaved maximum finds what a plain scan finds: the first largest re² + im².
         #[test]
         fn argmax_sq_is_the_first_largest(
@@ -1139,6 +1381,10 @@ mod tests {
                 assert!((curve.apparent_mass_im_kg[i] - m.im).abs() <= tol, "M im at {w}");
                 assert!((curve.transmissibility_re[i] - t.re).abs() <= 1e-12 * t.norm());
                 assert!((curve.transmissibility_im[i] - t.im).abs() <= 1e-12 * t.norm());
+                // The peak search's squared magnitudes.
+                let (m_sq, t_sq) = system.response_sq(w);
+                assert!((m_sq - m.norm_sqr()).abs() <= 1e-12 * m.norm_sqr(), "|M|² at {w}");
+                assert!((t_sq - t.norm_sqr()).abs() <= 1e-12 * t.norm_sqr(), "|T|² at {w}");
             }
         }
     }

@@ -63,6 +63,50 @@ fn samples_are_identical_for_one_and_two_threads_and_across_runs() {
     assert_ne!(fingerprint(&one), fingerprint(&three));
 }
 
+/// The grid pass that keeps no curve (the one Monte Carlo runs use) gives the objectives of the
+/// one that does, bit for bit, for bodies of one to five branches (five takes the general path).
+#[test]
+fn objectives_without_the_curve_equal_those_with_it() {
+    use montecarlo::{DesignContext, Scratch, evaluate_sample};
+    let base = small_population(40);
+    let extra = |p: usize| {
+        format!(
+            "[[population.branch]]\nmass_fraction = {{ distribution = \"uniform\", min = 0.01, max = 0.02 }}\n\
+             frequency_hz = {{ distribution = \"uniform\", min = {lo}, max = {hi} }}\n\
+             damping_ratio = {{ distribution = \"uniform\", min = 0.2, max = 0.4 }}\n\n",
+            lo = 14.0 + 2.0 * p as f64,
+            hi = 15.0 + 2.0 * p as f64
+        )
+    };
+    for branches in 1..=5usize {
+        let mut text = base.clone();
+        if branches == 1 {
+            // Drop the second branch (the correlation names only branch 1).
+            let (head, rest) = text.split_once("[[population.branch]]").unwrap();
+            let (first, rest) = rest.split_once("[[population.branch]]").unwrap();
+            let (_, tail) = rest.split_once("[population.correlation]").unwrap();
+            text = format!("{head}[[population.branch]]{first}[population.correlation]{tail}");
+        }
+        for p in 2..branches {
+            text = text.replace(
+                "[population.correlation]",
+                &format!("{}[population.correlation]", extra(p)),
+            );
+        }
+        let study = load(&text);
+        let spec = study.monte_carlo.as_ref().unwrap();
+        assert_eq!(spec.population.branches.len(), branches);
+        let ctx = DesignContext::new(&study, &spec.designs[0]).unwrap();
+        let (mut with, mut without) = (Scratch::new(&ctx), Scratch::without_curve(&ctx));
+        for i in 0..40 {
+            let a = evaluate_sample(&ctx, i, &mut with);
+            let b = evaluate_sample(&ctx, i, &mut without);
+            assert!(a.objectives[0].is_finite(), "{branches} branches, sample {i}: {a:?}");
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{branches} branches, sample {i}");
+        }
+    }
+}
+
 fn seatopt(args: &[&str], threads: &str) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_seatopt"))
         .args(args)

@@ -21,6 +21,13 @@ pub trait BodyModel {
 
     /// Static mass carried by the seat, H(0), in kg.
     fn static_mass_kg(&self) -> f64;
+
+    /// H(ω) as a fraction (A, B) with H = A/B, for callers that combine it further without
+    /// dividing (the peak search of [`crate::seat::SeatSystem::response_sq`]). The default is
+    /// (H, 1).
+    fn apparent_mass_fraction(&self, omega_rad_s: f64) -> (Complex64, Complex64) {
+        (self.apparent_mass_kg(omega_rad_s), Complex64::new(1.0, 0.0))
+    }
 }
 
 /// A body parameter that breaks a physical rule.

@@ -106,10 +106,25 @@ impl BranchSpec {
 }
 
 /// Frame mass plus parallel branches (Eq. 1). Immutable once built.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct ParallelBody {
     frame_mass_kg: f64,
     branches: Vec<Branch>,
+}
+
+impl Clone for ParallelBody {
+    fn clone(&self) -> Self {
+        Self {
+            frame_mass_kg: self.frame_mass_kg,
+            branches: self.branches.clone(),
+        }
+    }
+
+    /// Reuses this body's branch vector.
+    fn clone_from(&mut self, source: &Self) {
+        self.frame_mass_kg = source.frame_mass_kg;
+        self.branches.clone_from(&source.branches);
+    }
 }
 
 impl ParallelBody {
@@ -146,12 +161,45 @@ impl BodyModel for ParallelBody {
     fn static_mass_kg(&self) -> f64 {
         self.frame_mass_kg + self.branches.iter().map(|b| b.mass_kg).sum::<f64>()
     }
+
+    /// A = m0, B = 1, then per branch A ← A·d + n·B, B ← B·d with n = m (k + iωc) and
+    /// d = k − m ω² + iωc: H = A/B with no division.
+    fn apparent_mass_fraction(&self, omega_rad_s: f64) -> (Complex64, Complex64) {
+        let w = omega_rad_s;
+        self.branches.iter().fold(
+            (Complex64::new(self.frame_mass_kg, 0.0), Complex64::new(1.0, 0.0)),
+            |(a, b), br| {
+                let d = Complex64::new(br.stiffness_n_per_m - br.mass_kg * w * w, w * br.damping_n_s_per_m);
+                let n = Complex64::new(br.mass_kg * br.stiffness_n_per_m, br.mass_kg * w * br.damping_n_s_per_m);
+                (a * d + n * b, b * d)
+            },
+        )
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn the_fraction_is_the_apparent_mass() {
+        let body = ParallelBody::new(
+            8.0,
+            vec![
+                Branch::modal(42.0, 5.0, 0.40).unwrap(),
+                Branch::modal(12.0, 10.5, 0.3).unwrap(),
+            ],
+        )
+        .unwrap();
+        for f in [0.0, 0.5, 4.9, 11.0, 80.0] {
+            let w = 2.0 * PI * f;
+            let (a, b) = body.apparent_mass_fraction(w);
+            let h = body.apparent_mass_kg(w);
+            assert_relative_eq!((a / b).re, h.re, max_relative = 1e-13);
+            assert_relative_eq!((a / b).im, h.im, max_relative = 1e-13, epsilon = 1e-12);
+        }
+    }
 
     /// model.md §4: branch 1 m = 42 kg, f = 5 Hz, ζ = 0.40 gives k = 41452.3 N/m, c = 1055.58 N·s/m.
     #[test]

@@ -28,6 +28,24 @@ pub struct FractionalZener {
     phase: (f64, f64),
 }
 
+/// (cos απ/2, sin απ/2), the phase of (iω)^α. The last α is remembered per thread: a study
+/// builds a law for every sample and amplitude step, nearly always with the same α.
+fn phase(alpha: f64) -> (f64, f64) {
+    thread_local! {
+        static LAST: std::cell::Cell<(f64, (f64, f64))> = const { std::cell::Cell::new((f64::NAN, (f64::NAN, f64::NAN))) };
+    }
+    LAST.with(|last| {
+        let (a, p) = last.get();
+        if a == alpha {
+            return p;
+        }
+        let angle = alpha * FRAC_PI_2;
+        let p = (angle.cos(), angle.sin());
+        last.set((alpha, p));
+        p
+    })
+}
+
 impl FractionalZener {
     /// Constants checked against the admissibility rules; the error names the broken rule and the
     /// offending value(s).
@@ -67,14 +85,13 @@ impl FractionalZener {
                 ),
             );
         }
-        let angle = alpha * FRAC_PI_2;
         Ok(Self {
             k_pa,
             alpha,
             b_s_alpha,
             c1_pa,
             c2_pa_s_alpha,
-            phase: (angle.cos(), angle.sin()),
+            phase: phase(alpha),
         })
     }
 
@@ -129,8 +146,14 @@ impl FractionalZener {
     /// computes the same value as [`FractionalZener::fractional_power`] with one `powf` and no
     /// trigonometry.
     pub fn modulus_pa(&self, omega_rad_s: f64) -> Complex64 {
+        self.modulus_from_power(self.power(omega_rad_s))
+    }
+
+    /// (iω)^α of this law's α, with its kept phase (one `powf`).
+    #[inline]
+    pub fn power(&self, omega_rad_s: f64) -> Complex64 {
         let r = omega_rad_s.powf(self.alpha);
-        self.modulus_from_power(Complex64::new(r * self.phase.0, r * self.phase.1))
+        Complex64::new(r * self.phase.0, r * self.phase.1)
     }
 
     /// Storage modulus G'(ω) = Re G, Pa.

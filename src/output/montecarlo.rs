@@ -278,7 +278,7 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
 /// Compression of `samples.parquet`: zstd at level 1, which on these tables compresses as well as
 /// the default level 3 at less cost (zstd prepares smaller tables for every page). Part files are
 /// written with it too, so that joining them copies their compressed pages unchanged
-/// ([`concatenate`]).
+/// ([`SamplesAppender`]).
 pub fn samples_compression() -> polars_parquet::write::CompressionOptions {
     polars_parquet::write::CompressionOptions::Zstd(Some(
         polars_parquet::write::ZstdLevel::try_new(1).expect("zstd has a level 1"),
@@ -294,87 +294,133 @@ pub fn encode_part(
     meta: &[(String, String)],
 ) -> Result<Vec<u8>, String> {
     let df = samples_frame(design, rows, branches).map_err(|e| format!("building the samples table: {e}"))?;
-    super::parquet::encode_parquet(&df, meta, samples_compression()).map_err(|e| format!("encoding the samples: {e}"))
+    super::parquet::encode_parquet(&df, meta, samples_compression(), true)
+        .map_err(|e| format!("encoding the samples: {e}"))
 }
 
-/// Concatenate Parquet files with the same schema into `path`, atomically: every row group of
-/// every input, in order, with its compressed pages copied byte for byte (nothing is decoded or
-/// re-encoded), and the key-value metadata of the first input (which holds the Arrow schema that
-/// polars and pyarrow read the column types from). Memory holds one input file at a time.
-pub fn concatenate(parts: &[PathBuf], path: &Path) -> Result<(), OutputError> {
-    use polars_parquet::parquet::read::{get_page_iterator, read_metadata};
-    use polars_parquet::parquet::write::{DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions};
-    use std::io::{BufWriter, Cursor};
+/// A Parquet file assembled from Parquet files with the same schema, appended one at a time:
+/// every row group of every input, in order, with its compressed pages copied byte for byte
+/// (nothing is decoded or re-encoded), and the key-value metadata of the first input (which holds
+/// the Arrow schema that polars and pyarrow read the column types from). It is written to a
+/// hidden sibling of its path (`.NAME.partial`), renamed into place by
+/// [`SamplesAppender::finish`], and removed if it is dropped unfinished. The Monte Carlo driver
+/// appends each part as soon as it is stored, so samples.parquet is complete when the last block
+/// is.
+pub struct SamplesAppender {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<polars_parquet::parquet::write::FileWriter<std::io::BufWriter<File>>>,
+    /// A second handle on the file, to flush what is written so far to disk after every append
+    /// (so that [`SamplesAppender::finish`] has little left to wait for).
+    file: Option<File>,
+    key_value: Option<Vec<polars_parquet::parquet::metadata::KeyValue>>,
+}
 
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
+impl SamplesAppender {
+    /// Start `path` (its folder is created).
+    pub fn new(path: &Path) -> Result<Self, OutputError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
+        }
+        // A fixed name, not a per-process one: a run killed outright leaves it behind, and the next
+        // run (resumed or not) starts it afresh instead of leaving one more.
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Ok(Self {
+            path: path.to_owned(),
+            tmp: path.with_file_name(format!(".{name}.partial")),
+            writer: None,
+            file: None,
+            key_value: None,
+        })
     }
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut writer: Option<FileWriter<BufWriter<File>>> = None;
-        let mut key_value = None;
-        for part in parts {
-            let bytes = std::fs::read(part).map_err(|e| OutputError::io(part, e))?;
-            let buffer = polars_buffer::Buffer::from(bytes);
-            let metadata = read_metadata(&mut Cursor::new(buffer.clone())).map_err(|e| OutputError::io(part, e))?;
-            let writer = match &mut writer {
-                Some(w) => {
-                    if w.schema().columns().len() != metadata.schema().columns().len()
-                        || w.schema().fields() != metadata.schema().fields()
-                    {
-                        return Err(OutputError::io(part, "its schema differs from the first part's"));
-                    }
-                    w
+
+    /// Append the row groups of one Parquet file given as its bytes (`part` names it in errors).
+    pub fn append(&mut self, part: &Path, bytes: Vec<u8>) -> Result<(), OutputError> {
+        use polars_parquet::parquet::read::{get_page_iterator, read_metadata};
+        use polars_parquet::parquet::write::{DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions};
+        use std::io::{BufWriter, Cursor};
+        let buffer = polars_buffer::Buffer::from(bytes);
+        let metadata = read_metadata(&mut Cursor::new(buffer.clone())).map_err(|e| OutputError::io(part, e))?;
+        let writer = match &mut self.writer {
+            Some(w) => {
+                if w.schema().columns().len() != metadata.schema().columns().len()
+                    || w.schema().fields() != metadata.schema().fields()
+                {
+                    return Err(OutputError::io(part, "its schema differs from the first part's"));
                 }
-                None => {
-                    key_value = metadata.key_value_metadata().clone();
-                    let out = File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
-                    let options = WriteOptions {
-                        write_statistics: true,
-                        version: Version::V1,
-                    };
-                    writer.insert(FileWriter::new(
-                        BufWriter::new(out),
-                        metadata.schema().clone(),
-                        options,
-                        Some("seatopt (polars-parquet)".to_owned()),
-                    ))
-                }
-            };
-            for group in &metadata.row_groups {
-                let columns: Vec<_> = group
-                    .parquet_columns()
-                    .iter()
-                    .map(|column| {
-                        get_page_iterator(column, Cursor::new(buffer.clone()), Vec::new(), usize::MAX).map(|pages| {
-                            DynStreamingIterator::new(OwnedPages {
-                                pages,
-                                current: None,
-                                flat: column.descriptor().descriptor.max_rep_level == 0,
-                            })
+                w
+            }
+            None => {
+                self.key_value = metadata.key_value_metadata().clone();
+                let out = File::create(&self.tmp).map_err(|e| OutputError::io(&self.tmp, e))?;
+                self.file = Some(out.try_clone().map_err(|e| OutputError::io(&self.tmp, e))?);
+                let options = WriteOptions {
+                    write_statistics: true,
+                    version: Version::V1,
+                };
+                self.writer.insert(FileWriter::new(
+                    BufWriter::new(out),
+                    metadata.schema().clone(),
+                    options,
+                    Some("seatopt (polars-parquet)".to_owned()),
+                ))
+            }
+        };
+        for group in &metadata.row_groups {
+            let columns: Vec<_> = group
+                .parquet_columns()
+                .iter()
+                .map(|column| {
+                    get_page_iterator(column, Cursor::new(buffer.clone()), Vec::new(), usize::MAX).map(|pages| {
+                        DynStreamingIterator::new(OwnedPages {
+                            pages,
+                            current: None,
+                            flat: column.descriptor().descriptor.max_rep_level == 0,
                         })
                     })
-                    .collect();
-                writer
-                    .write(group.num_rows() as u64, DynIter::new(columns.into_iter()))
-                    .map_err(|e| OutputError::io(part, e))?;
-            }
+                })
+                .collect();
+            writer
+                .write(group.num_rows() as u64, DynIter::new(columns.into_iter()))
+                .map_err(|e| OutputError::io(part, e))?;
         }
-        let Some(mut w) = writer else {
-            return Err(OutputError::io(path, "no parts to concatenate"));
-        };
-        w.end(key_value).map_err(|e| OutputError::io(path, e))?;
-        let file = w
-            .into_inner()
-            .into_inner()
-            .map_err(|e| OutputError::io(&tmp, e.error()))?;
-        file.sync_all().map_err(|e| OutputError::io(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| OutputError::io(path, e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+        if let Some(file) = &self.file {
+            file.sync_data().map_err(|e| OutputError::io(&self.tmp, e))?;
+        }
+        Ok(())
     }
-    result
+
+    /// Write the footer, flush to disk and rename the file into place.
+    pub fn finish(mut self) -> Result<(), OutputError> {
+        let Some(mut w) = self.writer.take() else {
+            return Err(OutputError::io(&self.path, "no parts to concatenate"));
+        };
+        let result = (|| {
+            w.end(self.key_value.take())
+                .map_err(|e| OutputError::io(&self.path, e))?;
+            let file = w
+                .into_inner()
+                .into_inner()
+                .map_err(|e| OutputError::io(&self.tmp, e.error()))?;
+            file.sync_all().map_err(|e| OutputError::io(&self.tmp, e))?;
+            std::fs::rename(&self.tmp, &self.path).map_err(|e| OutputError::io(&self.path, e))
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        result
+    }
+}
+
+impl Drop for SamplesAppender {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// The pages of one column chunk as the writer takes them (a fallible streaming iterator that

@@ -31,28 +31,23 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-/// Write `df` to `path` as Parquet (zstd), with optional key-value metadata, atomically.
+/// Write `df` to `path` as Parquet (zstd level 3), with optional key-value metadata, atomically
+/// and flushed to disk ([`encode_parquet`], then [`write_bytes_atomic`]).
 pub fn write_parquet_atomic(path: &Path, df: &mut DataFrame, metadata: &[(String, String)]) -> Result<(), OutputError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-    }
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let file = std::fs::File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
-        let kv = (!metadata.is_empty()).then(|| KeyValueMetadata::from_static(metadata.to_vec()));
-        ParquetWriter::new(&file)
-            .with_compression(ParquetCompression::Zstd(None))
-            .with_key_value_metadata(kv)
-            .finish(df)
-            .map_err(|e| OutputError::io(path, e))?;
-        file.sync_all().map_err(|e| OutputError::io(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| OutputError::io(path, e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    let level = polars_parquet::write::ZstdLevel::try_new(3).expect("zstd has a level 3");
+    df.align_chunks();
+    let bytes = encode_parquet(
+        df,
+        metadata,
+        polars_parquet::write::CompressionOptions::Zstd(Some(level)),
+        false,
+    )
+    .map_err(|e| OutputError::io(path, e))?;
+    write_bytes_atomic(path, &bytes, true)
 }
+
+/// Rows per row group of [`encode_parquet`] (polars' own default).
+pub const ROW_GROUP_ROWS: usize = 512 * 512;
 
 /// `df` encoded as a Parquet file in memory, on the calling thread (no parallel column
 /// encoding: callers that run beside a compute pool use this so as not to oversubscribe it).
@@ -62,12 +57,17 @@ pub fn write_parquet_atomic(path: &Path, df: &mut DataFrame, metadata: &[(String
 /// thrown away; other columns keep polars' encodings (dictionaries for strings and integers).
 /// The Arrow schema is stored in the key-value metadata, as polars does, so readers get the same
 /// column types.
+///
+/// With `raw_varying_floats`, a floating-point column chunk whose values are not all equal is
+/// stored uncompressed (the codec is chosen per column chunk). On sampled values zstd saves about
+/// 7 % of their bytes for three quarters of the encoding time; constant columns (a design's
+/// variables, repeated on every row) and every other type are still compressed.
 pub fn encode_parquet(
     df: &DataFrame,
     metadata: &[(String, String)],
     compression: polars_parquet::write::CompressionOptions,
+    raw_varying_floats: bool,
 ) -> PolarsResult<Vec<u8>> {
-    use polars_parquet::write::FallibleStreamingIterator as _;
     use polars_parquet::write::{
         DynIter, DynStreamingIterator, Encoding, FileWriter, KeyValue, StatisticsOptions, Version, WriteOptions,
         array_to_columns, get_dtype_encoding, schema_to_metadata_key, to_parquet_schema,
@@ -87,37 +87,166 @@ pub fn encode_parquet(
         version: Version::V1,
         data_page_size: None,
     };
-    let mut bytes = Vec::new();
-    let mut writer = FileWriter::new_with_parquet_schema(&mut bytes, schema.clone(), parquet_schema.clone(), options);
-    for batch in df.iter_chunks(CompatLevel::newest(), false) {
-        if batch.is_empty() {
-            continue;
-        }
+    // Every page is encoded and compressed first, so that the file's buffer is allocated once at
+    // its final size.
+    let mut groups = Vec::new();
+    let batches = (0..df.height().max(1)).step_by(ROW_GROUP_ROWS).flat_map(|start| {
+        df.slice(start as i64, ROW_GROUP_ROWS)
+            .iter_chunks(CompatLevel::newest(), false)
+            .collect::<Vec<_>>()
+    });
+    let mut size = 0;
+    for batch in batches.filter(|b| !b.is_empty()) {
         let mut columns = Vec::with_capacity(batch.columns().len());
         for ((array, type_), encoding) in batch.columns().iter().zip(parquet_schema.fields()).zip(&encodings) {
+            let compression = if raw_varying_floats && varying_floats(array.as_ref()) {
+                polars_parquet::write::CompressionOptions::Uncompressed
+            } else {
+                compression
+            };
             for pages in array_to_columns(array, type_.clone(), options, encoding)? {
-                let compressed = polars_parquet::write::Compressor::new_from_vec(
-                    pages.map(|page| {
-                        page.map_err(|e| {
-                            polars_parquet::parquet::error::ParquetError::FeatureNotSupported(e.to_string())
-                        })
-                    }),
-                    options.compression,
-                    Vec::new(),
-                )
-                .map_err(PolarsError::from);
-                columns.push(Ok(DynStreamingIterator::new(compressed)));
+                let compressed = pages
+                    .map(|page| compress_page(page?, compression))
+                    .collect::<PolarsResult<Vec<_>>>()?;
+                size += compressed.iter().map(compressed_len).sum::<usize>();
+                columns.push(compressed);
             }
         }
-        writer.write(batch.len() as u64, DynIter::new(columns.into_iter()))?;
+        groups.push((batch.len() as u64, columns));
     }
     let mut key_value = vec![schema_to_metadata_key(&schema)];
     key_value.extend(metadata.iter().map(|(k, v)| KeyValue {
         key: k.clone(),
         value: Some(v.clone()),
     }));
+    // Page headers, column and row-group metadata: a few hundred bytes per column chunk.
+    let footer: usize = key_value
+        .iter()
+        .map(|kv| kv.key.len() + kv.value.as_ref().map_or(0, String::len))
+        .sum::<usize>()
+        + groups.iter().map(|(_, c)| 512 * c.len()).sum::<usize>();
+    let mut bytes = Vec::with_capacity(size + footer + 16384);
+    let mut writer = FileWriter::new_with_parquet_schema(&mut bytes, schema.clone(), parquet_schema.clone(), options);
+    for (rows, columns) in groups {
+        let columns = columns
+            .into_iter()
+            .map(|pages| Ok(DynStreamingIterator::new(PageList::new(pages))));
+        writer.write(rows, DynIter::new(columns))?;
+    }
     writer.end(Some(key_value))?;
     Ok(bytes)
+}
+
+/// A Float64 array whose values (nulls aside) are not all bitwise equal.
+fn varying_floats(array: &dyn polars_arrow::array::Array) -> bool {
+    use polars_arrow::array::PrimitiveArray;
+    let Some(a) = array.as_any().downcast_ref::<PrimitiveArray<f64>>() else {
+        return false;
+    };
+    let mut values = a.iter().flatten().map(|v| v.to_bits());
+    match values.next() {
+        Some(first) => values.any(|v| v != first),
+        None => false,
+    }
+}
+
+/// One page compressed as `compression` says. zstd goes through one compression context per
+/// thread, kept between pages (polars-parquet's own path creates and zeroes a fresh context for
+/// every page, which on the samples' many small pages cost more than the compression itself); the
+/// frames are the same.
+fn compress_page(
+    page: polars_parquet::parquet::page::Page,
+    compression: polars_parquet::write::CompressionOptions,
+) -> PolarsResult<polars_parquet::parquet::page::CompressedPage> {
+    use polars_parquet::parquet::CowBuffer;
+    use polars_parquet::parquet::compression::Compression;
+    use polars_parquet::parquet::page::{CompressedDataPage, CompressedDictPage, CompressedPage, DataPageHeader, Page};
+    use polars_parquet::write::CompressionOptions;
+    let CompressionOptions::Zstd(level) = compression else {
+        return Ok(polars_parquet::parquet::write::compress(page, Vec::new(), compression)?);
+    };
+    let level = level
+        .map(|l| l.compression_level())
+        .unwrap_or(zstd::DEFAULT_COMPRESSION_LEVEL);
+    thread_local! {
+        static ZSTD: std::cell::RefCell<Option<(i32, zstd::bulk::Compressor<'static>)>> =
+            const { std::cell::RefCell::new(None) };
+    }
+    let zstd = |input: &[u8]| -> PolarsResult<Vec<u8>> {
+        ZSTD.with_borrow_mut(|slot| {
+            if slot.as_ref().is_none_or(|(l, _)| *l != level) {
+                let c = zstd::bulk::Compressor::new(level).map_err(|e| polars_err!(ComputeError: "zstd: {e}"))?;
+                *slot = Some((level, c));
+            }
+            let (_, c) = slot.as_mut().expect("set above");
+            c.compress(input).map_err(|e| polars_err!(ComputeError: "zstd: {e}"))
+        })
+    };
+    Ok(match page {
+        Page::Data(page) => {
+            if !matches!(page.header(), DataPageHeader::V1(_)) {
+                return Ok(polars_parquet::parquet::write::compress(
+                    Page::Data(page),
+                    Vec::new(),
+                    compression,
+                )?);
+            }
+            let num_rows = page.num_rows.expect("a page being written knows its rows");
+            CompressedPage::Data(CompressedDataPage::new(
+                page.header().clone(),
+                CowBuffer::Owned(zstd(page.buffer())?),
+                Compression::Zstd,
+                page.buffer().len(),
+                page.descriptor.clone(),
+                num_rows,
+            ))
+        }
+        Page::Dict(page) => CompressedPage::Dict(CompressedDictPage::new(
+            CowBuffer::Owned(zstd(&page.buffer)?),
+            Compression::Zstd,
+            page.buffer.len(),
+            page.num_values,
+            page.is_sorted,
+        )),
+    })
+}
+
+/// Bytes of a compressed data page's data (dictionary pages, small, are left to the slack).
+fn compressed_len(page: &polars_parquet::parquet::page::CompressedPage) -> usize {
+    use polars_parquet::parquet::page::CompressedPage;
+    match page {
+        CompressedPage::Data(p) => p.compressed_size(),
+        CompressedPage::Dict(_) => 0,
+    }
+}
+
+/// Compressed pages handed to the writer one at a time (the fallible streaming iterator it takes).
+struct PageList {
+    pages: std::vec::IntoIter<polars_parquet::parquet::page::CompressedPage>,
+    current: Option<polars_parquet::parquet::page::CompressedPage>,
+}
+
+impl PageList {
+    fn new(pages: Vec<polars_parquet::parquet::page::CompressedPage>) -> Self {
+        Self {
+            pages: pages.into_iter(),
+            current: None,
+        }
+    }
+}
+
+impl polars_parquet::parquet::FallibleStreamingIterator for PageList {
+    type Item = polars_parquet::parquet::page::CompressedPage;
+    type Error = PolarsError;
+
+    fn advance(&mut self) -> Result<(), Self::Error> {
+        self.current = self.pages.next();
+        Ok(())
+    }
+
+    fn get(&self) -> Option<&Self::Item> {
+        self.current.as_ref()
+    }
 }
 
 /// Write bytes to `path` atomically (a temporary sibling renamed into place), flushed to disk
@@ -158,6 +287,74 @@ pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), OutputError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The zstd path with a kept context writes the same file bytes as polars-parquet's own.
+    #[test]
+    fn kept_zstd_context_compresses_like_polars_parquet() {
+        use polars_parquet::write::{
+            CompressionOptions, DynIter, DynStreamingIterator, Encoding, FileWriter, StatisticsOptions, Version,
+            WriteOptions, ZstdLevel, array_to_columns, to_parquet_schema,
+        };
+        let n = 5000;
+        let df = DataFrame::new(
+            n,
+            vec![
+                Column::new(
+                    "x".into(),
+                    (0..n).map(|i| (i as f64 * 0.37).sin()).collect::<Vec<f64>>(),
+                ),
+                Column::new(
+                    "s".into(),
+                    (0..n).map(|i| ["ok", "infeasible"][i % 3 / 2]).collect::<Vec<_>>(),
+                ),
+            ],
+        )
+        .unwrap();
+        let schema = df.schema().to_arrow(CompatLevel::newest());
+        let parquet_schema = to_parquet_schema(&schema).unwrap();
+        for level in [1, 3] {
+            let compression = CompressionOptions::Zstd(Some(ZstdLevel::try_new(level).unwrap()));
+            let options = WriteOptions {
+                statistics: StatisticsOptions::default(),
+                compression,
+                version: Version::V1,
+                data_page_size: Some(4096),
+            };
+            let file = |ours: bool| -> Vec<u8> {
+                let batch = df.iter_chunks(CompatLevel::newest(), false).next().unwrap();
+                let mut columns = Vec::new();
+                for ((array, type_), encoding) in batch
+                    .columns()
+                    .iter()
+                    .zip(parquet_schema.fields())
+                    .zip([vec![Encoding::Plain], vec![Encoding::RleDictionary]])
+                {
+                    let pages: Vec<_> = array_to_columns(array, type_.clone(), options, &encoding)
+                        .unwrap()
+                        .into_iter()
+                        .flatten()
+                        .map(|p| {
+                            let p = p.unwrap();
+                            if ours {
+                                compress_page(p, compression).unwrap()
+                            } else {
+                                polars_parquet::parquet::write::compress(p, Vec::new(), compression).unwrap()
+                            }
+                        })
+                        .collect();
+                    assert!(pages.len() > 1, "several pages per column");
+                    columns.push(Ok(DynStreamingIterator::new(PageList::new(pages))));
+                }
+                let mut bytes = Vec::new();
+                let mut w =
+                    FileWriter::new_with_parquet_schema(&mut bytes, schema.clone(), parquet_schema.clone(), options);
+                w.write(n as u64, DynIter::new(columns.into_iter())).unwrap();
+                w.end(None).unwrap();
+                bytes
+            };
+            assert_eq!(file(true), file(false), "zstd level {level}");
+        }
+    }
 
     #[test]
     fn writes_readable_parquet_with_metadata_and_leaves_no_temporary() {

@@ -13,10 +13,10 @@
 //!   first / above the last point it holds the end value, unless `min` / `max` are given, which
 //!   become the 0th / 100th percentiles.
 //!
-//! Φ is computed from `erfc` (libm); Φ⁻¹ starts from Abramowitz & Stegun 26.2.23 and is polished
-//! by two Halley steps on Φ, which brings it to about 1e-15 absolute in z.
+//! Φ is computed from `erfc` (libm); Φ⁻¹ by Wichura's AS 241 ([`normal_quantile`]), about 1e-16
+//! relative.
 
-use std::f64::consts::{PI, SQRT_2};
+use std::f64::consts::SQRT_2;
 
 /// A sampled (or fixed) input.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,7 +117,11 @@ pub fn normal_cdf(z: f64) -> f64 {
     0.5 * libm::erfc(-z / SQRT_2)
 }
 
-/// Standard normal quantile Φ⁻¹(p), p ∈ (0, 1).
+/// Standard normal quantile Φ⁻¹(p), p ∈ (0, 1), by M. J. Wichura's algorithm AS 241 (PPND16,
+/// *Applied Statistics* 37(3), 1988, 477–484): a rational function of degree 7 in each of three
+/// regions (|p − ½| ≤ 0.425, then r = √(−ln min(p, 1 − p)) ≤ 5 and > 5), relative error about
+/// 1e-16. No iteration, no erfc: one logarithm and one square root in the tails.
+#[allow(clippy::excessive_precision)] // the coefficients as published, 20 digits
 pub fn normal_quantile(p: f64) -> f64 {
     if p <= 0.0 {
         return f64::NEG_INFINITY;
@@ -125,28 +129,102 @@ pub fn normal_quantile(p: f64) -> f64 {
     if p >= 1.0 {
         return f64::INFINITY;
     }
-    let q = p.min(1.0 - p);
-    let t = (-2.0 * q.ln()).sqrt();
-    // Abramowitz & Stegun 26.2.23 (|error| < 4.5e-4).
-    let mut x = t
-        - (2.515_517 + 0.802_853 * t + 0.010_328 * t * t)
-            / (1.0 + 1.432_788 * t + 0.189_269 * t * t + 0.001_308 * t * t * t);
-    if p < 0.5 {
-        x = -x;
+    // Coefficients of AS 241, lowest degree first (the denominators' constant terms are 1).
+    const A: [f64; 8] = [
+        3.387_132_872_796_366_608,
+        1.331_416_678_917_843_774_5e2,
+        1.971_590_950_306_551_442_7e3,
+        1.373_169_376_550_946_112_5e4,
+        4.592_195_393_154_987_145_7e4,
+        6.726_577_092_700_870_085_3e4,
+        3.343_057_558_358_812_810_5e4,
+        2.509_080_928_730_122_672_7e3,
+    ];
+    const B: [f64; 8] = [
+        1.0,
+        4.231_333_070_160_091_125_2e1,
+        6.871_870_074_920_579_083e2,
+        5.394_196_021_424_751_107_7e3,
+        2.121_379_430_158_659_586_7e4,
+        3.930_789_580_009_271_061e4,
+        2.872_908_573_572_194_267_4e4,
+        5.226_495_278_852_854_561e3,
+    ];
+    const C: [f64; 8] = [
+        1.423_437_110_749_683_577_34,
+        4.630_337_846_156_545_295_9,
+        5.769_497_221_460_691_405_5,
+        3.647_848_324_763_204_605_04,
+        1.270_458_252_452_368_382_58,
+        2.417_807_251_774_506_117_7e-1,
+        2.272_384_498_926_918_458_33e-2,
+        7.745_450_142_783_414_076_4e-4,
+    ];
+    const D: [f64; 8] = [
+        1.0,
+        2.053_191_626_637_758_821_87,
+        1.676_384_830_183_803_849_4,
+        6.897_673_349_851_000_045_5e-1,
+        1.481_039_764_274_800_745_9e-1,
+        1.519_866_656_361_645_719_66e-2,
+        5.475_938_084_995_344_946e-4,
+        1.050_750_071_644_416_843_24e-9,
+    ];
+    const E: [f64; 8] = [
+        6.657_904_643_501_103_777_2,
+        5.463_784_911_164_114_369_9,
+        1.784_826_539_917_291_335_8,
+        2.965_605_718_285_048_912_3e-1,
+        2.653_218_952_657_612_309_3e-2,
+        1.242_660_947_388_078_438_6e-3,
+        2.711_555_568_743_487_578_15e-5,
+        2.010_334_399_292_288_132_65e-7,
+    ];
+    const F: [f64; 8] = [
+        1.0,
+        5.998_322_065_558_879_376_9e-1,
+        1.369_298_809_227_358_053_1e-1,
+        1.487_536_129_085_061_485_25e-2,
+        7.868_691_311_456_132_591e-4,
+        1.846_318_317_510_054_681_8e-5,
+        1.421_511_758_316_445_888_7e-7,
+        2.044_263_103_389_939_785_64e-15,
+    ];
+    let horner = |c: &[f64; 8], x: f64| c.iter().rev().fold(0.0, |acc, &k| acc * x + k);
+    let q = p - 0.5;
+    if q.abs() <= 0.425 {
+        let r = 0.180_625 - q * q;
+        return q * horner(&A, r) / horner(&B, r);
     }
-    // Halley's method on Φ(x) − p.
-    for _ in 0..2 {
-        let e = normal_cdf(x) - p;
-        let u = e * (2.0 * PI).sqrt() * (0.5 * x * x).exp();
-        x -= u / (1.0 + 0.5 * x * u);
-    }
-    x
+    let r = (-(p.min(1.0 - p)).ln()).sqrt();
+    let x = if r <= 5.0 {
+        horner(&C, r - 1.6) / horner(&D, r - 1.6)
+    } else {
+        horner(&E, r - 5.0) / horner(&F, r - 5.0)
+    };
+    if q < 0.0 { -x } else { x }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
+
+    /// Golden: scipy.special.ndtri (Cephes) at 20 points from 1e-300 to 1 − 2⁻⁵²
+    /// (tests/golden/make_normal_quantile_golden.py), within 2e-15 relative.
+    #[test]
+    fn normal_quantile_matches_scipy() {
+        let text = include_str!("../../tests/golden/normal_quantile_golden.csv");
+        let mut n = 0;
+        for line in text.lines().skip(1) {
+            let (p, z) = line.split_once(',').unwrap();
+            let (p, z): (f64, f64) = (p.parse().unwrap(), z.parse().unwrap());
+            let got = normal_quantile(p);
+            assert!((got - z).abs() <= 2e-15 * z.abs(), "p = {p}: {got} vs {z}");
+            n += 1;
+        }
+        assert_eq!(n, 20);
+    }
 
     #[test]
     fn normal_quantile_inverts_the_cdf() {

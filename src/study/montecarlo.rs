@@ -227,17 +227,30 @@ impl<'a> DesignContext<'a> {
 /// Per-worker buffers.
 pub struct Scratch {
     kernel: CurveKernel,
-    /// M and T of the last evaluated sample on the study grid.
+    /// M and T of the last evaluated sample on the study grid (left empty by a scratch from
+    /// [`Scratch::without_curve`]).
     pub curve: Curve,
+    keep_curve: bool,
     nodes: Option<AmplitudeScratch>,
 }
 
 impl Scratch {
+    /// Scratch that keeps each evaluated sample's curve in [`Scratch::curve`].
     pub fn new(ctx: &DesignContext) -> Self {
         Self {
             kernel: CurveKernel::new(ctx.study.grid.clone()),
             curve: Curve::default(),
+            keep_curve: true,
             nodes: ctx.excitation.as_ref().map(AmplitudeScratch::new),
+        }
+    }
+
+    /// Scratch for callers that need the objectives only: the grid pass computes |M|² and |T|²
+    /// and no curve ([`CurveKernel::magnitudes_sq`]); the objectives are the same bits.
+    pub fn without_curve(ctx: &DesignContext) -> Self {
+        Self {
+            keep_curve: false,
+            ..Self::new(ctx)
         }
     }
 }
@@ -348,13 +361,23 @@ pub fn evaluate_occupant(
         Ok(s) => s,
         Err(e) => return fail(row, Status::Failed, format!("seat: {e}")),
     };
-    scratch.kernel.evaluate(
-        system.body(),
-        system.plate_mass_kg(),
-        system.cushion(),
-        &mut scratch.curve,
-    );
-    let response = Response::locate(&system, &ctx.study.grid, &scratch.curve);
+    let response = match system.cushion() {
+        Some(cushion) if !scratch.keep_curve => {
+            let (m_sq, t_sq) = scratch
+                .kernel
+                .magnitudes_sq(system.body(), system.plate_mass_kg(), cushion);
+            Response::locate_sq(&system, &ctx.study.grid, m_sq, t_sq)
+        }
+        _ => {
+            scratch.kernel.evaluate(
+                system.body(),
+                system.plate_mass_kg(),
+                system.cushion(),
+                &mut scratch.curve,
+            );
+            Response::locate(&system, &ctx.study.grid, &scratch.curve)
+        }
+    };
     let mut obj = [
         response.apparent_mass.value,
         response.apparent_mass.frequency_hz,
@@ -408,7 +431,10 @@ pub fn evaluate_occupant(
 pub fn evaluate_block(ctx: &DesignContext, range: std::ops::Range<u64>) -> Vec<SampleRow> {
     range
         .into_par_iter()
-        .map_init(|| Scratch::new(ctx), |scratch, i| evaluate_sample(ctx, i, scratch))
+        .map_init(
+            || Scratch::without_curve(ctx),
+            |scratch, i| evaluate_sample(ctx, i, scratch),
+        )
         .collect()
 }
 
@@ -437,9 +463,10 @@ pub fn accumulate(
                 .to_owned();
             *reasons.entry(key).or_default() += 1;
         }
-        for (s, v) in summary.stats.iter_mut().zip(r.objectives) {
-            s.push(v);
-        }
+    }
+    let mut scratch = Vec::with_capacity(rows.len());
+    for (k, s) in summary.stats.iter_mut().enumerate() {
+        s.push_all(rows.iter().map(|r| r.objectives[k]), &mut scratch);
     }
     summary.top_reason = reasons.iter().max_by_key(|(_, n)| **n).map(|(k, n)| (k.clone(), *n));
 }

@@ -13,7 +13,6 @@
 //! percentiles as one run.
 
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
 /// Relative accuracy of reported percentiles.
 pub const RELATIVE_ACCURACY: f64 = 1e-4;
@@ -26,9 +25,59 @@ pub struct ObjectiveStats {
     m2: f64,
     min: f64,
     max: f64,
-    positive: BTreeMap<i32, u64>,
-    negative: BTreeMap<i32, u64>,
+    /// Occupied buckets of the positive values, as (bucket, count) in increasing bucket order.
+    positive: Buckets,
+    /// The same for the absolute values of the negative ones.
+    negative: Buckets,
     zeros: u64,
+}
+
+/// Occupied buckets as (bucket, count), sorted by bucket, each bucket once: a block of values is
+/// added by one merge of two sorted lists, linear in their lengths.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+struct Buckets(Vec<(i32, u64)>);
+
+impl Buckets {
+    /// Add one value's bucket (binary search and insert: for rare values).
+    fn add_one(&mut self, key: i32) {
+        match self.0.binary_search_by_key(&key, |&(k, _)| k) {
+            Ok(i) => self.0[i].1 += 1,
+            Err(i) => self.0.insert(i, (key, 1)),
+        }
+    }
+
+    /// Add sorted (bucket, count) runs, each bucket once.
+    fn add_sorted(&mut self, runs: impl ExactSizeIterator<Item = (i32, u64)>) {
+        if runs.len() == 0 {
+            return;
+        }
+        let old = std::mem::take(&mut self.0);
+        let mut merged = Vec::with_capacity(old.len() + runs.len());
+        let mut old = old.into_iter().peekable();
+        for (k, n) in runs {
+            while let Some(&(ko, no)) = old.peek() {
+                if ko >= k {
+                    break;
+                }
+                merged.push((ko, no));
+                old.next();
+            }
+            match old.peek() {
+                Some(&(ko, no)) if ko == k => {
+                    merged.push((k, no + n));
+                    old.next();
+                }
+                _ => merged.push((k, n)),
+            }
+        }
+        merged.extend(old);
+        self.0 = merged;
+    }
+
+    fn iter(&self) -> std::slice::Iter<'_, (i32, u64)> {
+        self.0.iter()
+    }
 }
 
 impl Default for ObjectiveStats {
@@ -39,8 +88,8 @@ impl Default for ObjectiveStats {
             m2: 0.0,
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
-            positive: BTreeMap::new(),
-            negative: BTreeMap::new(),
+            positive: Buckets::default(),
+            negative: Buckets::default(),
             zeros: 0,
         }
     }
@@ -72,12 +121,45 @@ impl ObjectiveStats {
         self.min = self.min.min(x);
         self.max = self.max.max(x);
         if x > 0.0 {
-            *self.positive.entry(bucket(x)).or_default() += 1;
+            self.positive.add_one(bucket(x));
         } else if x < 0.0 {
-            *self.negative.entry(bucket(-x)).or_default() += 1;
+            self.negative.add_one(bucket(-x));
         } else {
             self.zeros += 1;
         }
+    }
+
+    /// [`ObjectiveStats::push`] of every value in order, with the same result (the moments are
+    /// updated value by value in the same order). The positive values' buckets are gathered in
+    /// `scratch`, sorted, and merged into the store at once: linear in the store's size, instead of
+    /// one search and insertion per value.
+    pub fn push_all(&mut self, values: impl IntoIterator<Item = f64>, scratch: &mut Vec<i32>) {
+        scratch.clear();
+        for x in values {
+            if !x.is_finite() {
+                continue;
+            }
+            self.count += 1;
+            let d = x - self.mean;
+            self.mean += d / self.count as f64;
+            self.m2 += d * (x - self.mean);
+            self.min = self.min.min(x);
+            self.max = self.max.max(x);
+            if x > 0.0 {
+                scratch.push(bucket(x));
+            } else if x < 0.0 {
+                // Rare (the objectives are magnitudes): counted directly.
+                self.negative.add_one(bucket(-x));
+            } else {
+                self.zeros += 1;
+            }
+        }
+        scratch.sort_unstable();
+        let runs: Vec<(i32, u64)> = scratch
+            .chunk_by(|a, b| a == b)
+            .map(|r| (r[0], r.len() as u64))
+            .collect();
+        self.positive.add_sorted(runs.into_iter());
     }
 
     /// Combine with the summary of another set of values (Chan et al.'s pairwise update).
@@ -97,12 +179,8 @@ impl ObjectiveStats {
         self.count += other.count;
         self.min = self.min.min(other.min);
         self.max = self.max.max(other.max);
-        for (k, v) in &other.positive {
-            *self.positive.entry(*k).or_default() += v;
-        }
-        for (k, v) in &other.negative {
-            *self.negative.entry(*k).or_default() += v;
-        }
+        self.positive.add_sorted(other.positive.iter().copied());
+        self.negative.add_sorted(other.negative.iter().copied());
         self.zeros += other.zeros;
     }
 
@@ -157,7 +235,7 @@ impl ObjectiveStats {
         if seen >= rank {
             return 0.0;
         }
-        for (k, v) in &self.positive {
+        for (k, v) in self.positive.iter() {
             seen += v;
             if seen >= rank {
                 return representative(*k).clamp(self.min, self.max);
@@ -199,6 +277,31 @@ mod tests {
         assert!((s.mean() - mean).abs() < 1e-9 * mean);
         assert!((s.sd() - var.sqrt()).abs() < 1e-9 * var.sqrt());
         assert_eq!(s.max(), sorted[sorted.len() - 1]);
+    }
+
+    #[test]
+    fn push_all_equals_pushing_one_by_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut values: Vec<f64> = (0..3000).map(|_| rng.random_range(-5.0..400.0)).collect();
+        values.extend([0.0, f64::NAN, 7.25, 7.25, f64::INFINITY, -0.0]);
+        let (mut one, mut all) = (ObjectiveStats::default(), ObjectiveStats::default());
+        values.iter().for_each(|&v| one.push(v));
+        let mut scratch = Vec::new();
+        all.push_all(values[..1000].iter().copied(), &mut scratch);
+        all.push_all(values[1000..].iter().copied(), &mut scratch);
+        // Bit for bit: the moments in the same order, the same bucket counts.
+        assert_eq!(one, all);
+    }
+
+    #[test]
+    fn merged_bucket_runs_are_sorted_unique_and_count_everything() {
+        let mut b = Buckets::default();
+        b.add_sorted([(3, 1), (7, 2)].into_iter());
+        b.add_sorted([(1, 1), (3, 4), (5, 1), (9, 1)].into_iter());
+        b.add_one(7);
+        b.add_one(0);
+        b.add_sorted(std::iter::empty());
+        assert_eq!(b.0, vec![(0, 1), (1, 1), (3, 5), (5, 1), (7, 3), (9, 1)]);
     }
 
     #[test]
