@@ -25,8 +25,8 @@ Per occupant (vectorised over chunks of samples, default 4096, as arrays of samp
    the ISO 8041 Wk weighting and the ISO 7096 EM6 spectrum;
 5. constraints (pre_strain <= 0.55, static deflection <= 0.06 m), statistics per design (mean, sd,
    p5, p50, p95, max over every sample with a value, feasible share), samples and designs written
-   to Parquet (zstd) with pyarrow, with the same columns as seatopt's samples.parquet and
-   designs.parquet.
+   to Parquet with pyarrow, with the same columns as seatopt's samples.parquet and designs.parquet
+   and seatopt's layout (zstd, except the sampled float columns: uncompressed, no dictionary).
 
 Usage:  python3 benches/montecarlo_numpy.py [N] [--study studies/population.toml] [--out DIR]
                                             [--chunk 4096] [--compare results/population/designs.parquet]
@@ -957,7 +957,16 @@ def main(argv=None):
         table = sample_table(0, start, occ, out, study)
         if not args.no_samples:
             if writer is None:
-                writer = pq.ParquetWriter(os.path.join(out_dir, "samples.parquet"), table.schema, compression="zstd")
+                # seatopt's layout: sampled (varying) float columns uncompressed and without a
+                # dictionary, everything else zstd (src/output/parquet.rs, encode_parquet).
+                varying = {
+                    f.name for f in table.schema
+                    if pa.types.is_floating(f.type) and len(set(table.column(f.name).to_numpy().tolist())) > 1
+                }
+                codecs = {f.name: ("none" if f.name in varying else "zstd") for f in table.schema}
+                dictionary = [f.name for f in table.schema if not pa.types.is_floating(f.type)]
+                writer = pq.ParquetWriter(os.path.join(out_dir, "samples.parquet"), table.schema,
+                                          compression=codecs, use_dictionary=dictionary)
             writer.write_table(table)
         t_write += time.perf_counter() - t1
         t_eval += t1 - t0

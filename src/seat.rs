@@ -140,11 +140,17 @@ impl<B: BodyModel> SeatSystem<B> {
     /// magnitude costs one real division and no complex one. Equal to [`SeatSystem::response`]'s
     /// magnitudes to rounding (a test checks 1e-12).
     pub fn response_sq(&self, omega_rad_s: f64) -> (f64, f64) {
+        self.response_sq_with(omega_rad_s, &|c: &Cushion| c.law.power(omega_rad_s))
+    }
+
+    /// [`SeatSystem::response_sq`] with (iω)^α from `power` (the peak search computes it from a
+    /// nearby grid point's, [`NearPower`]).
+    fn response_sq_with(&self, omega_rad_s: f64, power: &dyn Fn(&Cushion) -> Complex64) -> (f64, f64) {
         let (a, b) = self.body.apparent_mass_fraction(omega_rad_s);
         match &self.cushion {
             None => ((a + b * self.plate_mass_kg).norm_sqr() / b.norm_sqr(), 1.0),
             Some(c) => {
-                let w = c.law.power(omega_rad_s);
+                let w = power(c);
                 let t = closing_terms(
                     omega_rad_s * omega_rad_s,
                     (w.re, w.im),
@@ -1186,6 +1192,65 @@ fn refine_from_parabola(
     keep_best((x, v))
 }
 
+/// (iω)^α near a reference frequency ω₀ whose (iω₀)^α is known: (iω)^α = (iω₀)^α · (1 + δ)^α,
+/// δ = ω/ω₀ − 1, with (1 + δ)^α = exp(α·ln(1 + δ)) summed from the two series when |δ| ≤ 1/64
+/// (terms to δ¹¹ and y⁸, y = α·ln(1 + δ): truncation below 1e-19, so the result is within a few
+/// ulps of `powf`), and one `powf` otherwise. Every step of a peak search lies between the grid
+/// neighbours of the grid maximum, within 1.5 % of it on the shipped grids.
+#[derive(Debug, Clone, Copy)]
+struct NearPower {
+    alpha: f64,
+    omega_ref: f64,
+    w_ref: Complex64,
+}
+
+impl NearPower {
+    fn new(law: &FractionalZener, omega_ref: f64) -> Self {
+        Self {
+            alpha: law.alpha(),
+            omega_ref,
+            w_ref: law.power(omega_ref),
+        }
+    }
+
+    fn at(&self, law: &FractionalZener, omega: f64) -> Complex64 {
+        let d = omega / self.omega_ref - 1.0;
+        let near = d.abs() <= 1.0 / 64.0; // false for NaN too
+        if !near || law.alpha() != self.alpha {
+            return law.power(omega);
+        }
+        // ln(1 + d) = d·(1 − d/2 + d²/3 − … − d¹⁰/10 + d¹⁰·d/11), by Horner from the top term.
+        const LN: [f64; 11] = [
+            1.0,
+            -1.0 / 2.0,
+            1.0 / 3.0,
+            -1.0 / 4.0,
+            1.0 / 5.0,
+            -1.0 / 6.0,
+            1.0 / 7.0,
+            -1.0 / 8.0,
+            1.0 / 9.0,
+            -1.0 / 10.0,
+            1.0 / 11.0,
+        ];
+        let ln = d * LN.iter().rev().fold(0.0, |acc, &c| c + d * acc);
+        let y = self.alpha * ln;
+        // exp(y) = 1 + y·(1 + y/2·(1 + y/3·(… (1 + y/8)))), by Horner.
+        const INV: [f64; 8] = [
+            1.0,
+            1.0 / 2.0,
+            1.0 / 3.0,
+            1.0 / 4.0,
+            1.0 / 5.0,
+            1.0 / 6.0,
+            1.0 / 7.0,
+            1.0 / 8.0,
+        ];
+        let e = INV.iter().rev().fold(1.0, |acc, &r| 1.0 + y * r * acc);
+        self.w_ref * e
+    }
+}
+
 /// Peak apparent mass and peak transmissibility of a system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Response {
@@ -1242,9 +1307,21 @@ impl Response {
         (i, values): (usize, (f64, f64, f64)),
         transmissibility: Option<(usize, (f64, f64, f64))>,
     ) -> Self {
-        let mut apparent_mass = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| {
-            system.response_sq(2.0 * PI * f).0
-        });
+        // (iω)^α from the grid maximum's, by series ([`NearPower`]), instead of a powf per step.
+        let near = |i: usize| {
+            system
+                .cushion()
+                .map(|c| (c.law, NearPower::new(&c.law, 2.0 * PI * f_hz[i])))
+        };
+        let sq = move |near: Option<(FractionalZener, NearPower)>, f: f64| {
+            let omega = 2.0 * PI * f;
+            match near {
+                Some((law, p)) => system.response_sq_with(omega, &|_| p.at(&law, omega)),
+                None => system.response_sq(omega),
+            }
+        };
+        let m_near = near(i);
+        let mut apparent_mass = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| sq(m_near, f).0);
         apparent_mass.value = apparent_mass.value.sqrt();
         let transmissibility = match transmissibility {
             None => Peak {
@@ -1253,9 +1330,8 @@ impl Response {
                 at_grid_edge: false,
             },
             Some((i, values)) => {
-                let mut p = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| {
-                    system.response_sq(2.0 * PI * f).1
-                });
+                let t_near = near(i);
+                let mut p = refine_from_parabola(f_hz, values, i, PEAK_TOLERANCE_HZ, |f| sq(t_near, f).1);
                 p.value = p.value.sqrt();
                 p
             }
@@ -1365,6 +1441,24 @@ mod tests {
     }
 
     /// The batch kernel (common-denominator form) against the direct Eq. 13 formula.
+    /// The series for (iω)^α near a reference agrees with powf to a few ulps inside |δ| ≤ 1/64,
+    /// and is powf outside.
+    #[test]
+    fn near_power_matches_powf() {
+        let law = FractionalZener::new(40_000.0, 0.4, 0.02, 16_000.0, 4603.0).unwrap();
+        for omega_ref in [3.0, 25.0, 31.4, 120.0] {
+            let near = NearPower::new(&law, omega_ref);
+            for k in -40..=40 {
+                let omega = omega_ref * (1.0 + f64::from(k) / 2000.0);
+                let (got, want) = (near.at(&law, omega), law.power(omega));
+                assert!(
+                    (got - want).norm() <= 8.0 * f64::EPSILON * want.norm(),
+                    "{omega}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn kernel_matches_direct_formula() {
         let grid = FrequencyGrid::new(0.0, 40.0, 161, Spacing::Linear).unwrap();
