@@ -60,8 +60,9 @@ pub const ROW_GROUP_ROWS: usize = 512 * 512;
 ///
 /// With `raw_varying_floats`, a floating-point column chunk whose values are not all equal is
 /// stored uncompressed (the codec is chosen per column chunk). On sampled values zstd saves about
-/// 7 % of their bytes for three quarters of the encoding time; constant columns (a design's
-/// variables, repeated on every row) and every other type are still compressed.
+/// 7 % of their bytes and took a third of the time spent encoding a samples block (0.057 against
+/// 0.038 s per 10⁵ samples); constant columns (a design's variables, repeated on every row) and
+/// every other type are still compressed.
 pub fn encode_parquet(
     df: &DataFrame,
     metadata: &[(String, String)],
