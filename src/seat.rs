@@ -22,11 +22,14 @@
 //!     Q = B·S·P − ω² h A D,     M = ms + A·S·P / Q,     T = B·S·P / Q
 //! ```
 //!
-//! (iω)^α is computed once per frequency and shared by every body with the same α.
+//! (iω)^α is computed once per frequency and shared by every body with the same α. A caller that
+//! needs only the peaks takes [`CurveKernel::magnitudes_sq`]: the same operations in one pass that
+//! keeps A, B, M and T in registers and stores |M|² and |T|².
 //!
 //! **Peaks** are located beyond the grid: the grid maximum of |M| (or |T|) brackets the peak between
 //! its neighbours, and Brent's method (parabolic steps safeguarded by golden section) on the exact
-//! scalar M(ω) refines it to 1e-5 Hz.
+//! scalar |M(ω)|² ([`SeatSystem::response_sq`], the kernel's algebra for one frequency) refines it
+//! to 1e-5 Hz.
 
 use crate::body::{BodyModel, ParallelBody};
 use crate::foam::{Foam, FoamError, FractionalZener, OutsideTable};

@@ -114,12 +114,7 @@ impl ObjectiveStats {
         if !x.is_finite() {
             return;
         }
-        self.count += 1;
-        let d = x - self.mean;
-        self.mean += d / self.count as f64;
-        self.m2 += d * (x - self.mean);
-        self.min = self.min.min(x);
-        self.max = self.max.max(x);
+        self.add_moments(x);
         if x > 0.0 {
             self.positive.add_one(bucket(x));
         } else if x < 0.0 {
@@ -139,12 +134,7 @@ impl ObjectiveStats {
             if !x.is_finite() {
                 continue;
             }
-            self.count += 1;
-            let d = x - self.mean;
-            self.mean += d / self.count as f64;
-            self.m2 += d * (x - self.mean);
-            self.min = self.min.min(x);
-            self.max = self.max.max(x);
+            self.add_moments(x);
             if x > 0.0 {
                 scratch.push(bucket(x));
             } else if x < 0.0 {
@@ -160,6 +150,17 @@ impl ObjectiveStats {
             .map(|r| (r[0], r.len() as u64))
             .collect();
         self.positive.add_sorted(runs.into_iter());
+    }
+
+    /// Count, Welford's mean and M2, min and max of one more finite value.
+    #[inline]
+    fn add_moments(&mut self, x: f64) {
+        self.count += 1;
+        let d = x - self.mean;
+        self.mean += d / self.count as f64;
+        self.m2 += d * (x - self.mean);
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
     }
 
     /// Combine with the summary of another set of values (Chan et al.'s pairwise update).
