@@ -1202,25 +1202,25 @@ fn refine_from_parabola(
 /// neighbours of the grid maximum, within 1.5 % of it on the shipped grids.
 #[derive(Debug, Clone, Copy)]
 struct NearPower {
-    alpha: f64,
+    law: FractionalZener,
     omega_ref: f64,
     w_ref: Complex64,
 }
 
 impl NearPower {
-    fn new(law: &FractionalZener, omega_ref: f64) -> Self {
+    fn new(law: FractionalZener, omega_ref: f64) -> Self {
         Self {
-            alpha: law.alpha(),
+            law,
             omega_ref,
             w_ref: law.power(omega_ref),
         }
     }
 
-    fn at(&self, law: &FractionalZener, omega: f64) -> Complex64 {
+    fn at(&self, omega: f64) -> Complex64 {
         let d = omega / self.omega_ref - 1.0;
         let near = d.abs() <= 1.0 / 64.0; // false for NaN too
-        if !near || law.alpha() != self.alpha {
-            return law.power(omega);
+        if !near {
+            return self.law.power(omega);
         }
         // ln(1 + d) = d·(1 − d/2 + d²/3 − … − d¹⁰/10 + d¹⁰·d/11), by Horner from the top term.
         const LN: [f64; 11] = [
@@ -1237,7 +1237,7 @@ impl NearPower {
             1.0 / 11.0,
         ];
         let ln = d * LN.iter().rev().fold(0.0, |acc, &c| c + d * acc);
-        let y = self.alpha * ln;
+        let y = self.law.alpha() * ln;
         // exp(y) = 1 + y·(1 + y/2·(1 + y/3·(… (1 + y/8)))), by Horner.
         const INV: [f64; 8] = [
             1.0,
@@ -1311,15 +1311,11 @@ impl Response {
         transmissibility: Option<(usize, (f64, f64, f64))>,
     ) -> Self {
         // (iω)^α from the grid maximum's, by series ([`NearPower`]), instead of a powf per step.
-        let near = |i: usize| {
-            system
-                .cushion()
-                .map(|c| (c.law, NearPower::new(&c.law, 2.0 * PI * f_hz[i])))
-        };
-        let sq = move |near: Option<(FractionalZener, NearPower)>, f: f64| {
+        let near = |i: usize| system.cushion().map(|c| NearPower::new(c.law, 2.0 * PI * f_hz[i]));
+        let sq = move |near: Option<NearPower>, f: f64| {
             let omega = 2.0 * PI * f;
             match near {
-                Some((law, p)) => system.response_sq_with(omega, &|_| p.at(&law, omega)),
+                Some(p) => system.response_sq_with(omega, &|_| p.at(omega)),
                 None => system.response_sq(omega),
             }
         };
@@ -1450,10 +1446,10 @@ mod tests {
     fn near_power_matches_powf() {
         let law = FractionalZener::new(40_000.0, 0.4, 0.02, 16_000.0, 4603.0).unwrap();
         for omega_ref in [3.0, 25.0, 31.4, 120.0] {
-            let near = NearPower::new(&law, omega_ref);
+            let near = NearPower::new(law, omega_ref);
             for k in -40..=40 {
                 let omega = omega_ref * (1.0 + f64::from(k) / 2000.0);
-                let (got, want) = (near.at(&law, omega), law.power(omega));
+                let (got, want) = (near.at(omega), law.power(omega));
                 assert!(
                     (got - want).norm() <= 8.0 * f64::EPSILON * want.norm(),
                     "{omega}: {got} vs {want}"
