@@ -240,17 +240,12 @@ fn interrupted() -> bool {
 /// Exit code of a run stopped by Ctrl-C (128 + SIGINT, the shell convention).
 pub const EXIT_INTERRUPTED: u8 = 130;
 
-/// Checkpoint, parts folder and samples file names of a (possibly sharded) monte-carlo run.
-fn monte_carlo_paths(dir: &Path, shard: Option<(u64, u64)>) -> (PathBuf, PathBuf, PathBuf) {
+/// Checkpoint and samples file names of a (possibly sharded) monte-carlo run.
+fn monte_carlo_paths(dir: &Path, shard: Option<(u64, u64)>) -> (PathBuf, PathBuf) {
     match shard {
-        None => (
-            dir.join(CHECKPOINT),
-            dir.join(".samples.parts"),
-            dir.join("samples.parquet"),
-        ),
+        None => (dir.join(CHECKPOINT), dir.join("samples.parquet")),
         Some((i, n)) => (
             dir.join(format!("checkpoint-{i}-of-{n}.json")),
-            dir.join(format!(".samples.parts-{i}-of-{n}")),
             dir.join("samples").join(format!("part-{i}-of-{n}.parquet")),
         ),
     }
@@ -266,8 +261,8 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         None => 0..blocks.len() as u64,
         Some((i, n)) => montecarlo::shard_range(blocks.len() as u64, i, n),
     };
-    let (checkpoint, parts_dir, samples_path) = monte_carlo_paths(dir, options.shard);
-    let (checkpoint, parts_dir) = (&checkpoint, &parts_dir);
+    let (checkpoint, samples_path) = monte_carlo_paths(dir, options.shard);
+    let checkpoint = &checkpoint;
     let mut progress = if options.resume {
         let text = std::fs::read_to_string(checkpoint)
             .map_err(|e| AppError::Run(format!("--resume: cannot read {}: {e}", checkpoint.display())))?;
@@ -294,7 +289,6 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         }
         p
     } else {
-        let _ = std::fs::remove_dir_all(parts_dir);
         MonteCarloProgress::new(study, options.shard, range.start)
     };
     let samples_in = |r: std::ops::Range<u64>| -> u64 {
@@ -309,63 +303,53 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     let meta = output::montecarlo::metadata(study);
     let meta = &meta;
     let branches = spec.population.branches.len();
-    let part_path = |g: u64| parts_dir.join(format!("part-{g:08}.parquet"));
     let mut context: Option<(usize, DesignContext)> = None;
     // Block k + 1 is evaluated on the rayon pool while, beside it in the same pool (rayon::join),
-    // block k is folded into the statistics and encoded as its part file (and, when one is due,
-    // the checkpoint); an I/O thread, which mostly waits on the disk, then stores the part and,
-    // after it, the checkpoint (so a checkpoint never names a missing part). The compute threads
-    // never wait for the bookkeeping, and the process never runs more busy threads than the pool
-    // has. A checkpoint is written at most every CHECKPOINT_INTERVAL and always after the last
-    // block evaluated (at the end or on an interrupt): a run killed outright loses at most that
-    // much work, and a study of many designs does not serialise its statistics after every block.
+    // block k is folded into the statistics and encoded as its part of samples.parquet (and, when
+    // one is due, the checkpoint); an I/O thread then appends the part to the file and, when a
+    // checkpoint comes with it, flushes the file to disk before writing the checkpoint (so a
+    // checkpoint never names bytes that are not on disk). The compute threads never wait for the
+    // bookkeeping, and the process never runs more busy threads than the pool has. A checkpoint is
+    // written at most every CHECKPOINT_INTERVAL and always after the last block evaluated (at the
+    // end or on an interrupt): a run killed outright loses at most that much work, and a study of
+    // many designs does not serialise its statistics after every block.
     struct Stored {
-        part: Option<(PathBuf, Vec<u8>)>,
+        part: Option<output::montecarlo::EncodedPart>,
         checkpoint_text: Option<String>,
     }
     const CHECKPOINT_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
     let mut last_checkpoint = Instant::now();
     let mut stopped = false;
-    let mut samples: Option<output::montecarlo::SamplesAppender> = None;
+    let mut samples: Option<output::montecarlo::SamplesFile> = None;
     let mut next_block = progress.next_block;
+    let resumed_parts = progress.sample_parts.clone();
     std::thread::scope(|scope| -> Result<(), AppError> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Stored>(2);
-        let resumed_at = progress.next_block.max(range.start);
         let samples_path = &samples_path;
-        let io = scope.spawn(
-            move || -> Result<Option<output::montecarlo::SamplesAppender>, AppError> {
-                // samples.parquet grows with the parts: first those stored before a resume, then each
-                // new part right after it is stored.
-                let mut samples = match spec.write_samples {
-                    true => Some(output::montecarlo::SamplesAppender::new(samples_path)?),
-                    false => None,
-                };
-                if let Some(samples) = &mut samples {
-                    for g in range.start..resumed_at {
-                        let path = part_path(g);
-                        let bytes = std::fs::read(&path).map_err(|e| {
-                            AppError::Run(format!(
-                                "--resume: {}: {e} (a part named by the checkpoint)",
-                                path.display()
-                            ))
-                        })?;
-                        samples.append(&path, bytes)?;
-                    }
+        let io = scope.spawn(move || -> Result<Option<output::montecarlo::SamplesFile>, AppError> {
+            // samples.parquet grows part by part: after the parts stored before a resume, each new
+            // part as soon as it is encoded.
+            let mut samples = match spec.write_samples {
+                true if options.resume => Some(
+                    output::montecarlo::SamplesFile::resume(samples_path, &resumed_parts)
+                        .map_err(|e| AppError::Run(format!("--resume: {e}")))?,
+                ),
+                true => Some(output::montecarlo::SamplesFile::create(samples_path)?),
+                false => None,
+            };
+            for stored in rx {
+                if let (Some(part), Some(samples)) = (stored.part, &mut samples) {
+                    samples.append(part)?;
                 }
-                for stored in rx {
-                    if let Some((path, bytes)) = stored.part {
-                        output::parquet::write_bytes_atomic(&path, &bytes, true)?;
-                        if let Some(samples) = &mut samples {
-                            samples.append(&path, bytes)?;
-                        }
+                if let Some(text) = &stored.checkpoint_text {
+                    if let Some(samples) = &mut samples {
+                        samples.sync()?;
                     }
-                    if let Some(text) = &stored.checkpoint_text {
-                        output::parquet::write_text_atomic(checkpoint, text)?;
-                    }
+                    output::parquet::write_text_atomic(checkpoint, text)?;
                 }
-                Ok(samples)
-            },
-        );
+            }
+            Ok(samples)
+        });
         // Fold an evaluated block into `progress` and encode what is to be stored.
         let book = |progress: &mut MonteCarloProgress,
                     (block, rows): (montecarlo::Block, Vec<montecarlo::SampleRow>),
@@ -378,9 +362,10 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
             );
             progress.next_block = block.index + 1;
             let part = if spec.write_samples {
-                let bytes = output::montecarlo::encode_part(&spec.designs[block.design], &rows, branches, meta)
-                    .map_err(|e| AppError::Run(format!("{}: {e}", part_path(block.index).display())))?;
-                Some((part_path(block.index), bytes))
+                let part = output::montecarlo::encode_part(&spec.designs[block.design], &rows, branches, meta)
+                    .map_err(|e| AppError::Run(format!("{}: block {}: {e}", samples_path.display(), block.index)))?;
+                progress.sample_parts.push(part.bytes.len() as u64);
+                Some(part)
             } else {
                 None
             };
@@ -476,10 +461,7 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
             dir.display()
         );
     }
-    // The checkpoint goes before the parts: a run killed in between leaves parts and no
-    // checkpoint, which a fresh run clears; never a checkpoint without its parts.
     let _ = std::fs::remove_file(checkpoint);
-    let _ = std::fs::remove_dir_all(parts_dir);
     let elapsed = started.elapsed().as_secs_f64();
     if !quiet {
         for p in &written {

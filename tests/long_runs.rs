@@ -142,8 +142,14 @@ fn monte_carlo_killed_and_resumed_equals_an_uninterrupted_run() {
             "{f} differs"
         );
     }
+    // Byte for byte: the resumed file is assembled from the same parts in the same order.
+    assert_eq!(
+        std::fs::read(straight.join("samples.parquet")).unwrap(),
+        std::fs::read(killed.join("samples.parquet")).unwrap(),
+        "samples.parquet bytes differ"
+    );
     assert!(!killed.join("checkpoint.json").exists());
-    assert!(!killed.join(".samples.parts").exists());
+    assert!(!killed.join(".samples.parquet.partial").exists());
 }
 
 #[test]

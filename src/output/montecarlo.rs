@@ -3,7 +3,7 @@
 //! objective).
 
 use super::evaluate::provenance;
-use super::parquet::{OutputError, temporary_path, write_parquet_atomic};
+use super::parquet::{OutputError, ThriftFileMetadata, temporary_path, write_parquet_atomic};
 use crate::study::Study;
 use crate::study::design::Design;
 use crate::study::design::VARIABLES;
@@ -275,55 +275,75 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
     s
 }
 
-/// Compression of `samples.parquet`: zstd at level 1, which on these tables compresses as well as
-/// the default level 3 at less cost (zstd prepares smaller tables for every page). Part files are
-/// written with it too, so that joining them copies their compressed pages unchanged
-/// ([`SamplesAppender`]).
+/// Compression of `samples.parquet`'s compressed columns: zstd at level 1, which on these tables
+/// compresses as well as the default level 3 at less cost (zstd prepares smaller tables for every
+/// page).
 pub fn samples_compression() -> polars_parquet::write::CompressionOptions {
     polars_parquet::write::CompressionOptions::Zstd(Some(
         polars_parquet::write::ZstdLevel::try_new(1).expect("zstd has a level 1"),
     ))
 }
 
-/// One block of samples encoded as a Parquet file in memory (a part file's content), on the
-/// calling thread.
+/// One block of samples encoded as a Parquet file in memory, with its footer (a part of
+/// samples.parquet, [`SamplesFile::append`]), on the calling thread.
 pub fn encode_part(
     design: &Design,
     rows: &[SampleRow],
     branches: usize,
     meta: &[(String, String)],
-) -> Result<Vec<u8>, String> {
+) -> Result<EncodedPart, String> {
     let df = samples_frame(design, rows, branches).map_err(|e| format!("building the samples table: {e}"))?;
-    super::parquet::encode_parquet(&df, meta, samples_compression(), true)
-        .map_err(|e| format!("encoding the samples: {e}"))
+    let (bytes, footer) = super::parquet::encode_parquet_with_footer(&df, meta, samples_compression(), true)
+        .map_err(|e| format!("encoding the samples: {e}"))?;
+    Ok(EncodedPart { bytes, footer })
 }
 
-/// A Parquet file assembled from Parquet files with the same schema, appended one at a time:
-/// every row group of every input, in order, with its compressed pages copied byte for byte
-/// (nothing is decoded or re-encoded), and the key-value metadata of the first input (which holds
-/// the Arrow schema that polars and pyarrow read the column types from). It is written to a
-/// hidden sibling of its path (`.NAME.partial`), renamed into place by
-/// [`SamplesAppender::finish`], and removed if it is dropped unfinished. The Monte Carlo driver
-/// appends each part as soon as it is stored, so samples.parquet is complete when the last block
-/// is.
-pub struct SamplesAppender {
+/// A block's samples as a complete Parquet file, and that file's footer.
+pub struct EncodedPart {
+    pub bytes: Vec<u8>,
+    pub footer: ThriftFileMetadata,
+}
+
+/// samples.parquet, written part by part: each part (a block's Parquet file, [`encode_part`]) is
+/// appended whole, unchanged, and the file's own footer, written by [`SamplesFile::finish`], lists
+/// the row groups of every part with their offsets moved to where the part sits in the file.
+///
+/// ```text
+///     PAR1 | groups₁ | footer₁ | PAR1 | groups₂ | footer₂ | … | PAR1 | footer (all groups) | len | PAR1
+///     └──────── part 1 ───────┘└──────── part 2 ───────┘
+/// ```
+///
+/// A reader starts from the last footer and follows its offsets; the parts' own footers and magic
+/// numbers are bytes it never visits (about 1 % of the file). What they buy: the file up to the end
+/// of any part is, read from that part's start, a complete Parquet file, so a run that was stopped
+/// (Ctrl-C, kill -9) resumes from the file itself ([`SamplesFile::resume`] reads back the parts'
+/// footers), and every sample is written to disk once.
+///
+/// While the run goes the file is `.NAME.partial` beside `path`; [`SamplesFile::finish`] renames it
+/// into place. It is kept when the run stops (it is what `--resume` continues) and started afresh by
+/// a run that does not resume.
+pub struct SamplesFile {
     path: PathBuf,
     tmp: PathBuf,
-    writer: Option<polars_parquet::parquet::write::FileWriter<std::io::BufWriter<File>>>,
-    /// A second handle on the file, to flush what is written so far to disk after every append
-    /// (so that [`SamplesAppender::finish`] has little left to wait for).
     file: Option<File>,
-    key_value: Option<Vec<polars_parquet::parquet::metadata::KeyValue>>,
+    /// Bytes of the parts appended so far.
+    len: u64,
+    /// The first part's footer, with the row groups of every part appended so far (their offsets
+    /// counted from the start of the file): schema, key-value metadata and writer are the first
+    /// part's.
+    footer: Option<ThriftFileMetadata>,
+    /// Whether parts were appended since the last [`SamplesFile::sync`].
+    unsynced: bool,
 }
 
-impl SamplesAppender {
-    /// Start `path` (its folder is created).
-    pub fn new(path: &Path) -> Result<Self, OutputError> {
+impl SamplesFile {
+    /// Start `path` afresh (its folder is created; a `.partial` left by an earlier run is replaced
+    /// when the first part is appended).
+    pub fn create(path: &Path) -> Result<Self, OutputError> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
         }
-        // A fixed name, not a per-process one: a run killed outright leaves it behind, and the next
-        // run (resumed or not) starts it afresh instead of leaving one more.
+        // A fixed name, not a per-process one: it is what a resumed run continues.
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -331,133 +351,163 @@ impl SamplesAppender {
         Ok(Self {
             path: path.to_owned(),
             tmp: path.with_file_name(format!(".{name}.partial")),
-            writer: None,
             file: None,
-            key_value: None,
+            len: 0,
+            footer: None,
+            unsynced: false,
         })
     }
 
-    /// Append the row groups of one Parquet file given as its bytes (`part` names it in errors).
-    pub fn append(&mut self, part: &Path, bytes: Vec<u8>) -> Result<(), OutputError> {
-        use polars_parquet::parquet::read::{get_page_iterator, read_metadata};
-        use polars_parquet::parquet::write::{DynIter, DynStreamingIterator, FileWriter, Version, WriteOptions};
-        use std::io::{BufWriter, Cursor};
-        let buffer = polars_buffer::Buffer::from(bytes);
-        let metadata = read_metadata(&mut Cursor::new(buffer.clone())).map_err(|e| OutputError::io(part, e))?;
-        let writer = match &mut self.writer {
-            Some(w) => {
-                if w.schema().columns().len() != metadata.schema().columns().len()
-                    || w.schema().fields() != metadata.schema().fields()
-                {
-                    return Err(OutputError::io(part, "its schema differs from the first part's"));
-                }
-                w
-            }
-            None => {
-                self.key_value = metadata.key_value_metadata().clone();
-                let out = File::create(&self.tmp).map_err(|e| OutputError::io(&self.tmp, e))?;
-                self.file = Some(out.try_clone().map_err(|e| OutputError::io(&self.tmp, e))?);
-                let options = WriteOptions {
-                    write_statistics: true,
-                    version: Version::V1,
-                };
-                self.writer.insert(FileWriter::new(
-                    BufWriter::new(out),
-                    metadata.schema().clone(),
-                    options,
-                    Some("seatopt (polars-parquet)".to_owned()),
-                ))
-            }
-        };
-        for group in &metadata.row_groups {
-            let columns: Vec<_> = group
-                .parquet_columns()
-                .iter()
-                .map(|column| {
-                    get_page_iterator(column, Cursor::new(buffer.clone()), Vec::new(), usize::MAX).map(|pages| {
-                        DynStreamingIterator::new(OwnedPages {
-                            pages,
-                            current: None,
-                            flat: column.descriptor().descriptor.max_rep_level == 0,
-                        })
-                    })
-                })
-                .collect();
-            writer
-                .write(group.num_rows() as u64, DynIter::new(columns.into_iter()))
-                .map_err(|e| OutputError::io(part, e))?;
+    /// Continue the `.partial` of `path` after the parts of `part_bytes` (the sizes a checkpoint
+    /// recorded, in order): anything after them (a part appended after the checkpoint) is cut off,
+    /// and the parts' row groups are read back from their own footers.
+    pub fn resume(path: &Path, part_bytes: &[u64]) -> Result<Self, OutputError> {
+        use std::io::{Read as _, Seek as _, SeekFrom};
+        let mut s = Self::create(path)?;
+        if part_bytes.is_empty() {
+            return Ok(s);
         }
-        if let Some(file) = &self.file {
+        let tmp = s.tmp.clone();
+        let bad = |reason: String| OutputError::io(&tmp, format!("{reason} (cannot resume from it)"));
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&tmp)
+            .map_err(|e| bad(e.to_string()))?;
+        let total: u64 = part_bytes.iter().sum();
+        let found = file.metadata().map_err(|e| bad(e.to_string()))?.len();
+        if found < total {
+            return Err(bad(format!(
+                "{found} bytes, but the checkpoint names {} parts of {total} bytes",
+                part_bytes.len()
+            )));
+        }
+        let mut start = 0;
+        for (k, &size) in part_bytes.iter().enumerate() {
+            // A part ends with its footer's length and the magic number.
+            let mut tail = [0u8; 8];
+            file.seek(SeekFrom::Start(start + size - 8))
+                .and_then(|_| file.read_exact(&mut tail))
+                .map_err(|e| bad(e.to_string()))?;
+            let footer_len = u32::from_le_bytes(tail[..4].try_into().expect("4 bytes")) as u64;
+            if &tail[4..] != b"PAR1" || footer_len + 12 > size {
+                return Err(bad(format!(
+                    "part {k} (at byte {start}) does not end in a Parquet footer"
+                )));
+            }
+            let mut bytes = vec![0u8; footer_len as usize];
+            file.seek(SeekFrom::Start(start + size - 8 - footer_len))
+                .and_then(|_| file.read_exact(&mut bytes))
+                .map_err(|e| bad(e.to_string()))?;
+            let footer = read_footer(&bytes).map_err(|e| bad(format!("part {k} (at byte {start}): {e}")))?;
+            s.add_part(start, footer);
+            start += size;
+        }
+        // Only now that every named part checked out: drop what came after them.
+        file.set_len(total).map_err(|e| bad(e.to_string()))?;
+        file.seek(SeekFrom::Start(total)).map_err(|e| bad(e.to_string()))?;
+        s.file = Some(file);
+        s.len = total;
+        Ok(s)
+    }
+
+    /// Bytes of the parts appended so far.
+    pub fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Whether no part is in yet.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Append one part (its bytes are written as they are).
+    pub fn append(&mut self, part: EncodedPart) -> Result<(), OutputError> {
+        use std::io::Write as _;
+        if let Some(first) = &self.footer
+            && (first.schema != part.footer.schema || first.version != part.footer.version)
+        {
+            return Err(OutputError::io(
+                &self.tmp,
+                "a part's schema differs from the first part's",
+            ));
+        }
+        let file = match &mut self.file {
+            Some(f) => f,
+            None => self
+                .file
+                .insert(File::create(&self.tmp).map_err(|e| OutputError::io(&self.tmp, e))?),
+        };
+        file.write_all(&part.bytes).map_err(|e| OutputError::io(&self.tmp, e))?;
+        self.add_part(self.len, part.footer);
+        self.len += part.bytes.len() as u64;
+        self.unsynced = true;
+        Ok(())
+    }
+
+    /// The row groups of a part that starts at byte `start`, added to the file's footer.
+    fn add_part(&mut self, start: u64, mut part: ThriftFileMetadata) {
+        let shift = start as i64;
+        for group in &mut part.row_groups {
+            group.file_offset = group.file_offset.map(|o| o + shift);
+            for column in &mut group.columns {
+                column.file_offset += shift;
+                column.offset_index_offset = column.offset_index_offset.map(|o| o + shift);
+                column.column_index_offset = column.column_index_offset.map(|o| o + shift);
+                if let Some(meta) = &mut column.meta_data {
+                    meta.data_page_offset += shift;
+                    meta.index_page_offset = meta.index_page_offset.map(|o| o + shift);
+                    meta.dictionary_page_offset = meta.dictionary_page_offset.map(|o| o + shift);
+                    meta.bloom_filter_offset = meta.bloom_filter_offset.map(|o| o + shift);
+                }
+            }
+        }
+        match &mut self.footer {
+            None => self.footer = Some(part),
+            Some(footer) => {
+                footer.num_rows += part.num_rows;
+                footer.row_groups.append(&mut part.row_groups);
+            }
+        }
+    }
+
+    /// Flush what is appended to disk (before a checkpoint names it).
+    pub fn sync(&mut self) -> Result<(), OutputError> {
+        if self.unsynced
+            && let Some(file) = &self.file
+        {
             file.sync_data().map_err(|e| OutputError::io(&self.tmp, e))?;
         }
+        self.unsynced = false;
         Ok(())
     }
 
-    /// Write the footer, flush to disk and rename the file into place.
+    /// Write the footer of every part's row groups, flush to disk and rename the file into place.
     pub fn finish(mut self) -> Result<(), OutputError> {
-        let Some(mut w) = self.writer.take() else {
-            return Err(OutputError::io(&self.path, "no parts to concatenate"));
+        use std::io::Write as _;
+        let (Some(mut footer), Some(file)) = (self.footer.take(), self.file.take()) else {
+            return Err(OutputError::io(&self.path, "no samples were written"));
         };
-        let result = (|| {
-            w.end(self.key_value.take())
-                .map_err(|e| OutputError::io(&self.path, e))?;
-            let file = w
-                .into_inner()
-                .into_inner()
-                .map_err(|e| OutputError::io(&self.tmp, e.error()))?;
-            file.sync_all().map_err(|e| OutputError::io(&self.tmp, e))?;
-            std::fs::rename(&self.tmp, &self.path).map_err(|e| OutputError::io(&self.path, e))
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&self.tmp);
+        for (ordinal, group) in footer.row_groups.iter_mut().enumerate() {
+            group.ordinal = i16::try_from(ordinal).ok();
         }
-        result
+        let mut out = std::io::BufWriter::new(file);
+        // write_metadata_sidecar writes a magic number, the footer, its length and the magic number:
+        // the first magic number is one more unvisited word.
+        polars_parquet::parquet::write::write_metadata_sidecar(&mut out, &footer)
+            .map_err(|e| OutputError::io(&self.tmp, e))?;
+        out.flush().map_err(|e| OutputError::io(&self.tmp, e))?;
+        let file = out.into_inner().map_err(|e| OutputError::io(&self.tmp, e.error()))?;
+        file.sync_all().map_err(|e| OutputError::io(&self.tmp, e))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| OutputError::io(&self.path, e))
     }
 }
 
-impl Drop for SamplesAppender {
-    fn drop(&mut self) {
-        if self.writer.is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
-    }
-}
-
-/// The pages of one column chunk as the writer takes them (a fallible streaming iterator that
-/// owns the page it lends).
-struct OwnedPages {
-    pages: polars_parquet::parquet::read::PageReader,
-    current: Option<polars_parquet::parquet::page::CompressedPage>,
-    /// No repetition levels: one value per row.
-    flat: bool,
-}
-
-impl polars_parquet::parquet::FallibleStreamingIterator for OwnedPages {
-    type Item = polars_parquet::parquet::page::CompressedPage;
-    type Error = polars_parquet::parquet::error::ParquetError;
-
-    fn advance(&mut self) -> Result<(), Self::Error> {
-        use polars_parquet::parquet::page::CompressedPage;
-        self.current = self.pages.next().transpose()?;
-        // A page read back does not know its row count, which the writer records; in a flat
-        // column (every samples column) each value is one row.
-        if let Some(CompressedPage::Data(page)) = &mut self.current
-            && page.num_rows.is_none()
-        {
-            if self.flat {
-                page.num_rows = Some(page.num_values());
-            } else {
-                return Err(polars_parquet::parquet::error::ParquetError::FeatureNotSupported(
-                    "copying the pages of a nested column".to_owned(),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    fn get(&self) -> Option<&Self::Item> {
-        self.current.as_ref()
-    }
+/// A Parquet footer (Thrift compact FileMetaData) from its bytes.
+fn read_footer(bytes: &[u8]) -> Result<ThriftFileMetadata, String> {
+    use polars_parquet_format::thrift::protocol::TCompactInputProtocol;
+    let mut protocol = TCompactInputProtocol::new(bytes, bytes.len() * 4 + 1024);
+    ThriftFileMetadata::read_from_in_protocol(&mut protocol).map_err(|e| e.to_string())
 }
 
 /// Recompute the statistics of every design from samples tables read in order (what
@@ -516,4 +566,113 @@ pub fn summaries_from_samples(study: &Study, parts: &[PathBuf]) -> Result<MonteC
         }
     }
     Ok(MonteCarloResult { designs: summaries })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::parquet::encode_parquet_with_footer;
+
+    /// A part of `rows` rows starting at sample `first` (a float, an integer and a string column).
+    fn part(first: u32, rows: u32) -> (DataFrame, EncodedPart) {
+        let ids: Vec<u32> = (first..first + rows).collect();
+        let df = df!(
+            "sample_id" => &ids,
+            "value" => ids.iter().map(|&i| (i as f64).sqrt()).collect::<Vec<_>>(),
+            "status" => ids.iter().map(|&i| if i % 3 == 0 { "ok" } else { "infeasible" }).collect::<Vec<_>>(),
+        )
+        .unwrap();
+        let meta = [("seatopt.seed".to_owned(), "7".to_owned())];
+        let (bytes, footer) = encode_parquet_with_footer(&df, &meta, samples_compression(), true).unwrap();
+        (df, EncodedPart { bytes, footer })
+    }
+
+    fn read(path: &Path) -> DataFrame {
+        ParquetReader::new(File::open(path).unwrap()).finish().unwrap()
+    }
+
+    #[test]
+    fn parts_appended_read_as_one_table_with_the_first_parts_metadata() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("samples.parquet");
+        let mut file = SamplesFile::create(&path).unwrap();
+        let mut expected: Option<DataFrame> = None;
+        for (first, rows) in [(0, 5), (5, 700), (705, 1)] {
+            let (df, p) = part(first, rows);
+            file.append(p).unwrap();
+            match &mut expected {
+                None => expected = Some(df),
+                Some(e) => {
+                    e.vstack_mut(&df).unwrap();
+                }
+            }
+        }
+        file.finish().unwrap();
+        assert!(!dir.path().join(".samples.parquet.partial").exists());
+        assert!(read(&path).equals_missing(&expected.unwrap()));
+        let mut reader = ParquetReader::new(File::open(&path).unwrap());
+        let kv = reader.get_metadata().unwrap().key_value_metadata().clone().unwrap();
+        assert!(
+            kv.iter()
+                .any(|k| k.key == "seatopt.seed" && k.value.as_deref() == Some("7"))
+        );
+        assert_eq!(reader.get_metadata().unwrap().row_groups.len(), 3);
+    }
+
+    #[test]
+    fn a_resumed_file_is_byte_identical_to_one_written_straight() {
+        let dir = tempfile::tempdir().unwrap();
+        let parts: Vec<EncodedPart> = [(0, 40), (40, 40), (80, 13)].map(|(f, r)| part(f, r).1).into();
+        let straight = dir.path().join("straight.parquet");
+        let mut file = SamplesFile::create(&straight).unwrap();
+        for (_, p) in [(0, 40), (40, 40), (80, 13)].map(|(f, r)| part(f, r)) {
+            file.append(p).unwrap();
+        }
+        file.finish().unwrap();
+        // Two parts in and checkpointed, half of the third written when the run is killed.
+        let path = dir.path().join("samples.parquet");
+        let mut file = SamplesFile::create(&path).unwrap();
+        let mut sizes = Vec::new();
+        let mut parts = parts.into_iter();
+        for p in parts.by_ref().take(2) {
+            sizes.push(p.bytes.len() as u64);
+            file.append(p).unwrap();
+        }
+        file.sync().unwrap();
+        let third = parts.next().unwrap();
+        {
+            use std::io::Write as _;
+            let mut f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(dir.path().join(".samples.parquet.partial"))
+                .unwrap();
+            f.write_all(&third.bytes[..third.bytes.len() / 2]).unwrap();
+        }
+        drop(file);
+        let mut file = SamplesFile::resume(&path, &sizes).unwrap();
+        assert_eq!(file.len(), sizes.iter().sum::<u64>());
+        file.append(third).unwrap();
+        file.finish().unwrap();
+        assert_eq!(std::fs::read(&straight).unwrap(), std::fs::read(&path).unwrap());
+    }
+
+    #[test]
+    fn resuming_past_what_the_file_holds_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("samples.parquet");
+        let mut file = SamplesFile::create(&path).unwrap();
+        let p = part(0, 10).1;
+        let size = p.bytes.len() as u64;
+        file.append(p).unwrap();
+        file.sync().unwrap();
+        drop(file);
+        let err = SamplesFile::resume(&path, &[size, 100]).err().unwrap().to_string();
+        assert!(
+            err.contains(".samples.parquet.partial") && err.contains("cannot resume"),
+            "{err}"
+        );
+        // A size that does not end on a part's footer.
+        let err = SamplesFile::resume(&path, &[size - 1]).err().unwrap().to_string();
+        assert!(err.contains("does not end in a Parquet footer"), "{err}");
+    }
 }

@@ -1,6 +1,7 @@
 //! Atomic Parquet writing.
 
 use polars::prelude::*;
+pub use polars_parquet::parquet::metadata::ThriftFileMetadata;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -69,6 +70,17 @@ pub fn encode_parquet(
     compression: polars_parquet::write::CompressionOptions,
     raw_varying_floats: bool,
 ) -> PolarsResult<Vec<u8>> {
+    encode_parquet_with_footer(df, metadata, compression, raw_varying_floats).map(|(bytes, _)| bytes)
+}
+
+/// [`encode_parquet`], also returning the file's footer as written (its row groups' offsets count
+/// from the start of the returned bytes).
+pub fn encode_parquet_with_footer(
+    df: &DataFrame,
+    metadata: &[(String, String)],
+    compression: polars_parquet::write::CompressionOptions,
+    raw_varying_floats: bool,
+) -> PolarsResult<(Vec<u8>, ThriftFileMetadata)> {
     use polars_parquet::write::{
         DynIter, DynStreamingIterator, Encoding, FileWriter, KeyValue, StatisticsOptions, Version, WriteOptions,
         array_to_columns, get_dtype_encoding, schema_to_metadata_key, to_parquet_schema,
@@ -135,7 +147,8 @@ pub fn encode_parquet(
         writer.write(rows, DynIter::new(columns))?;
     }
     writer.end(Some(key_value))?;
-    Ok(bytes)
+    let footer = writer.into_inner_and_metadata().1;
+    Ok((bytes, footer))
 }
 
 /// A Float64 array whose values (nulls aside) are not all bitwise equal.

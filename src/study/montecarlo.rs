@@ -519,6 +519,9 @@ pub struct MonteCarloProgress {
     pub summaries: Vec<DesignSummary>,
     /// Counts of infeasible/failed reasons so far, one map per design.
     pub reasons: Vec<std::collections::BTreeMap<String, u64>>,
+    /// Bytes of each block's part of samples.parquet so far, in order (what `--resume` continues
+    /// the file after; empty when samples are not written).
+    pub sample_parts: Vec<u64>,
 }
 
 impl MonteCarloProgress {
@@ -531,6 +534,7 @@ impl MonteCarloProgress {
             next_block: first_block,
             summaries: spec.designs.iter().cloned().map(DesignSummary::new).collect(),
             reasons: vec![Default::default(); spec.designs.len()],
+            sample_parts: Vec::new(),
         }
     }
 }
