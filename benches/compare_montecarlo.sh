@@ -18,6 +18,8 @@ run() { # threads, size, [cpu list] -> "seconds max_rss_kb" (median of REPEATS r
     local s; s="$(study "$2")"
     local pin=(); [ -n "${3:-}" ] && pin=(taskset -c "$3")
     for _ in $(seq "$REPEATS"); do
+        # Every run writes into an empty folder, as the numpy run does.
+        rm -rf "$work/out-$1-$2"
         /usr/bin/time -f "%e %M" -o "$work/time" "${pin[@]}" env RAYON_NUM_THREADS="$1" target/release/seatopt \
             run "$s" --out "$work/out-$1-$2" --quiet --no-plots > /dev/null
         cat "$work/time"

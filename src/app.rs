@@ -340,6 +340,9 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
             for stored in rx {
                 if let (Some(part), Some(samples)) = (stored.part, &mut samples) {
                     samples.append(part)?;
+                    // To disk now, while the pool computes, so that neither a checkpoint nor the
+                    // end of the run waits for many parts at once.
+                    samples.sync()?;
                 }
                 if let Some(text) = &stored.checkpoint_text {
                     if let Some(samples) = &mut samples {
@@ -421,7 +424,9 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
         if let Some(last) = evaluated.take()
             && outcome.is_ok()
         {
-            match book(&mut progress, last, true) {
+            // A checkpoint only when the run stops early: at the end the file is finished next
+            // (a run killed while finishing resumes from the checkpoint before).
+            match book(&mut progress, last, stopped) {
                 Ok(stored) => {
                     let _ = tx.send(stored);
                 }

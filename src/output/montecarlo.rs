@@ -360,7 +360,8 @@ impl SamplesFile {
 
     /// Continue the `.partial` of `path` after the parts of `part_bytes` (the sizes a checkpoint
     /// recorded, in order): anything after them (a part appended after the checkpoint) is cut off,
-    /// and the parts' row groups are read back from their own footers.
+    /// and the parts' row groups are read back from their own footers. When there is no `.partial`
+    /// but `path` exists (the run was killed just after finishing it), `path` is taken back.
     pub fn resume(path: &Path, part_bytes: &[u64]) -> Result<Self, OutputError> {
         use std::io::{Read as _, Seek as _, SeekFrom};
         let mut s = Self::create(path)?;
@@ -368,6 +369,11 @@ impl SamplesFile {
             return Ok(s);
         }
         let tmp = s.tmp.clone();
+        // A run killed after its file was renamed into place, before its checkpoint was removed:
+        // the finished file holds the same parts, followed by its footer.
+        if !tmp.exists() && path.exists() {
+            std::fs::rename(path, &tmp).map_err(|e| OutputError::io(path, e))?;
+        }
         let bad = |reason: String| OutputError::io(&tmp, format!("{reason} (cannot resume from it)"));
         let mut file = std::fs::OpenOptions::new()
             .read(true)
@@ -652,6 +658,13 @@ mod tests {
         let mut file = SamplesFile::resume(&path, &sizes).unwrap();
         assert_eq!(file.len(), sizes.iter().sum::<u64>());
         file.append(third).unwrap();
+        file.finish().unwrap();
+        assert_eq!(std::fs::read(&straight).unwrap(), std::fs::read(&path).unwrap());
+        // Killed after the finished file was renamed into place, before the checkpoint went: the
+        // resume takes the finished file back.
+        let mut file = SamplesFile::resume(&path, &sizes).unwrap();
+        assert!(!path.exists());
+        file.append(part(80, 13).1).unwrap();
         file.finish().unwrap();
         assert_eq!(std::fs::read(&straight).unwrap(), std::fs::read(&path).unwrap());
     }

@@ -188,6 +188,40 @@ pub struct DesignContext<'a> {
     /// of the iteration, not its answer beyond the tolerance, and it depends on the design alone,
     /// so results stay identical for any thread count, order or sharding.
     pub amplitude_start: f64,
+    /// Scratch buffers of finished pieces of [`evaluate_block`], for the next pieces (a scratch
+    /// costs a `powf` per grid point and per excitation node to set up, and a block is split into
+    /// many pieces).
+    scratches: ScratchPool,
+}
+
+/// Spare [`Scratch`]es of one design (a clone starts empty).
+#[derive(Default)]
+struct ScratchPool(std::sync::Mutex<Vec<Scratch>>);
+
+impl Clone for ScratchPool {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for ScratchPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ScratchPool")
+    }
+}
+
+/// A scratch taken from a design's pool, given back when dropped.
+struct Pooled<'p> {
+    scratch: Option<Scratch>,
+    pool: &'p ScratchPool,
+}
+
+impl Drop for Pooled<'_> {
+    fn drop(&mut self) {
+        if let (Some(s), Ok(mut pool)) = (self.scratch.take(), self.pool.0.lock()) {
+            pool.push(s);
+        }
+    }
 }
 
 impl<'a> DesignContext<'a> {
@@ -211,6 +245,7 @@ impl<'a> DesignContext<'a> {
             excitation,
             frequency_factor,
             amplitude_start: f64::NAN,
+            scratches: ScratchPool::default(),
         };
         if let (Amplitude::Auto, Some(_)) = (spec.strain_amplitude, &ctx.excitation) {
             let median = spec.population.median();
@@ -432,8 +467,14 @@ pub fn evaluate_block(ctx: &DesignContext, range: std::ops::Range<u64>) -> Vec<S
     range
         .into_par_iter()
         .map_init(
-            || Scratch::without_curve(ctx),
-            |scratch, i| evaluate_sample(ctx, i, scratch),
+            || {
+                let spare = ctx.scratches.0.lock().ok().and_then(|mut pool| pool.pop());
+                Pooled {
+                    scratch: Some(spare.unwrap_or_else(|| Scratch::without_curve(ctx))),
+                    pool: &ctx.scratches,
+                }
+            },
+            |pooled, i| evaluate_sample(ctx, i, pooled.scratch.as_mut().expect("held until dropped")),
         )
         .collect()
 }
