@@ -124,7 +124,23 @@ impl Foam {
                 value: density_kg_per_m3,
             });
         }
-        Ok((density_kg_per_m3 / self.reference_density_kg_per_m3).powf(self.density_exponent))
+        let ratio = density_kg_per_m3 / self.reference_density_kg_per_m3;
+        // A population study asks for one design's density several times per sample (pre-strain,
+        // then every amplitude iterate): the last answer is kept per thread (same bits as powf).
+        thread_local! {
+            static LAST: std::cell::Cell<(u64, u64, f64)> = const { std::cell::Cell::new((u64::MAX, u64::MAX, f64::NAN)) };
+        }
+        let key = (ratio.to_bits(), self.density_exponent.to_bits());
+        Ok(LAST.with(|last| {
+            let (r, n, factor) = last.get();
+            if (r, n) == key {
+                factor
+            } else {
+                let factor = ratio.powf(self.density_exponent);
+                last.set((key.0, key.1, factor));
+                factor
+            }
+        }))
     }
 
     /// Pre-strain ε0 under a static stress σ0 at density ρ: the inverse of the scaled static curve,

@@ -453,11 +453,12 @@ pub fn evaluate_occupant(
             cop.strain_amplitude
         ));
     }
-    if let Some(why) = &cop.clamped {
-        row.reason = Some(format!("clamped: {why}"));
-    }
     if !broken.is_empty() {
         return fail(row, Status::Infeasible, broken.join("; "));
+    }
+    // A feasible sample notes where the table was left (an infeasible one names its constraints).
+    if let Some(why) = &cop.clamped {
+        row.reason = Some(format!("clamped: {why}"));
     }
     row
 }
