@@ -387,6 +387,10 @@ pub struct CurveKernel {
     /// Per-point terms of [`CurveKernel::strain_and_seat_sums`].
     strain_terms: Vec<f64>,
     seat_terms: Vec<f64>,
+    /// [`SumsBasis`] of the body in the buffers for the (α, h) of `sums_key` (bits), None when
+    /// not computed for the current body.
+    sums_key: Option<(u64, u64)>,
+    sums_basis: SumsBasis,
     /// |M|² and |T|² of [`CurveKernel::magnitudes_sq`].
     m_sq: Vec<f64>,
     t_sq: Vec<f64>,
@@ -405,6 +409,8 @@ impl CurveKernel {
             b_im: vec![0.0; n],
             strain_terms: vec![0.0; n],
             seat_terms: vec![0.0; n],
+            sums_key: None,
+            sums_basis: SumsBasis::zeros(n),
             m_sq: vec![0.0; n],
             t_sq: vec![0.0; n],
         }
@@ -515,13 +521,28 @@ impl CurveKernel {
         assert!(strain_weights.len() == self.grid.len() && seat_weights.len() == self.grid.len());
         self.set_body(body);
         self.set_powers(cushion.law.alpha());
-        let powers = self.powers.as_ref().expect("set above");
+        let key = (cushion.law.alpha().to_bits(), cushion.thickness_m.to_bits());
+        if self.sums_key != Some(key) {
+            let powers = self.powers.as_ref().expect("set above");
+            simd_dispatch!(basis_pass(
+                &self.grid.omega_sq,
+                (&powers.re, &powers.im),
+                (&self.a_re, &self.a_im, &self.b_re, &self.b_im),
+                cushion.thickness_m,
+                &mut self.sums_basis,
+            ));
+            self.sums_key = Some(key);
+        }
+        let law = &cushion.law;
+        let a = cushion.contact_area_m2;
         simd_dispatch!(sums_pass(
-            &self.grid.omega_sq,
-            &powers.re,
-            &powers.im,
-            (&self.a_re, &self.a_im, &self.b_re, &self.b_im),
-            CoupledConstants::new(0.0, cushion), // M (and so the plate mass) is not needed
+            (&self.b_re, &self.b_im),
+            &self.sums_basis,
+            SumsConstants {
+                p: a * (law.k_pa() + law.c1_pa()),
+                r: a * (law.k_pa() * law.b_s_alpha() + law.c2_pa_s_alpha()),
+                b: law.b_s_alpha(),
+            },
             (strain_weights, seat_weights),
             (&mut self.strain_terms, &mut self.seat_terms),
         ));
@@ -532,6 +553,7 @@ impl CurveKernel {
     fn set_body(&mut self, body: &ParallelBody) {
         if self.body.as_ref() != Some(body) {
             self.accumulate_body(body);
+            self.sums_key = None;
             // Into the kept body's allocation (one body per sample: no allocation per sample).
             match &mut self.body {
                 Some(kept) => kept.clone_from(body),
@@ -610,7 +632,7 @@ mod simd {
     macro_rules! variants {
         ($name:ident, $features:literal) => {
             pub mod $name {
-                use super::super::{BranchTerms, CoupledConstants, Curve};
+                use super::super::{BranchTerms, CoupledConstants, Curve, SumsBasis, SumsConstants};
                 #[target_feature(enable = $features)]
                 pub unsafe fn branch_pass(
                     w: &[f64],
@@ -632,16 +654,24 @@ mod simd {
                     super::super::coupled_pass(omega_sq, w_re, w_im, ab, c, out)
                 }
                 #[target_feature(enable = $features)]
-                pub unsafe fn sums_pass(
+                pub unsafe fn basis_pass(
                     omega_sq: &[f64],
-                    w_re: &[f64],
-                    w_im: &[f64],
+                    w: (&[f64], &[f64]),
                     ab: (&[f64], &[f64], &[f64], &[f64]),
-                    c: CoupledConstants,
+                    thickness_m: f64,
+                    out: &mut SumsBasis,
+                ) {
+                    super::super::basis_pass(omega_sq, w, ab, thickness_m, out)
+                }
+                #[target_feature(enable = $features)]
+                pub unsafe fn sums_pass(
+                    b: (&[f64], &[f64]),
+                    basis: &SumsBasis,
+                    c: SumsConstants,
                     weights: (&[f64], &[f64]),
                     terms: (&mut [f64], &mut [f64]),
                 ) {
-                    super::super::sums_pass(omega_sq, w_re, w_im, ab, c, weights, terms)
+                    super::super::sums_pass(b, basis, c, weights, terms)
                 }
                 #[target_feature(enable = $features)]
                 pub unsafe fn argmax_sq_in(re: &[f64], im: &[f64]) -> (usize, f64) {
@@ -809,16 +839,14 @@ impl CoupledConstants {
 struct ClosingTerms {
     /// S·P, P = k·D + C1 + C2·w, D = 1 + b·w, w = (iω)^α.
     sp: (f64, f64),
-    /// ω²h·A·D.
-    ad: (f64, f64),
     /// B·S·P.
     bsp: (f64, f64),
     /// Q = B·S·P − ω²h·A·D (M = ms + A·S·P/Q, T = B·S·P/Q).
     q: (f64, f64),
 }
 
-/// [`ClosingTerms`] at one point, shared by [`coupled_pass`] and [`sums_pass`] (always inlined,
-/// so each SIMD variant compiles it with its own features).
+/// [`ClosingTerms`] at one point, shared by [`coupled_pass`], [`magnitudes_pass`] and the peak
+/// search (always inlined, so each SIMD variant compiles it with its own features).
 #[inline(always)]
 fn closing_terms(
     omega_sq: f64,
@@ -838,7 +866,6 @@ fn closing_terms(
     let bsp_im = b_re * sp_im + b_im * sp_re;
     ClosingTerms {
         sp: (sp_re, sp_im),
-        ad: (ad_re, ad_im),
         bsp: (bsp_re, bsp_im),
         q: (bsp_re - ad_re, bsp_im - ad_im),
     }
@@ -872,38 +899,97 @@ fn coupled_pass(
     }
 }
 
-/// [`CurveKernel::strain_and_seat_sums`]'s pass: the closing step of [`coupled_pass`] reduced to
-/// the two weighted terms w_strain·|ω²h·A·D|² / |Q|² (= w·|1 − T|²) and w_seat·|B·S·P|² / |Q|²
-/// (= w·|T|²) per point, stored (a loop that stores vectorises; the sums follow in
-/// [`lane_sums`]).
+/// The per-body vectors of [`CurveKernel::strain_and_seat_sums`] at one (α, h): with
+/// w = (iω)^α and D = 1 + b·w, the closing step's B·S·P = S·((k + C1)·B + (k·b + C2)·B·w) and
+/// ω²h·A·D = ω²h·A + b·ω²h·A·w are linear in the cushion's constants, so B·w, U = ω²h·A and
+/// U·w are computed once per body and the amplitude iterates (which change k, b, C1, C2 only)
+/// reuse them.
+#[derive(Debug, Clone)]
+struct SumsBasis {
+    bw_re: Vec<f64>,
+    bw_im: Vec<f64>,
+    u_re: Vec<f64>,
+    u_im: Vec<f64>,
+    uw_re: Vec<f64>,
+    uw_im: Vec<f64>,
+}
+
+impl SumsBasis {
+    fn zeros(n: usize) -> Self {
+        Self {
+            bw_re: vec![0.0; n],
+            bw_im: vec![0.0; n],
+            u_re: vec![0.0; n],
+            u_im: vec![0.0; n],
+            uw_re: vec![0.0; n],
+            uw_im: vec![0.0; n],
+        }
+    }
+}
+
+/// The cushion's scalars in [`sums_pass`]: B·S·P = p·B + r·B·w, ω²h·A·D = U + b·U·w.
+#[derive(Debug, Clone, Copy)]
+struct SumsConstants {
+    /// S·(k + C1).
+    p: f64,
+    /// S·(k·b + C2).
+    r: f64,
+    /// b, s^α.
+    b: f64,
+}
+
+/// [`SumsBasis`] of the body (A, B) in the buffers.
 #[inline(always)]
-fn sums_pass(
+fn basis_pass(
     omega_sq: &[f64],
-    w_re: &[f64],
-    w_im: &[f64],
+    (w_re, w_im): (&[f64], &[f64]),
     (a_re, a_im, b_re, b_im): (&[f64], &[f64], &[f64], &[f64]),
-    c: CoupledConstants,
-    (strain_weights, seat_weights): (&[f64], &[f64]),
-    (strain_terms, seat_terms): (&mut [f64], &mut [f64]),
+    thickness_m: f64,
+    out: &mut SumsBasis,
 ) {
     let n = omega_sq.len();
     let (omega_sq, w_re, w_im) = (&omega_sq[..n], &w_re[..n], &w_im[..n]);
     let (a_re, a_im, b_re, b_im) = (&a_re[..n], &a_im[..n], &b_re[..n], &b_im[..n]);
+    let (bw_re, bw_im) = (&mut out.bw_re[..n], &mut out.bw_im[..n]);
+    let (u_re, u_im) = (&mut out.u_re[..n], &mut out.u_im[..n]);
+    let (uw_re, uw_im) = (&mut out.uw_re[..n], &mut out.uw_im[..n]);
+    for i in 0..n {
+        bw_re[i] = b_re[i] * w_re[i] - b_im[i] * w_im[i];
+        bw_im[i] = b_re[i] * w_im[i] + b_im[i] * w_re[i];
+        let s = omega_sq[i] * thickness_m;
+        let (ur, ui) = (s * a_re[i], s * a_im[i]);
+        u_re[i] = ur;
+        u_im[i] = ui;
+        uw_re[i] = ur * w_re[i] - ui * w_im[i];
+        uw_im[i] = ur * w_im[i] + ui * w_re[i];
+    }
+}
+
+/// [`CurveKernel::strain_and_seat_sums`]'s pass: per point, B·S·P and ω²h·A·D from the
+/// [`SumsBasis`], Q = B·S·P − ω²h·A·D, and the two weighted terms w_strain·|ω²h·A·D|² / |Q|²
+/// (= w·|1 − T|²) and w_seat·|B·S·P|² / |Q|² (= w·|T|²), stored (a loop that stores vectorises;
+/// the sums follow in [`lane_sums`]).
+#[inline(always)]
+fn sums_pass(
+    (b_re, b_im): (&[f64], &[f64]),
+    basis: &SumsBasis,
+    c: SumsConstants,
+    (strain_weights, seat_weights): (&[f64], &[f64]),
+    (strain_terms, seat_terms): (&mut [f64], &mut [f64]),
+) {
+    let n = b_re.len();
+    let (b_re, b_im) = (&b_re[..n], &b_im[..n]);
+    let (bw_re, bw_im) = (&basis.bw_re[..n], &basis.bw_im[..n]);
+    let (u_re, u_im) = (&basis.u_re[..n], &basis.u_im[..n]);
+    let (uw_re, uw_im) = (&basis.uw_re[..n], &basis.uw_im[..n]);
     let (strain_weights, seat_weights) = (&strain_weights[..n], &seat_weights[..n]);
     let (strain_terms, seat_terms) = (&mut strain_terms[..n], &mut seat_terms[..n]);
     for i in 0..n {
-        let ClosingTerms {
-            ad: (ad_re, ad_im),
-            bsp: (bsp_re, bsp_im),
-            q: (q_re, q_im),
-            ..
-        } = closing_terms(
-            omega_sq[i],
-            (w_re[i], w_im[i]),
-            (a_re[i], a_im[i]),
-            (b_re[i], b_im[i]),
-            c,
-        );
+        let bsp_re = c.p * b_re[i] + c.r * bw_re[i];
+        let bsp_im = c.p * b_im[i] + c.r * bw_im[i];
+        let ad_re = u_re[i] + c.b * uw_re[i];
+        let ad_im = u_im[i] + c.b * uw_im[i];
+        let (q_re, q_im) = (bsp_re - ad_re, bsp_im - ad_im);
         let inv = 1.0 / (q_re * q_re + q_im * q_im);
         strain_terms[i] = strain_weights[i] * ((ad_re * ad_re + ad_im * ad_im) * inv);
         seat_terms[i] = seat_weights[i] * ((bsp_re * bsp_re + bsp_im * bsp_im) * inv);
@@ -1222,34 +1308,24 @@ impl NearPower {
         if !near {
             return self.law.power(omega);
         }
-        // ln(1 + d) = d·(1 − d/2 + d²/3 − … − d¹⁰/10 + d¹⁰·d/11), by Horner from the top term.
-        const LN: [f64; 11] = [
-            1.0,
-            -1.0 / 2.0,
-            1.0 / 3.0,
-            -1.0 / 4.0,
-            1.0 / 5.0,
-            -1.0 / 6.0,
-            1.0 / 7.0,
-            -1.0 / 8.0,
-            1.0 / 9.0,
-            -1.0 / 10.0,
-            1.0 / 11.0,
-        ];
-        let ln = d * LN.iter().rev().fold(0.0, |acc, &c| c + d * acc);
+        // ln(1 + d) = d·(1 − d/2 + d²/3 − … − d¹⁰/10 + d¹⁰·d/11) and exp(y) to y⁸/8!, both by
+        // Estrin's scheme (pairs of terms combined with d², d⁴, d⁸): the pairs do not wait on one
+        // another, so a step of the peak search, which waits on this, waits less than for Horner.
+        let (d2, d4) = (d * d, d * d * (d * d));
+        let pair = |lo: f64, hi: f64, x: f64| lo + hi * x;
+        let ln = d
+            * (pair(
+                pair(pair(1.0, -1.0 / 2.0, d), pair(1.0 / 3.0, -1.0 / 4.0, d), d2),
+                pair(pair(1.0 / 5.0, -1.0 / 6.0, d), pair(1.0 / 7.0, -1.0 / 8.0, d), d2),
+                d4,
+            ) + d4 * d4 * pair(pair(1.0 / 9.0, -1.0 / 10.0, d), 1.0 / 11.0, d2));
         let y = self.law.alpha() * ln;
-        // exp(y) = 1 + y·(1 + y/2·(1 + y/3·(… (1 + y/8)))), by Horner.
-        const INV: [f64; 8] = [
-            1.0,
-            1.0 / 2.0,
-            1.0 / 3.0,
-            1.0 / 4.0,
-            1.0 / 5.0,
-            1.0 / 6.0,
-            1.0 / 7.0,
-            1.0 / 8.0,
-        ];
-        let e = INV.iter().rev().fold(1.0, |acc, &r| 1.0 + y * r * acc);
+        let (y2, y4) = (y * y, y * y * (y * y));
+        let e = pair(
+            pair(pair(1.0, 1.0, y), pair(1.0 / 2.0, 1.0 / 6.0, y), y2),
+            pair(pair(1.0 / 24.0, 1.0 / 120.0, y), pair(1.0 / 720.0, 1.0 / 5040.0, y), y2),
+            y4,
+        ) + y4 * y4 / 40320.0;
         self.w_ref * e
     }
 }
@@ -1554,9 +1630,17 @@ mod tests {
         let w1: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect();
         let w2: Vec<f64> = (0..n).map(|i| (i as f64 * 0.1).sin().abs() + 0.1).collect();
         let body = paper_body();
-        for thickness in [0.05, 0.1, 0.15] {
-            let cushion = paper_cushion(thickness);
-            let mut kernel = CurveKernel::new(grid.clone());
+        // One kernel for all: its per-body basis must follow the thickness and α.
+        let mut kernel = CurveKernel::new(grid.clone());
+        let other_alpha = |c: Cushion| {
+            let l = c.law;
+            let law = FractionalZener::new(l.k_pa(), 0.3, l.b_s_alpha(), l.c1_pa(), l.c2_pa_s_alpha()).unwrap();
+            Cushion::new(c.thickness_m, c.contact_area_m2, law).unwrap()
+        };
+        for cushion in [0.05, 0.1, 0.15, 0.1]
+            .into_iter()
+            .flat_map(|h| [paper_cushion(h), other_alpha(paper_cushion(h))])
+        {
             let mut curve = Curve::default();
             kernel.evaluate(&body, 8.1, Some(&cushion), &mut curve);
             let (mut strain, mut seat) = (0.0, 0.0);
@@ -1566,6 +1650,8 @@ mod tests {
                 seat += w2[i] * (t_re * t_re + t_im * t_im);
             }
             let (fused_strain, fused_seat) = kernel.strain_and_seat_sums(&body, &cushion, &w1, &w2);
+            let mut fresh = CurveKernel::new(grid.clone());
+            assert_eq!(fresh.strain_and_seat_sums(&body, &cushion, &w1, &w2), (fused_strain, fused_seat));
             assert_relative_eq!(fused_strain, strain, max_relative = 1e-12);
             assert_relative_eq!(fused_seat, seat, max_relative = 1e-12);
         }
