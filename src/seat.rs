@@ -1651,7 +1651,10 @@ mod tests {
             }
             let (fused_strain, fused_seat) = kernel.strain_and_seat_sums(&body, &cushion, &w1, &w2);
             let mut fresh = CurveKernel::new(grid.clone());
-            assert_eq!(fresh.strain_and_seat_sums(&body, &cushion, &w1, &w2), (fused_strain, fused_seat));
+            assert_eq!(
+                fresh.strain_and_seat_sums(&body, &cushion, &w1, &w2),
+                (fused_strain, fused_seat)
+            );
             assert_relative_eq!(fused_strain, strain, max_relative = 1e-12);
             assert_relative_eq!(fused_seat, seat, max_relative = 1e-12);
         }

@@ -506,7 +506,7 @@ pub fn accumulate(
             *reasons.entry(key).or_default() += 1;
         }
     }
-    let mut scratch = Vec::with_capacity(rows.len());
+    let mut scratch = super::stats::BucketScratch::default();
     for (k, s) in summary.stats.iter_mut().enumerate() {
         s.push_all(rows.iter().map(|r| r.objectives[k]), &mut scratch);
     }

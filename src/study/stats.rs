@@ -95,6 +95,14 @@ impl Default for ObjectiveStats {
     }
 }
 
+/// Reusable buffers of [`ObjectiveStats::push_all`].
+#[derive(Debug, Clone, Default)]
+pub struct BucketScratch {
+    keys: Vec<i32>,
+    counts: Vec<u32>,
+    runs: Vec<(i32, u64)>,
+}
+
 fn gamma_ln() -> f64 {
     ((1.0 + RELATIVE_ACCURACY) / (1.0 - RELATIVE_ACCURACY)).ln()
 }
@@ -126,17 +134,21 @@ impl ObjectiveStats {
 
     /// [`ObjectiveStats::push`] of every value in order, with the same result (the moments are
     /// updated value by value in the same order). The positive values' buckets are gathered in
-    /// `scratch`, sorted, and merged into the store at once: linear in the store's size, instead of
-    /// one search and insertion per value.
-    pub fn push_all(&mut self, values: impl IntoIterator<Item = f64>, scratch: &mut Vec<i32>) {
-        scratch.clear();
+    /// `scratch`, counted, and merged into the store at once: linear in the store's size, instead
+    /// of one search and insertion per value. A block's buckets usually span a few thousand
+    /// indices (a 1e-4 sketch over a factor of 2 or 3), so they are counted in an array over that
+    /// span; a wider spread is sorted instead.
+    pub fn push_all(&mut self, values: impl IntoIterator<Item = f64>, scratch: &mut BucketScratch) {
+        let keys = &mut scratch.keys;
+        keys.clear();
+        scratch.runs.clear();
         for x in values {
             if !x.is_finite() {
                 continue;
             }
             self.add_moments(x);
             if x > 0.0 {
-                scratch.push(bucket(x));
+                keys.push(bucket(x));
             } else if x < 0.0 {
                 // Rare (the objectives are magnitudes): counted directly.
                 self.negative.add_one(bucket(-x));
@@ -144,12 +156,31 @@ impl ObjectiveStats {
                 self.zeros += 1;
             }
         }
-        scratch.sort_unstable();
-        let runs: Vec<(i32, u64)> = scratch
-            .chunk_by(|a, b| a == b)
-            .map(|r| (r[0], r.len() as u64))
-            .collect();
-        self.positive.add_sorted(runs.into_iter());
+        let (Some(&lo), Some(&hi)) = (keys.iter().min(), keys.iter().max()) else {
+            return;
+        };
+        let span = (i64::from(hi) - i64::from(lo)) as usize + 1;
+        if span <= 8 * keys.len() + 64 {
+            let counts = &mut scratch.counts;
+            counts.clear();
+            counts.resize(span, 0);
+            for &k in keys.iter() {
+                counts[(k - lo) as usize] += 1;
+            }
+            scratch.runs.extend(
+                counts
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, n)| **n > 0)
+                    .map(|(i, n)| (lo + i as i32, u64::from(*n))),
+            );
+        } else {
+            keys.sort_unstable();
+            scratch
+                .runs
+                .extend(keys.chunk_by(|a, b| a == b).map(|r| (r[0], r.len() as u64)));
+        }
+        self.positive.add_sorted(scratch.runs.drain(..));
     }
 
     /// Count, Welford's mean and M2, min and max of one more finite value.
@@ -287,9 +318,13 @@ mod tests {
         values.extend([0.0, f64::NAN, 7.25, 7.25, f64::INFINITY, -0.0]);
         let (mut one, mut all) = (ObjectiveStats::default(), ObjectiveStats::default());
         values.iter().for_each(|&v| one.push(v));
-        let mut scratch = Vec::new();
+        let mut scratch = BucketScratch::default();
         all.push_all(values[..1000].iter().copied(), &mut scratch);
         all.push_all(values[1000..].iter().copied(), &mut scratch);
+        // A block spread wider than its count (sorted, not counted) gives the same store too.
+        let wide = [1e-30, 1e30, 3.0, 1e-30];
+        wide.iter().for_each(|&v| one.push(v));
+        all.push_all(wide.iter().copied(), &mut scratch);
         // Bit for bit: the moments in the same order, the same bucket counts.
         assert_eq!(one, all);
     }
