@@ -310,9 +310,10 @@ fn run_monte_carlo(study: &Study, dir: &Path, options: &RunOptions, started: Ins
     // checkpoint comes with it, flushes the file to disk before writing the checkpoint (so a
     // checkpoint never names bytes that are not on disk). The compute threads never wait for the
     // bookkeeping, and the process never runs more busy threads than the pool has. A checkpoint is
-    // written at most every CHECKPOINT_INTERVAL and always after the last block evaluated (at the
-    // end or on an interrupt): a run killed outright loses at most that much work, and a study of
-    // many designs does not serialise its statistics after every block.
+    // written at most every CHECKPOINT_INTERVAL, and after the last block evaluated when the run is
+    // interrupted (a run that finishes writes its results instead): a run killed outright loses at
+    // most that much work, and a study of many designs does not serialise its statistics after
+    // every block.
     struct Stored {
         part: Option<output::montecarlo::EncodedPart>,
         checkpoint_text: Option<String>,
