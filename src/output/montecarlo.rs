@@ -417,16 +417,6 @@ impl SamplesFile {
         Ok(s)
     }
 
-    /// Bytes of the parts appended so far.
-    pub fn len(&self) -> u64 {
-        self.len
-    }
-
-    /// Whether no part is in yet.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
     /// Append one part (its bytes are written as they are).
     pub fn append(&mut self, part: EncodedPart) -> Result<(), OutputError> {
         use std::io::Write as _;
@@ -656,7 +646,9 @@ mod tests {
         }
         drop(file);
         let mut file = SamplesFile::resume(&path, &sizes).unwrap();
-        assert_eq!(file.len(), sizes.iter().sum::<u64>());
+        let partial = dir.path().join(".samples.parquet.partial");
+        // The half-written third part is cut off.
+        assert_eq!(std::fs::metadata(&partial).unwrap().len(), sizes.iter().sum::<u64>());
         file.append(third).unwrap();
         file.finish().unwrap();
         assert_eq!(std::fs::read(&straight).unwrap(), std::fs::read(&path).unwrap());
