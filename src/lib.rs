@@ -7,12 +7,15 @@
 //! - [`foam`]: the foam's static curve and fractional Zener modulus G(ω) (Eqs. 2–7);
 //! - [`seat`]: the coupled occupant–cushion–plate apparent mass M(ω) and transmissibility T(ω)
 //!   (Eq. 13), with peak metrics;
+//! - [`algo`]: generic algorithms that know nothing of seats (NSGA-II, hypervolume, Sobol'/Saltelli,
+//!   streaming statistics, distributions);
 //! - [`study`]: study files and their evaluation;
 //! - [`output`]: Parquet files and terminal summaries.
 //!
 //! Units are SI throughout (kg, N/m, N·s/m, Pa, m, s, rad/s); names carry the unit where a bare
 //! number would be ambiguous.
 
+pub mod algo;
 pub mod app;
 pub mod body;
 pub mod foam;

@@ -4,7 +4,7 @@
 use polars::prelude::*;
 use seatopt::study::Study;
 use seatopt::study::montecarlo::{self, OBJECTIVES, SampleRow, SampleSink};
-use seatopt::study::stats::RELATIVE_ACCURACY;
+use seatopt::algo::stats::RELATIVE_ACCURACY;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -180,7 +180,7 @@ pub fn designs_frame(result: &MonteCarloResult) -> PolarsResult<DataFrame> {
         d.iter().map(DesignSummary::feasible_share).collect::<Vec<_>>(),
     ));
     for (j, name) in OBJECTIVES.iter().enumerate() {
-        let stat = |f: &dyn Fn(&crate::study::stats::ObjectiveStats) -> f64| -> Vec<f64> {
+        let stat = |f: &dyn Fn(&crate::algo::stats::ObjectiveStats) -> f64| -> Vec<f64> {
             d.iter().map(|s| f(&s.stats[j])).collect()
         };
         cols.push(Column::new(format!("{name}_mean").into(), stat(&|s| s.mean())));

@@ -7,7 +7,7 @@ use super::parquet::{OutputError, write_parquet_atomic};
 use crate::study::Study;
 use crate::study::montecarlo::OBJECTIVES;
 use crate::study::sensitivity::SensitivityResult;
-use crate::study::sobol::Indices;
+use crate::algo::sobol::Indices;
 use polars::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

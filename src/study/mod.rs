@@ -10,21 +10,16 @@
 
 pub mod amplitude;
 pub mod design;
-pub mod distribution;
 pub mod error;
 pub mod evaluate;
 pub mod excitation;
-pub mod hypervolume;
 pub mod identify;
 pub mod locate;
 pub mod montecarlo;
-pub mod nsga2;
 pub mod pareto;
 pub mod population;
 pub mod sensitivity;
-pub mod sobol;
 pub mod spec;
-pub mod stats;
 
 pub use error::{KeyPath, StudyError};
 pub use excitation::{Excitation, ExcitationMetrics};

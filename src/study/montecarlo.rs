@@ -26,7 +26,7 @@
 use super::amplitude::{self, AmplitudeScratch};
 use super::design::Design;
 use super::population::{OccupantSample, Population};
-use super::stats::ObjectiveStats;
+use crate::algo::stats::ObjectiveStats;
 use super::{Amplitude, Excitation, PreStrain, Study};
 use crate::foam::Foam;
 use crate::seat::{Curve, CurveKernel, Cushion, CushionInputs, Response, SeatSystem, resolve_operating_point};
@@ -506,7 +506,7 @@ pub fn accumulate(
             *reasons.entry(key).or_default() += 1;
         }
     }
-    let mut scratch = super::stats::BucketScratch::default();
+    let mut scratch = crate::algo::stats::BucketScratch::default();
     for (k, s) in summary.stats.iter_mut().enumerate() {
         s.push_all(rows.iter().map(|r| r.objectives[k]), &mut scratch);
     }

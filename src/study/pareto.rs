@@ -1,5 +1,5 @@
 //! `kind = "pareto"`: a robust multi-objective search over the design space with NSGA-II
-//! ([`super::nsga2`]).
+//! ([`crate::algo::nsga2`]).
 //!
 //! Every candidate design is evaluated on the whole `[population]` (the same occupants for every
 //! design of every generation: common random numbers, since a sample depends only on (study seed,
@@ -20,7 +20,7 @@
 
 use super::design::{Baseline, Design, VARIABLES};
 use super::montecarlo::{self, DesignContext, DesignSummary, OBJECTIVES};
-use super::nsga2::{Evaluation, Nsga2, Nsga2Config, ProblemDims, Variable};
+use crate::algo::nsga2::{Evaluation, Nsga2, Nsga2Config, ProblemDims, Variable};
 use super::spec::{RawDesign, RawObjective, RawPareto, RawVariable};
 use super::{Checker, KeyPath, Study, StudyError};
 use rayon::prelude::*;
@@ -70,7 +70,7 @@ impl Objective {
 }
 
 /// The named statistic of a streaming summary.
-pub fn statistic(s: &super::stats::ObjectiveStats, name: &str) -> f64 {
+pub fn statistic(s: &crate::algo::stats::ObjectiveStats, name: &str) -> f64 {
     match name {
         "mean" => s.mean(),
         "sd" => s.sd(),
@@ -289,7 +289,7 @@ pub fn step(study: &Study, state: &mut ParetoState) -> Result<(), String> {
         .map(|p| p.objectives.clone())
         .collect();
     let hv = |points: &[Vec<f64>]| match &state.reference_point {
-        Some(r) => super::hypervolume::hypervolume(points, r).unwrap_or(f64::NAN),
+        Some(r) => crate::algo::hypervolume::hypervolume(points, r).unwrap_or(f64::NAN),
         None => f64::NAN,
     };
     let (hypervolume, archive_hypervolume) = (hv(&front), hv(&archive));

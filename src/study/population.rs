@@ -11,7 +11,7 @@
 //!
 //! Random inputs are drawn as x = F⁻¹(Φ(z)) with z = L·ξ, ξ independent standard normals and L the
 //! Cholesky factor of `[population.correlation]` (a Gaussian copula; inputs not named there are
-//! independent). See [`super::distribution`] for the laws.
+//! independent). See [`crate::algo::distribution`] for the laws.
 //!
 //! Excitation-magnitude dependence (`[population.softening]`): the body's resonances soften as
 //! the vibration grows (Fairley & Griffin 1989: about 6 → 4 Hz for 0.25 → 2.0 m/s² r.m.s.). seatopt
@@ -24,7 +24,7 @@
 //! with a the unweighted floor r.m.s. of the design's excitation over its band and a_ref =
 //! `reference_rms_ms2` (default 1 m/s², the magnitude at which the drawn fp hold).
 
-use super::distribution::{Bounds, Distribution};
+use crate::algo::distribution::{Bounds, Distribution};
 use super::spec::{RawDist, RawPopulation};
 use super::{Checker, KeyPath, Occupant, StudyError};
 use crate::body::{Branch, ParallelBody};
@@ -206,7 +206,7 @@ impl Population {
         };
         let mut values = prepared.medians.clone();
         for (k, &i) in random.iter().enumerate() {
-            values[i] = inputs[i].inverse_cdf_in(super::distribution::normal_cdf(z[k]), prepared.ranges[i]);
+            values[i] = inputs[i].inverse_cdf_in(crate::algo::distribution::normal_cdf(z[k]), prepared.ranges[i]);
         }
         OccupantSample {
             body_mass_kg: values[0],

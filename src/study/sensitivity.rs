@@ -4,7 +4,7 @@
 //! Inputs: every design variable given a range `{ min, max }` in `[design]` (uniform over it) and
 //! every random input of `[population]` (its own distribution, by inverse CDF), or the subset named
 //! in `[sensitivity] inputs`; the others stay at their value or their median. A Saltelli design of
-//! N base samples on a scrambled Sobol' sequence gives N·(k + 2) evaluations ([`super::sobol`]);
+//! N base samples on a scrambled Sobol' sequence gives N·(k + 2) evaluations ([`crate::algo::sobol`]);
 //! S1 uses Saltelli et al. (2010), ST Jansen (1999), both with percentile-bootstrap intervals.
 //!
 //! Outputs: every per-sample objective of [`super::montecarlo::OBJECTIVES`], and |M| at every
@@ -18,7 +18,7 @@
 use super::design::{Design, VARIABLES};
 use super::montecarlo::{DesignContext, OBJECTIVES, Scratch, Status, evaluate_occupant};
 use super::population::OccupantSample;
-use super::sobol::{Indices, SaltelliDesign, analyse_vector};
+use crate::algo::sobol::{Indices, SaltelliDesign, analyse_vector};
 use super::spec::{RawDesign, RawSensitivity, RawVariable};
 use super::{Checker, KeyPath, Study, StudyError};
 use rayon::prelude::*;
@@ -170,12 +170,12 @@ pub fn analyse(
     };
     let nan_indices = Indices {
         s1: f64::NAN,
-        s1_conf: super::sobol::ConfidenceInterval {
+        s1_conf: crate::algo::sobol::ConfidenceInterval {
             lo: f64::NAN,
             hi: f64::NAN,
         },
         st: f64::NAN,
-        st_conf: super::sobol::ConfidenceInterval {
+        st_conf: crate::algo::sobol::ConfidenceInterval {
             lo: f64::NAN,
             hi: f64::NAN,
         },

@@ -2,7 +2,7 @@
 //! can correlate them.
 //!
 //! Every random input x is drawn as x = F⁻¹(u), u = Φ(z), z a standard normal (correlated across
-//! inputs by a Cholesky factor, see [`super::population`]). Truncation to [min, max] maps u onto
+//! inputs by a Cholesky factor, see [`crate::study::population`]). Truncation to [min, max] maps u onto
 //! [F(min), F(max)] first, which samples the truncated law exactly (no rejection, so the number of
 //! random draws per sample is fixed and results do not depend on evaluation order).
 //!
