@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Runs a monte-carlo study as a Slurm job array of 4 shards on a single-node cluster started here
-# (Debian's slurm-wlm with munge), merges the shards and checks that designs.parquet is identical
-# to a single-process run. Where the cluster cannot be installed or started, it says so LOUDLY and
-# runs the same 4 shards as local processes instead, so the sharding itself is still checked.
+# (Debian's slurm-wlm with munge), requeues one task after it finished (it must run again, find its
+# shard already complete and leave its part as it was), merges the shards and checks that
+# designs.parquet is identical to a single-process run. Where the cluster cannot be installed or
+# started, it says so LOUDLY and runs the same 4 tasks (studies/slurm/array.sh) as local processes
+# instead, so the sharding itself is still checked, with the requeue simulated: one task killed in
+# its first second and started again, and one finished task run a second time.
 #
 # Usage (from the repository root, as root, after `cargo build --release`):
 #     studies/slurm/test_cluster.sh
@@ -82,20 +85,67 @@ sudo_munge() {
     fi
 }
 
+# The part of task 1, before and after it runs a second time: same bytes, same modification time.
+part="$work/sharded/samples/part-1-of-4.parquet"
+remember_part() {
+    cp -p "$part" "$work/part-1.before"
+    stamp="$(stat -c %y "$part")"
+}
+check_part() {
+    if ! cmp -s "$part" "$work/part-1.before" || [[ "$(stat -c %y "$part")" != "$stamp" ]]; then
+        echo "slurm test: $1 rewrote $part" >&2
+        exit 1
+    fi
+    echo "slurm test: $1 left its finished part untouched"
+}
+
 mode=slurm
 if reason="$(start_cluster 2>&1)"; then
     echo "slurm: single-node cluster up ($(sinfo -h -o '%P %D %T' | head -1))"
-    SEATOPT_BIN="$bin" sbatch --wait --array=0-3 --chdir="$PWD" --output="$work/slurm-%a.out" \
-        studies/slurm/array.sh "$study" "$work/sharded" >/dev/null \
+    jobid="$(SEATOPT_BIN="$bin" sbatch --parsable --wait --array=0-3 --chdir="$PWD" --output="$work/slurm-%a.out" \
+        studies/slurm/array.sh "$study" "$work/sharded")" \
         || { cat "$work"/slurm-*.out >&2 || true; echo "sbatch job array failed" >&2; exit 1; }
+    jobid="${jobid%%$'\n'*}" && jobid="${jobid%%;*}"
+    # Requeue task 1 after it finished, as a preempting scheduler would: it runs again and must end
+    # COMPLETED with its part untouched.
+    remember_part
+    scontrol requeue "${jobid}_1" || { echo "scontrol requeue ${jobid}_1 failed" >&2; exit 1; }
+    scontrol update jobid="${jobid}_1" StartTime=now >/dev/null 2>&1 || true
+    state="" restarts=""
+    for _ in $(seq 1 300); do
+        info="$(scontrol -o show job "${jobid}_1" 2>/dev/null || true)"
+        state="$(grep -o 'JobState=[A-Z_]*' <<<"$info" | head -1 || true)"
+        restarts="$(grep -o 'Restarts=[0-9]*' <<<"$info" | head -1 || true)"
+        if [[ -n "$restarts" && "$restarts" != Restarts=0 && "$state" != JobState=PENDING \
+              && "$state" != JobState=RUNNING && "$state" != JobState=CONFIGURING ]]; then
+            break
+        fi
+        sleep 1
+    done
+    if [[ "$state" != JobState=COMPLETED || -z "$restarts" || "$restarts" == Restarts=0 ]]; then
+        cat "$work/slurm-1.out" >&2 || true
+        echo "requeued task ${jobid}_1 did not run again to completion (${state:-no state}, ${restarts:-no restarts})" >&2
+        exit 1
+    fi
+    check_part "requeued task ${jobid}_1"
 else
     loud "$reason"
     mode=local
+    export SLURM_ARRAY_TASK_COUNT=4 SEATOPT_BIN="$bin"
+    # Task 3 preempted in its first second (kill -9), then started again with the others.
+    SLURM_ARRAY_TASK_ID=3 studies/slurm/array.sh "$study" "$work/sharded" & victim=$!
+    sleep 0.2
+    kill -9 "$victim" 2>/dev/null || true
+    wait "$victim" || true
     pids=()
     for i in 0 1 2 3; do
-        "$bin" run "$study" --out "$work/sharded" --quiet --shard "$i/4" & pids+=($!)
+        SLURM_ARRAY_TASK_ID="$i" studies/slurm/array.sh "$study" "$work/sharded" & pids+=($!)
     done
     for p in "${pids[@]}"; do wait "$p"; done
+    # Task 1 run a second time after it finished (a requeue): its part must stay as it was.
+    remember_part
+    SLURM_ARRAY_TASK_ID=1 studies/slurm/array.sh "$study" "$work/sharded"
+    check_part "task 1 run again"
 fi
 "$bin" merge "$work/sharded" --quiet >/dev/null
 if cmp -s "$work/single/designs.parquet" "$work/sharded/designs.parquet"; then
