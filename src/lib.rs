@@ -10,7 +10,10 @@
 //! - [`algo`]: generic algorithms that know nothing of seats (NSGA-II, hypervolume, Sobol'/Saltelli,
 //!   streaming statistics, distributions);
 //! - [`study`]: study files and their evaluation;
-//! - [`output`]: Parquet files and terminal summaries.
+//! - [`exec`]: running a study — the one loop of every kind, with checkpoints, Ctrl-C, resume
+//!   and sharding (what `seatopt run` and `seatopt merge` call);
+//! - [`output`]: Parquet files, figures, reports and terminal summaries;
+//! - [`app`]: the binary's commands, mapping each to the library and its outcome to an exit status.
 //!
 //! Units are SI throughout (kg, N/m, N·s/m, Pa, m, s, rad/s); names carry the unit where a bare
 //! number would be ambiguous.
@@ -18,6 +21,7 @@
 pub mod algo;
 pub mod app;
 pub mod body;
+pub mod exec;
 pub mod foam;
 pub mod identify;
 pub mod iso2631;

@@ -1,8 +1,11 @@
-//! The `seatopt` command line: parses arguments and calls the library.
+//! The `seatopt` command line: parses arguments, calls [`seatopt::app`], and exits with its status.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use seatopt::app::{self, AppError};
+use seatopt::exec::{RunOptions, TerminalProgress};
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(
@@ -27,12 +30,14 @@ enum Command {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
-        /// Continue an interrupted run from the checkpoint in the output folder.
+        /// Continue an interrupted run from the checkpoint in the output folder; with nothing to
+        /// continue, start fresh; on a finished run, do nothing (safe in a requeued batch job).
         #[arg(long)]
         resume: bool,
-        /// Evaluate only shard I of N (monte-carlo studies), e.g. --shard 2/8; combine with `merge`.
-        #[arg(long, value_parser = parse_shard)]
-        shard: Option<(u64, u64)>,
+        /// Evaluate only shard I of N (monte-carlo and sensitivity studies), e.g. --shard 2/8;
+        /// combine with `merge`.
+        #[arg(long, value_parser = seatopt::exec::Shard::parse)]
+        shard: Option<seatopt::exec::Shard>,
         /// Do not write figures and report.html / report.md.
         #[arg(long)]
         no_plots: bool,
@@ -98,17 +103,30 @@ enum Command {
     },
 }
 
-fn main() -> std::process::ExitCode {
-    match run(Cli::parse()) {
-        Ok(code) => code,
+/// Exit statuses: 0 ok, 1 error, 2 samples failed, 130 interrupted (Ctrl-C), 64 usage error.
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let usage = e.use_stderr();
+            let _ = e.print();
+            return ExitCode::from(if usage { seatopt::exec::EXIT_USAGE } else { 0 });
+        }
+    };
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            let code = e
+                .chain()
+                .find_map(|c| c.downcast_ref::<AppError>())
+                .map_or(1, AppError::exit_code);
+            ExitCode::from(code)
         }
     }
 }
 
-fn run(cli: Cli) -> Result<std::process::ExitCode> {
+fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Run {
             study,
@@ -117,30 +135,31 @@ fn run(cli: Cli) -> Result<std::process::ExitCode> {
             resume,
             shard,
             no_plots,
-        } => seatopt::app::run_study_with(
-            &study,
-            &seatopt::app::RunOptions {
+        } => {
+            let options = RunOptions {
                 out,
                 quiet,
                 resume,
                 shard,
                 no_plots,
-            },
-        )
-        .with_context(|| format!("study {} failed", study.display())),
+            };
+            let mut progress = TerminalProgress::new(quiet);
+            app::run_study(&study, &options, &mut progress).with_context(|| format!("study {} failed", study.display()))
+        }
         Command::Plot { dir, quiet } => {
-            seatopt::app::plot_results(&dir, quiet).with_context(|| format!("plot {} failed", dir.display()))
+            app::plot_results(&dir, quiet).with_context(|| format!("plot {} failed", dir.display()))
         }
         Command::Merge { dir, quiet } => {
-            seatopt::app::merge_shards(&dir, quiet).with_context(|| format!("merge {} failed", dir.display()))
+            let mut progress = TerminalProgress::new(quiet);
+            app::merge_shards(&dir, quiet, &mut progress).with_context(|| format!("merge {} failed", dir.display()))
         }
         Command::Check { study } => {
-            print!("{}", seatopt::app::check_study(&study)?);
-            Ok(std::process::ExitCode::SUCCESS)
+            print!("{}", app::check_study(&study)?);
+            Ok(0)
         }
         Command::FitBody { data, branches, out } => {
-            print!("{}", seatopt::app::fit_body_command(&data, branches, out.as_deref())?);
-            Ok(std::process::ExitCode::SUCCESS)
+            print!("{}", app::fit_body_command(&data, branches, out.as_deref())?);
+            Ok(0)
         }
         Command::FitFoam {
             data,
@@ -148,34 +167,14 @@ fn run(cli: Cli) -> Result<std::process::ExitCode> {
             c1_pa,
             out,
         } => {
-            print!(
-                "{}",
-                seatopt::app::fit_foam_command(&data, &weighting, c1_pa, out.as_deref())?
-            );
-            Ok(std::process::ExitCode::SUCCESS)
+            print!("{}", app::fit_foam_command(&data, &weighting, c1_pa, out.as_deref())?);
+            Ok(0)
         }
         Command::Weighting { name, freq, csv } => {
-            print!("{}", seatopt::app::weighting_table(&name, freq.as_deref(), csv)?);
-            Ok(std::process::ExitCode::SUCCESS)
+            print!("{}", app::weighting_table(&name, freq.as_deref(), csv)?);
+            Ok(0)
         }
     }
-}
-
-/// `I/N` with 0 <= I < N.
-fn parse_shard(text: &str) -> Result<(u64, u64), String> {
-    let (i, n) = text.split_once('/').ok_or("expected I/N, e.g. 0/4")?;
-    let i: u64 = i
-        .trim()
-        .parse()
-        .map_err(|_| format!("shard index {i:?} is not a whole number"))?;
-    let n: u64 = n
-        .trim()
-        .parse()
-        .map_err(|_| format!("shard count {n:?} is not a whole number"))?;
-    if n == 0 || i >= n {
-        return Err(format!("need 0 <= I < N, got {i}/{n}"));
-    }
-    Ok((i, n))
 }
 
 /// mimalloc instead of the system allocator: population studies allocate and free small strings

@@ -131,18 +131,17 @@ proptest! {
             Ok(study) => {
                 // A study that loads must also evaluate without panicking: every evaluate case, and
                 // the first samples of the first designs of a monte-carlo study.
-                use seatopt::study::{StudyKind, montecarlo};
-                match study.kind {
-                    StudyKind::Evaluate => {
-                        let _ = seatopt::study::evaluate::run(&study);
+                use seatopt::study::{StudyKind, sample};
+                match &study.kind {
+                    StudyKind::Evaluate(spec) => {
+                        let _ = seatopt::study::evaluate::run(&study, spec);
                     }
-                    StudyKind::MonteCarlo => {
-                        let spec = study.monte_carlo.as_ref().unwrap();
+                    StudyKind::MonteCarlo(spec) => {
                         for d in spec.designs.iter().take(2) {
-                            if let Ok(ctx) = montecarlo::DesignContext::new(&study, d) {
-                                let mut scratch = montecarlo::Scratch::new(&ctx);
+                            if let Ok(ctx) = sample::DesignContext::new(&study, &spec.setup, d, spec.designs.len() != 1) {
+                                let mut scratch = sample::Scratch::new(&ctx);
                                 for i in 0..3 {
-                                    let _ = montecarlo::evaluate_sample(&ctx, i, &mut scratch);
+                                    let _ = sample::evaluate_sample(&ctx, i, &mut scratch);
                                 }
                             }
                         }

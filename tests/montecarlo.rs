@@ -2,9 +2,11 @@
 //! samples.parquet, and agreement of single samples with evaluate runs.
 
 use polars::prelude::*;
-use seatopt::study::Study;
-use seatopt::study::montecarlo::{self, OBJECTIVES, SampleRow, SampleSink};
 use seatopt::algo::stats::RELATIVE_ACCURACY;
+use seatopt::exec::{RunOptions, Silent, run_study};
+use seatopt::study::objectives::{OBJECTIVE_COLUMNS as OBJECTIVES, Objective, Objectives};
+use seatopt::study::population::OccupantSample;
+use seatopt::study::{Study, StudyKind};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -27,47 +29,122 @@ fn load(text: &str) -> Study {
     Study::from_toml(&root().join("studies/test.toml"), text).unwrap()
 }
 
-struct Collect(Vec<SampleRow>);
-impl SampleSink for Collect {
-    fn block(&mut self, _: &seatopt::study::design::Design, rows: &[SampleRow]) -> Result<(), String> {
-        self.0.extend_from_slice(rows);
-        Ok(())
+/// One row of samples.parquet, as the tests compare it.
+#[derive(Debug, Clone, PartialEq)]
+struct Row {
+    occupant: OccupantSample,
+    /// The softening factor (branch frequencies in samples.parquet already carry it).
+    frequency_factor: f64,
+    objectives: Objectives,
+    pre_strain: f64,
+    strain_amplitude: f64,
+    k_pa: f64,
+    status: String,
+    reason: Option<String>,
+}
+
+/// The tables a monte-carlo run wrote.
+struct Tables {
+    rows: Vec<Row>,
+    designs: DataFrame,
+}
+
+fn read_parquet(path: &Path) -> DataFrame {
+    ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap()
+}
+
+fn f64s(df: &DataFrame, name: &str) -> Vec<f64> {
+    let c = df.column(name).unwrap().f64().unwrap();
+    (0..c.len()).map(|i| c.get(i).unwrap_or(f64::NAN)).collect()
+}
+
+/// Run the study text through the library entry point of `seatopt run` (the executor), on a pool
+/// of `threads`, into a temporary folder; read back what it wrote.
+fn run_with_threads(text: &str, threads: usize) -> Tables {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study.toml");
+    std::fs::write(&study, text).unwrap();
+    let out = dir.path().join("out");
+    let options = RunOptions {
+        out: Some(out.clone()),
+        quiet: true,
+        no_plots: true,
+        ..RunOptions::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let report = pool.install(|| run_study(&study, &options, &mut Silent)).unwrap();
+    assert_eq!(report.outcome, seatopt::exec::Outcome::Finished);
+    let samples = read_parquet(&out.join("samples.parquet"));
+    let branches = (1..)
+        .take_while(|b| samples.column(&format!("branch{b}_mass_fraction")).is_ok())
+        .count();
+    let col = |n: &str| f64s(&samples, n);
+    let (mass, load, factor) = (col("body_mass_kg"), col("seat_load_fraction"), col("frequency_factor"));
+    let objectives: Vec<Vec<f64>> = OBJECTIVES.iter().map(|o| col(o)).collect();
+    let branch: Vec<[Vec<f64>; 3]> = (1..=branches)
+        .map(|b| {
+            [
+                col(&format!("branch{b}_mass_fraction")),
+                col(&format!("branch{b}_frequency_hz")),
+                col(&format!("branch{b}_damping_ratio")),
+            ]
+        })
+        .collect();
+    let status = samples.column("status").unwrap().str().unwrap().clone();
+    let reason = samples.column("reason").unwrap().str().unwrap().clone();
+    let (pre, amp, k) = (col("pre_strain"), col("strain_amplitude"), col("k_pa"));
+    let rows = (0..samples.height())
+        .map(|i| Row {
+            occupant: OccupantSample {
+                body_mass_kg: mass[i],
+                seat_load_fraction: load[i],
+                branches: branch.iter().map(|b| (b[0][i], b[1][i] / factor[i], b[2][i])).collect(),
+            },
+            frequency_factor: factor[i],
+            objectives: Objectives::from_array(std::array::from_fn(|j| objectives[j][i])),
+            pre_strain: pre[i],
+            strain_amplitude: amp[i],
+            k_pa: k[i],
+            status: status.get(i).unwrap().to_owned(),
+            reason: reason.get(i).map(str::to_owned),
+        })
+        .collect();
+    Tables {
+        rows,
+        designs: read_parquet(&out.join("designs.parquet")),
     }
 }
 
-fn run_with_threads(study: &Study, threads: usize) -> (Vec<SampleRow>, montecarlo::MonteCarloResult) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let mut sink = Collect(Vec::new());
-    let result = pool.install(|| montecarlo::run(study, &mut sink, &|_| {}).unwrap());
-    (sink.0, result)
+/// Rows compared bit for bit (Debug prints NaN and every digit of a float).
+fn fingerprint(rows: &[Row]) -> Vec<String> {
+    rows.iter().map(|r| format!("{r:?}")).collect()
 }
 
-/// Rows compared bit for bit (Debug prints NaN and every digit of a float).
-fn fingerprint(rows: &[SampleRow]) -> Vec<String> {
-    rows.iter().map(|r| format!("{r:?}")).collect()
+/// One statistic column of designs.parquet.
+fn design_stat(designs: &DataFrame, objective: Objective, statistic: &str) -> Vec<f64> {
+    f64s(designs, &format!("{}_{statistic}", objective.column()))
 }
 
 #[test]
 fn samples_are_identical_for_one_and_two_threads_and_across_runs() {
-    let study = load(&small_population(300));
-    let (one, r1) = run_with_threads(&study, 1);
-    let (two, r2) = run_with_threads(&study, 2);
-    let (again, _) = run_with_threads(&study, 2);
-    assert_eq!(one.len(), 300);
-    assert_eq!(fingerprint(&one), fingerprint(&two));
-    assert_eq!(fingerprint(&two), fingerprint(&again));
-    assert_eq!(format!("{:?}", r1.designs), format!("{:?}", r2.designs));
+    let text = small_population(300);
+    let one = run_with_threads(&text, 1);
+    let two = run_with_threads(&text, 2);
+    let again = run_with_threads(&text, 2);
+    assert_eq!(one.rows.len(), 300);
+    assert_eq!(fingerprint(&one.rows), fingerprint(&two.rows));
+    assert_eq!(fingerprint(&two.rows), fingerprint(&again.rows));
+    assert!(one.designs.equals_missing(&two.designs));
     // A different seed gives a different population.
-    let other = load(&small_population(300).replace("seed = 2014", "seed = 2015"));
-    let (three, _) = run_with_threads(&other, 2);
-    assert_ne!(fingerprint(&one), fingerprint(&three));
+    let three = run_with_threads(&text.replace("seed = 2014", "seed = 2015"), 2);
+    assert_ne!(fingerprint(&one.rows), fingerprint(&three.rows));
 }
 
 /// The grid pass that keeps no curve (the one Monte Carlo runs use) gives the objectives of the
 /// one that does, bit for bit, for bodies of one to five branches (five takes the general path).
 #[test]
 fn objectives_without_the_curve_equal_those_with_it() {
-    use montecarlo::{DesignContext, Scratch, evaluate_sample};
+    use seatopt::study::sample::{DesignContext, Scratch, evaluate_sample};
     let base = small_population(40);
     let extra = |p: usize| {
         format!(
@@ -94,14 +171,19 @@ fn objectives_without_the_curve_equal_those_with_it() {
             );
         }
         let study = load(&text);
-        let spec = study.monte_carlo.as_ref().unwrap();
-        assert_eq!(spec.population.branches.len(), branches);
-        let ctx = DesignContext::new(&study, &spec.designs[0]).unwrap();
+        let StudyKind::MonteCarlo(spec) = &study.kind else {
+            panic!("a monte-carlo study")
+        };
+        assert_eq!(spec.setup.population.branches.len(), branches);
+        let ctx = DesignContext::new(&study, &spec.setup, &spec.designs[0], false).unwrap();
         let (mut with, mut without) = (Scratch::new(&ctx), Scratch::without_curve(&ctx));
         for i in 0..40 {
             let a = evaluate_sample(&ctx, i, &mut with);
             let b = evaluate_sample(&ctx, i, &mut without);
-            assert!(a.objectives[0].is_finite(), "{branches} branches, sample {i}: {a:?}");
+            assert!(
+                a.objectives.peak_apparent_mass_kg.is_finite(),
+                "{branches} branches, sample {i}: {a:?}"
+            );
             assert_eq!(format!("{a:?}"), format!("{b:?}"), "{branches} branches, sample {i}");
         }
     }
@@ -113,10 +195,6 @@ fn seatopt(args: &[&str], threads: &str) -> std::process::Output {
         .env("RAYON_NUM_THREADS", threads)
         .output()
         .unwrap()
-}
-
-fn read_parquet(path: &Path) -> DataFrame {
-    ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap()
 }
 
 #[test]
@@ -200,7 +278,7 @@ fn samples_parquet_is_identical_for_one_and_two_threads_and_statistics_match_it(
 }
 
 /// An evaluate study with exactly one sample's occupant and design.
-fn evaluate_text_for(study_text: &str, row: &SampleRow, amplitude: f64) -> String {
+fn evaluate_text_for(study_text: &str, row: &Row, amplitude: f64) -> String {
     let o = &row.occupant;
     let ms = o.seated_mass_kg();
     let mut branches = String::new();
@@ -253,24 +331,27 @@ fn evaluate_text_for(study_text: &str, row: &SampleRow, amplitude: f64) -> Strin
 #[test]
 fn objectives_of_a_sample_equal_an_evaluate_run_of_that_occupant() {
     let text = small_population(40);
-    let study = load(&text);
-    let (rows, _) = run_with_threads(&study, 2);
+    let rows = run_with_threads(&text, 2).rows;
     let mut checked = 0;
-    for row in rows.iter().filter(|r| r.status == montecarlo::Status::Ok).take(5) {
-        let eval_text = evaluate_text_for(&text, row, row.operating_point.strain_amplitude);
+    for row in rows.iter().filter(|r| r.status == "ok").take(5) {
+        let eval_text = evaluate_text_for(&text, row, row.strain_amplitude);
         let eval = Study::from_toml(Path::new("one.toml"), &eval_text).unwrap();
-        let result = seatopt::study::evaluate::run(&eval).unwrap();
+        let StudyKind::Evaluate(spec) = &eval.kind else {
+            panic!("an evaluate study")
+        };
+        let result = seatopt::study::evaluate::run(&eval, spec).unwrap();
         let c = &result.cases[0];
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-        assert!(rel(c.response.apparent_mass.value, row.objectives[0]) < 1e-9);
-        assert!((c.response.apparent_mass.frequency_hz - row.objectives[1]).abs() < 1e-5);
-        assert!(rel(c.response.transmissibility.value, row.objectives[2]) < 1e-9);
+        let o = &row.objectives;
+        assert!(rel(c.response.apparent_mass.value, o.peak_apparent_mass_kg) < 1e-9);
+        assert!((c.response.apparent_mass.frequency_hz - o.peak_frequency_hz).abs() < 1e-5);
+        assert!(rel(c.response.transmissibility.value, o.peak_transmissibility) < 1e-9);
         let iso = c.iso.as_ref().unwrap();
-        assert!(rel(iso.value.seat_weighted_rms_m_per_s2, row.objectives[4]) < 1e-9);
-        assert!(rel(iso.value.seat, row.objectives[5]) < 1e-9);
+        assert!(rel(iso.value.seat_weighted_rms_m_per_s2, o.seat_weighted_rms_ms2) < 1e-9);
+        assert!(rel(iso.value.seat, o.seat_value) < 1e-9);
         let op = c.resolved.operating_point.as_ref().unwrap();
-        assert!(rel(op.pre_strain, row.operating_point.pre_strain) < 1e-12);
-        assert!(rel(op.constants.k_pa(), row.operating_point.k_pa) < 1e-12);
+        assert!(rel(op.pre_strain, row.pre_strain) < 1e-12);
+        assert!(rel(op.constants.k_pa(), row.k_pa) < 1e-12);
         checked += 1;
     }
     assert_eq!(checked, 5);
@@ -280,7 +361,10 @@ fn objectives_of_a_sample_equal_an_evaluate_run_of_that_occupant() {
 fn a_population_of_one_fixed_body_reproduces_the_paper_evaluate_result() {
     let paper = read("paper.toml");
     let paper_study = Study::from_toml(&root().join("studies/paper.toml"), &paper).unwrap();
-    let evaluated = seatopt::study::evaluate::run(&paper_study).unwrap();
+    let StudyKind::Evaluate(spec) = &paper_study.kind else {
+        panic!("an evaluate study")
+    };
+    let evaluated = seatopt::study::evaluate::run(&paper_study, spec).unwrap();
     let cushion = evaluated
         .cases
         .iter()
@@ -301,21 +385,20 @@ fn a_population_of_one_fixed_body_reproduces_the_paper_evaluate_result() {
         42.0 / 62.25,
         12.25 / 62.25
     );
-    let study = load(&text);
-    let (rows, result) = run_with_threads(&study, 2);
+    let Tables { rows, designs } = run_with_threads(&text, 2);
     assert_eq!(rows.len(), 3);
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     for r in &rows {
-        assert_eq!(r.status, montecarlo::Status::Ok, "{:?}", r.reason);
-        assert!(rel(r.objectives[0], cushion.response.apparent_mass.value) < 1e-9);
-        assert!((r.objectives[1] - cushion.response.apparent_mass.frequency_hz).abs() < 1e-5);
+        assert_eq!(r.status, "ok", "{:?}", r.reason);
+        assert!(rel(r.objectives.peak_apparent_mass_kg, cushion.response.apparent_mass.value) < 1e-9);
+        assert!((r.objectives.peak_frequency_hz - cushion.response.apparent_mass.frequency_hz).abs() < 1e-5);
         let iso = cushion.iso.as_ref().unwrap();
-        assert!(rel(r.objectives[5], iso.value.seat) < 1e-9);
+        assert!(rel(r.objectives.seat_value, iso.value.seat) < 1e-9);
     }
     // Every statistic of a constant sample is that constant (sd 0).
-    let s = &result.designs[0].stats[0];
-    assert!(rel(s.mean(), cushion.response.apparent_mass.value) < 1e-9);
-    assert!(s.sd().abs() < 1e-9);
+    let mean = design_stat(&designs, Objective::PeakApparentMass, "mean")[0];
+    assert!(rel(mean, cushion.response.apparent_mass.value) < 1e-9);
+    assert!(design_stat(&designs, Objective::PeakApparentMass, "sd")[0].abs() < 1e-9);
 }
 
 #[test]
@@ -323,24 +406,30 @@ fn density_exponent_zero_makes_density_irrelevant() {
     let text = read("doe.toml")
         .replace("size = 300", "size = 30")
         .replace("density_exponent = 2.0", "density_exponent = 0.0");
-    let study = load(&text);
-    let (_, result) = run_with_threads(&study, 2);
-    let d = &result.designs;
-    assert_eq!(d.len(), 27);
-    for a in d {
-        for b in d {
-            if a.design.thickness_m == b.design.thickness_m && a.design.contact_area_m2 == b.design.contact_area_m2 {
-                assert_eq!(format!("{:?}", a.stats), format!("{:?}", b.stats));
+    // Every statistic column of designs.parquet, per design.
+    let stats_of = |designs: &DataFrame| -> Vec<Vec<u64>> {
+        let columns: Vec<Vec<f64>> = Objective::ALL
+            .iter()
+            .flat_map(|o| ["mean", "sd", "p5", "p50", "p95", "max"].map(|s| design_stat(designs, *o, s)))
+            .collect();
+        (0..designs.height())
+            .map(|i| columns.iter().map(|c| c[i].to_bits()).collect())
+            .collect()
+    };
+    let designs = run_with_threads(&text, 2).designs;
+    assert_eq!(designs.height(), 27);
+    let (h, s) = (f64s(&designs, "thickness_m"), f64s(&designs, "contact_area_m2"));
+    let stats = stats_of(&designs);
+    for a in 0..27 {
+        for b in 0..27 {
+            if h[a] == h[b] && s[a] == s[b] {
+                assert_eq!(stats[a], stats[b], "designs {a} and {b}");
             }
         }
     }
     // And with n = 2 density matters.
-    let study = load(&read("doe.toml").replace("size = 300", "size = 30"));
-    let (_, result) = run_with_threads(&study, 2);
-    assert_ne!(
-        format!("{:?}", result.designs[0].stats),
-        format!("{:?}", result.designs[3].stats)
-    );
+    let stats = stats_of(&run_with_threads(&read("doe.toml").replace("size = 300", "size = 30"), 2).designs);
+    assert_ne!(stats[0], stats[3]);
 }
 
 #[test]
@@ -395,9 +484,14 @@ fn population_errors_name_file_key_and_rule() {
 fn a_subject_panel_is_resampled_by_bootstrap() {
     let text = read("population_subjects.toml").replace("size = 2000", "size = 800");
     let study = Study::from_toml(&root().join("studies/population_subjects.toml"), &text).unwrap();
-    let panel = study.monte_carlo.as_ref().unwrap().population.subjects.clone().unwrap();
+    let StudyKind::MonteCarlo(spec) = &study.kind else {
+        panic!("a monte-carlo study")
+    };
+    let panel = spec.setup.population.subjects.clone().unwrap();
     assert_eq!(panel.len(), 16);
-    let (rows, _) = run_with_threads(&study, 2);
+    let data = root().join("studies/data/subjects.csv");
+    let text_here = text.replace("data/subjects.csv", data.to_str().unwrap());
+    let rows = run_with_threads(&text_here, 2).rows;
     let mut seen = vec![0usize; panel.len()];
     for r in &rows {
         let k = panel
@@ -408,7 +502,7 @@ fn a_subject_panel_is_resampled_by_bootstrap() {
     }
     // Uniform with replacement: 800 draws over 16 subjects, 50 expected each; all appear.
     assert!(seen.iter().all(|&n| (20..=85).contains(&n)), "{seen:?}");
-    let (again, _) = run_with_threads(&study, 1);
+    let again = run_with_threads(&text_here, 1).rows;
     assert_eq!(fingerprint(&rows), fingerprint(&again));
     // A broken panel names the file, the line and the column.
     let dir = tempfile::tempdir().unwrap();

@@ -1,9 +1,8 @@
-//! Pareto studies: a resumed search ends bit-identical to an uninterrupted one, through the
-//! library and through the CLI; a checkpoint of another study version is refused.
+//! Pareto studies: a resumed search ends bit-identical to an uninterrupted one (through the CLI,
+//! the path users run); a checkpoint of another study version is refused; the archive's
+//! hypervolume never falls.
 
 use polars::prelude::*;
-use seatopt::study::Study;
-use seatopt::study::pareto::{self, ParetoState};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -18,40 +17,6 @@ fn small_text() -> String {
         .replace("size = 200", "size = 24")
         .replace("population = 40", "population = 8")
         .replace("generations = 25", "generations = 5")
-}
-
-fn fingerprint(state: &ParetoState) -> String {
-    format!(
-        "{:?}\n{:?}\n{:?}",
-        state.optimiser.population(),
-        state.optimiser.archive(),
-        state.generations
-    )
-}
-
-#[test]
-fn a_search_resumed_from_a_checkpoint_is_bit_identical() {
-    let study = Study::from_toml(Path::new("pareto.toml"), &small_text()).unwrap();
-    let mut straight = pareto::start(&study).unwrap();
-    for _ in 0..5 {
-        pareto::step(&study, &mut straight).unwrap();
-    }
-    for stop in [1, 3] {
-        let mut first = pareto::start(&study).unwrap();
-        for _ in 0..stop {
-            pareto::step(&study, &mut first).unwrap();
-        }
-        let json = serde_json::to_string(&first).unwrap();
-        let mut resumed: ParetoState = serde_json::from_str(&json).unwrap();
-        while resumed.optimiser.generation() < 5 {
-            pareto::step(&study, &mut resumed).unwrap();
-        }
-        assert_eq!(fingerprint(&resumed), fingerprint(&straight), "stopped after {stop}");
-    }
-    // The archive's hypervolume never falls.
-    let hv: Vec<f64> = straight.generations.iter().map(|g| g.archive_hypervolume).collect();
-    assert!(hv.iter().all(|v| v.is_finite()), "{hv:?}");
-    assert!(hv.windows(2).all(|w| w[1] >= w[0] - 1e-12), "{hv:?}");
 }
 
 fn seatopt(args: &[&str], stop_after: Option<&str>) -> std::process::Output {
@@ -109,6 +74,18 @@ fn cli_resume_after_an_interruption_gives_the_same_front_and_refuses_a_changed_s
             "{name} differs"
         );
     }
+    // The archive's hypervolume never falls.
+    let generations = frame(&a.join("generations.parquet"));
+    let hv: Vec<f64> = generations
+        .column("archive_hypervolume")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert_eq!(hv.len(), 5);
+    assert!(hv.iter().all(|v| v.is_finite()), "{hv:?}");
+    assert!(hv.windows(2).all(|w| w[1] >= w[0] - 1e-12), "{hv:?}");
     let front = frame(&a.join("front.parquet"));
     for col in [
         "thickness_m",

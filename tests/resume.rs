@@ -309,7 +309,9 @@ fn resume_on_a_finished_run_says_already_complete_and_touches_nothing() {
         let o = run(&study, &out, extra);
         assert_exit(&o, 0, &format!("{name}: first run"));
         let before = snapshot(&out);
-        assert!(before.len() >= 2, "{name}: the run wrote {} files", before.len());
+        // A shard writes its one part; the others their tables (and the DOE its figures).
+        let least = if name == "doe_shard" { 1 } else { 2 };
+        assert!(before.len() >= least, "{name}: the run wrote {} files", before.len());
         std::thread::sleep(Duration::from_millis(20)); // a rewrite would show in the mtimes
         let o = run(&study, &out, &[extra, &["--resume"]].concat());
         assert_exit(&o, 0, &format!("{name}: --resume on a finished run"));
@@ -431,7 +433,9 @@ fn sensitivity_ctrl_c_then_resume_gives_the_same_bytes() {
 #[test]
 fn sensitivity_killed_at_random_points_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let study = write_study(dir.path(), "sensitivity.toml", &sensitivity(1024));
+    // Long enough (about 3 s here) that kills land after the first checkpoint, which comes at most
+    // once a second.
+    let study = write_study(dir.path(), "sensitivity.toml", &sensitivity(2048));
     let reference = dir.path().join("straight");
     let t = straight(&study, &reference);
     let out = dir.path().join("killed");

@@ -2,8 +2,10 @@
 //! the Parquet tables and their columns.
 
 use polars::prelude::*;
-use seatopt::study::Study;
-use seatopt::study::montecarlo::OBJECTIVES;
+use seatopt::exec::sensitivity::CHUNK_ROWS;
+use seatopt::study::objectives::{OBJECTIVE_COLUMNS as OBJECTIVES, Objective};
+use seatopt::study::sensitivity::{analyse, evaluate_rows};
+use seatopt::study::{Study, StudyKind};
 use std::path::PathBuf;
 
 fn small_text() -> String {
@@ -16,9 +18,17 @@ fn small_text() -> String {
 #[test]
 fn static_deflection_does_not_depend_on_body_dynamics_or_plate_mass() {
     let study = Study::from_toml(&PathBuf::from("sensitivity.toml"), &small_text()).unwrap();
-    let r = seatopt::study::sensitivity::run(&study, &|_| {}).unwrap();
-    let names = &study.sensitivity.as_ref().unwrap().names;
-    let deflection = OBJECTIVES.iter().position(|o| *o == "static_deflection_m").unwrap();
+    let StudyKind::Sensitivity(spec) = &study.kind else {
+        panic!("a sensitivity study")
+    };
+    // The rows in the executor's chunks (any split gives the same rows: each depends on its index).
+    let mut rows = Vec::new();
+    for start in (0..spec.rows()).step_by(CHUNK_ROWS) {
+        rows.extend(evaluate_rows(&study, spec, start..(start + CHUNK_ROWS).min(spec.rows())).unwrap());
+    }
+    let r = analyse(&study, spec, rows).unwrap();
+    let names = &spec.names;
+    let deflection = Objective::StaticDeflection;
     for (k, name) in names.iter().enumerate() {
         let i = &r.objectives[deflection][k];
         let structural_zero = name.starts_with("branch") || name == "plate_mass_kg";
@@ -33,11 +43,11 @@ fn static_deflection_does_not_depend_on_body_dynamics_or_plate_mass() {
     let st = |n: &str| r.objectives[deflection][names.iter().position(|x| x == n).unwrap()].st;
     assert!(st("thickness_m") > 0.05 && st("body_mass_kg") > 0.05);
     // Every objective's first-order indices are consistent with its total indices.
-    for (j, obj) in OBJECTIVES.iter().enumerate() {
+    for (obj, indices) in r.objectives.iter() {
         for (k, name) in names.iter().enumerate() {
-            let i = &r.objectives[j][k];
+            let i = &indices[k];
             if i.s1.is_finite() {
-                assert!(i.s1 <= i.st + 0.1, "{obj} / {name}: S1 {} > ST {}", i.s1, i.st);
+                assert!(i.s1 <= i.st + 0.1, "{obj:?} / {name}: S1 {} > ST {}", i.s1, i.st);
             }
         }
     }

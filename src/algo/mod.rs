@@ -7,9 +7,11 @@
 //! - [`sobol`]: scrambled Sobol' sequences (Joe–Kuo directions) and Saltelli/Jansen estimators of
 //!   first-order and total indices, tested on the Ishigami function;
 //! - [`stats`]: streaming mean, standard deviation, extremes and a mergeable quantile sketch;
-//! - [`distribution`]: univariate laws sampled by inverse CDF (for Gaussian copulas).
+//! - [`distribution`]: univariate laws sampled by inverse CDF (for Gaussian copulas);
+//! - [`exact`]: `f64` values that serialise exactly, NaN and infinities included (checkpoints).
 
 pub mod distribution;
+pub mod exact;
 pub mod hypervolume;
 pub mod nsga2;
 pub mod sobol;

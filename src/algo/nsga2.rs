@@ -52,6 +52,7 @@
 //! reuses those of R_t, which differ only on the cut front); ties in crowding distance are broken by
 //! position, and tournament ties by a coin flip.
 
+use super::exact::ExactF64;
 use super::hypervolume::{HypervolumeError, crowding_distance, dominates, hypervolume, non_dominated_sort_by};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha12Rng;
@@ -661,54 +662,6 @@ impl Nsga2 {
             archive_hypervolume,
         };
         self.history.push(record);
-    }
-}
-
-/// An `f64` that survives any serde format bit for bit. Human-readable formats get Rust's shortest
-/// round-trip decimal as a string (`str::parse` is correctly rounded, unlike some JSON parsers'
-/// fast paths: serde_json without its `float_roundtrip` feature can be one ulp off); binary formats
-/// get the native `f64`. Deserialising also accepts plain numbers.
-#[derive(Debug, Clone, Copy)]
-struct ExactF64(f64);
-
-impl Serialize for ExactF64 {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        if serializer.is_human_readable() {
-            serializer.serialize_str(&format!("{:?}", self.0))
-        } else {
-            serializer.serialize_f64(self.0)
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for ExactF64 {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Visitor;
-        impl serde::de::Visitor<'_> for Visitor {
-            type Value = ExactF64;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a number, or a number written as a string")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ExactF64, E> {
-                v.parse::<f64>()
-                    .map(ExactF64)
-                    .map_err(|_| E::custom(format!("not a number: {v:?}")))
-            }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<ExactF64, E> {
-                Ok(ExactF64(v))
-            }
-            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<ExactF64, E> {
-                Ok(ExactF64(v as f64))
-            }
-            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<ExactF64, E> {
-                Ok(ExactF64(v as f64))
-            }
-        }
-        if deserializer.is_human_readable() {
-            deserializer.deserialize_any(Visitor)
-        } else {
-            deserializer.deserialize_f64(Visitor)
-        }
     }
 }
 

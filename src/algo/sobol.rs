@@ -504,7 +504,7 @@ pub fn analyse(
     seed: u64,
 ) -> Result<Vec<Indices>, SobolError> {
     let rows: Vec<&[f64]> = outputs.iter().map(std::slice::from_ref).collect();
-    let mut per_component = analyse_rows(design, &rows, resamples, confidence, seed)?;
+    let mut per_component = analyse_rows(design.k, design.n_base, &rows, resamples, confidence, seed)?;
     let indices = per_component.pop().unwrap_or_default();
     if indices.iter().any(|x| x.s1.is_nan()) {
         return Err(SobolError::ZeroVariance { component: 0 });
@@ -527,19 +527,40 @@ pub fn analyse_vector(
     seed: u64,
 ) -> Result<Vec<Vec<Indices>>, SobolError> {
     let rows: Vec<&[f64]> = outputs.iter().map(Vec::as_slice).collect();
-    analyse_rows(design, &rows, resamples, confidence, seed)
+    analyse_rows(design.k, design.n_base, &rows, resamples, confidence, seed)
+}
+
+/// [`analyse_vector`] for outputs of whole base-sample groups of a Saltelli design of `k` inputs
+/// (each group the k + 2 rows A_j, A_B^(1)_j, …, A_B^(k)_j, B_j, in that order): the estimators
+/// over the N' = rows / (k + 2) groups given, e.g. a design's groups with the ones where the model
+/// had no answer left out.
+pub fn analyse_groups(
+    k: usize,
+    outputs: &[Vec<f64>],
+    resamples: usize,
+    confidence: f64,
+    seed: u64,
+) -> Result<Vec<Vec<Indices>>, SobolError> {
+    let stride = k + 2;
+    let n_base = outputs.len() / stride;
+    if n_base < 2 {
+        return Err(SobolError::TooFewSamples(n_base));
+    }
+    let rows: Vec<&[f64]> = outputs.iter().map(Vec::as_slice).collect();
+    analyse_rows(k, n_base, &rows, resamples, confidence, seed)
 }
 
 fn analyse_rows(
-    design: &SaltelliDesign,
+    k: usize,
+    n_base: usize,
     rows: &[&[f64]],
     resamples: usize,
     confidence: f64,
     seed: u64,
 ) -> Result<Vec<Vec<Indices>>, SobolError> {
-    if rows.len() != design.rows() {
+    if rows.len() != n_base * (k + 2) {
         return Err(SobolError::WrongOutputCount {
-            expected: design.rows(),
+            expected: n_base * (k + 2),
             got: rows.len(),
         });
     }
@@ -566,7 +587,7 @@ fn analyse_rows(
     let mut c0 = 0;
     while c0 < m {
         let c1 = (c0 + COMPONENT_BLOCK).min(m);
-        result.extend(analyse_block(design, rows, c0..c1, resamples, confidence, seed));
+        result.extend(analyse_block(k, n_base, rows, c0..c1, resamples, confidence, seed));
         c0 = c1;
     }
     Ok(result)
@@ -630,14 +651,14 @@ impl Block {
 }
 
 fn analyse_block(
-    design: &SaltelliDesign,
+    k: usize,
+    n: usize,
     rows: &[&[f64]],
     comps: std::ops::Range<usize>,
     resamples: usize,
     confidence: f64,
     seed: u64,
 ) -> Vec<Vec<Indices>> {
-    let (n, k) = (design.n_base, design.k);
     let cn = comps.len();
     let stride = k + 2;
     let mut block = Block {
@@ -944,6 +965,39 @@ mod tests {
                 assert!(e.s1_conf.contains(e.s1) && e.st_conf.contains(e.st));
             }
         }
+    }
+
+    /// The analytic Ishigami indices (model.md §6) from whole groups of a design with every
+    /// fifth group left out at random, as a study drops the groups where its model has no answer
+    /// (the kept groups are still a Sobol' sample, so the indices stay within 0.02); with every
+    /// group kept, `analyse_groups` is `analyse_vector` bit for bit.
+    #[test]
+    fn groups_left_out_still_estimate_the_ishigami_indices() {
+        let (s1_true, st_true) = ishigami_analytic();
+        let design = SaltelliDesign::new(3, 1 << 13, 5).unwrap();
+        let y: Vec<Vec<f64>> = ishigami_outputs(&design).into_iter().map(|v| vec![v]).collect();
+        let all = analyse_groups(3, &y, 200, 0.95, 11).unwrap();
+        assert_eq!(
+            format!("{all:?}"),
+            format!("{:?}", analyse_vector(&design, &y, 200, 0.95, 11).unwrap())
+        );
+        let mut rng = ChaCha12Rng::seed_from_u64(3);
+        let kept: Vec<Vec<f64>> = y
+            .chunks(5)
+            .filter(|_| rng.random_range(0..5) != 0)
+            .flatten()
+            .cloned()
+            .collect();
+        assert!(kept.len() < y.len() * 9 / 10 && kept.len() % 5 == 0);
+        let idx = &analyse_groups(3, &kept, 200, 0.95, 11).unwrap()[0];
+        for i in 0..3 {
+            assert_abs_diff_eq!(idx[i].s1, s1_true[i], epsilon = 0.02);
+            assert_abs_diff_eq!(idx[i].st, st_true[i], epsilon = 0.02);
+        }
+        assert!(matches!(
+            analyse_groups(3, &y[..5], 200, 0.95, 11),
+            Err(SobolError::TooFewSamples(1))
+        ));
     }
 
     /// Y = Σ cᵢ Xᵢ with independent U(0, 1) inputs: S1ᵢ = STᵢ = cᵢ² / Σ cⱼ².

@@ -21,9 +21,14 @@ pub const RELATIVE_ACCURACY: f64 = 1e-4;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectiveStats {
     count: u64,
+    #[serde(with = "super::exact")]
     mean: f64,
+    #[serde(with = "super::exact")]
     m2: f64,
+    /// +∞ until the first value (so checkpoints must keep non-finite values: [`super::exact`]).
+    #[serde(with = "super::exact")]
     min: f64,
+    #[serde(with = "super::exact")]
     max: f64,
     /// Occupied buckets of the positive values, as (bucket, count) in increasing bucket order.
     positive: Buckets,

@@ -24,6 +24,55 @@ pub use zener::FractionalZener;
 
 use thiserror::Error;
 
+/// The admissibility rules of the fractional Zener constants (Hou 2014, Eq. 7, and finiteness).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZenerRule {
+    /// Every constant is a finite number.
+    Finite,
+    /// 0 < α < 1.
+    AlphaInUnitInterval,
+    /// b > 0.
+    BPositive,
+    /// C1 ≥ 0.
+    C1NonNegative,
+    /// k ≥ 0.
+    KNonNegative,
+    /// C2 ≥ b·C1 (the loss modulus is never negative).
+    C2AtLeastBC1,
+}
+
+impl ZenerRule {
+    /// The rule as it reads in messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ZenerRule::Finite => "finite constants",
+            ZenerRule::AlphaInUnitInterval => "0 < alpha < 1",
+            ZenerRule::BPositive => "b > 0",
+            ZenerRule::C1NonNegative => "C1 >= 0",
+            ZenerRule::KNonNegative => "k >= 0",
+            ZenerRule::C2AtLeastBC1 => "C2 >= b*C1",
+        }
+    }
+
+    /// The study-file key of the constant the rule constrains (`None`: any of them).
+    pub fn key(self) -> Option<&'static str> {
+        match self {
+            ZenerRule::Finite => None,
+            ZenerRule::AlphaInUnitInterval => Some("alpha"),
+            ZenerRule::BPositive => Some("b_s_alpha"),
+            ZenerRule::C1NonNegative => Some("c1_pa"),
+            ZenerRule::KNonNegative => Some("k_pa"),
+            ZenerRule::C2AtLeastBC1 => Some("c2_pa_s_alpha"),
+        }
+    }
+}
+
+impl std::fmt::Display for ZenerRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Default Gibson–Ashby exponent for the modulus of an open-cell foam: E ∝ ρ².
 pub const DEFAULT_DENSITY_EXPONENT: f64 = 2.0;
 
@@ -32,7 +81,7 @@ pub const DEFAULT_DENSITY_EXPONENT: f64 = 2.0;
 pub enum FoamError {
     /// A fractional Zener constant violates an admissibility rule (thermodynamics: G'' ≥ 0).
     #[error("inadmissible fractional Zener constants: rule {rule} is broken ({detail})")]
-    Inadmissible { rule: &'static str, detail: String },
+    Inadmissible { rule: ZenerRule, detail: String },
     /// The static curve is malformed.
     #[error("static curve: {0}")]
     StaticCurve(String),

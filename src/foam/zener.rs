@@ -12,7 +12,7 @@
 //! 0 < α < 1, b > 0, C1 ≥ 0, k ≥ 0, C2 ≥ b·C1. Indeed
 //! Im[(C1 + C2 w)/(1 + b w)] = (C2 − b C1) Im w / |1 + b w|² with Im w = ω^α sin(απ/2) ≥ 0.
 
-use super::FoamError;
+use super::{FoamError, ZenerRule};
 use num_complex::Complex64;
 use std::f64::consts::FRAC_PI_2;
 
@@ -50,7 +50,7 @@ impl FractionalZener {
     /// Constants checked against the admissibility rules; the error names the broken rule and the
     /// offending value(s).
     pub fn new(k_pa: f64, alpha: f64, b_s_alpha: f64, c1_pa: f64, c2_pa_s_alpha: f64) -> Result<Self, FoamError> {
-        let bad = |rule: &'static str, detail: String| Err(FoamError::Inadmissible { rule, detail });
+        let bad = |rule: ZenerRule, detail: String| Err(FoamError::Inadmissible { rule, detail });
         for (name, v) in [
             ("k_pa", k_pa),
             ("alpha", alpha),
@@ -59,26 +59,26 @@ impl FractionalZener {
             ("c2_pa_s_alpha", c2_pa_s_alpha),
         ] {
             if !v.is_finite() {
-                return bad("finite constants", format!("{name} = {v}"));
+                return bad(ZenerRule::Finite, format!("{name} = {v}"));
             }
         }
         if !(alpha > 0.0 && alpha < 1.0) {
-            return bad("0 < alpha < 1", format!("alpha = {alpha}"));
+            return bad(ZenerRule::AlphaInUnitInterval, format!("alpha = {alpha}"));
         }
         if b_s_alpha <= 0.0 {
-            return bad("b > 0", format!("b_s_alpha = {b_s_alpha}"));
+            return bad(ZenerRule::BPositive, format!("b_s_alpha = {b_s_alpha}"));
         }
         if c1_pa < 0.0 {
-            return bad("C1 >= 0", format!("c1_pa = {c1_pa}"));
+            return bad(ZenerRule::C1NonNegative, format!("c1_pa = {c1_pa}"));
         }
         if k_pa < 0.0 {
-            return bad("k >= 0", format!("k_pa = {k_pa}"));
+            return bad(ZenerRule::KNonNegative, format!("k_pa = {k_pa}"));
         }
         // A relative slack of a few ulps keeps constants that sit exactly on the boundary
         // C2 = b·C1 (a purely elastic foam) admissible after rounding.
         if c2_pa_s_alpha < b_s_alpha * c1_pa * (1.0 - 4.0 * f64::EPSILON) {
             return bad(
-                "C2 >= b*C1",
+                ZenerRule::C2AtLeastBC1,
                 format!(
                     "c2_pa_s_alpha = {c2_pa_s_alpha} < b_s_alpha * c1_pa = {}",
                     b_s_alpha * c1_pa
@@ -199,7 +199,7 @@ mod tests {
     #[test]
     fn each_rule_is_enforced_and_named() {
         let rule = |r: Result<FractionalZener, FoamError>| match r {
-            Err(FoamError::Inadmissible { rule, .. }) => rule,
+            Err(FoamError::Inadmissible { rule, .. }) => rule.as_str(),
             other => panic!("expected inadmissible, got {other:?}"),
         };
         assert_eq!(rule(FractionalZener::new(1.0, 1.2, 0.02, 1.0, 1.0)), "0 < alpha < 1");

@@ -8,6 +8,12 @@ use super::plot::{
     self, Band, BandChart, BarChart, BarGroup, ColourBy, Heatmap, LineChart, Marker, ScatterMatrix, Series,
 };
 use super::report::Report;
+use crate::study::evaluate::EvaluateSpec;
+use crate::study::identify::IdentifySpec;
+use crate::study::montecarlo::MonteCarloSpec;
+use crate::study::objectives::Objective;
+use crate::study::pareto::ParetoSpec;
+use crate::study::sensitivity::SensitivitySpec;
 use crate::study::{Study, StudyKind};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
@@ -176,12 +182,12 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
     );
     let mut figures: Vec<(String, Vec<PathBuf>)> = Vec::new();
     let plot_err = |e: plot::PlotError| err(&fig, e);
-    match study.kind {
-        StudyKind::Evaluate => evaluate(&study, dir, &fig, &mut report, &mut figures).map_err(plot_err)?,
-        StudyKind::MonteCarlo => monte_carlo(&study, dir, &fig, &mut report, &mut figures)?,
-        StudyKind::Pareto => pareto(&study, dir, &fig, &mut report, &mut figures)?,
-        StudyKind::Sensitivity => sensitivity(&study, dir, &fig, &mut report, &mut figures)?,
-        StudyKind::IdentifyBody | StudyKind::IdentifyFoam => identify(&study, dir, &fig, &mut report, &mut figures)?,
+    match &study.kind {
+        StudyKind::Evaluate(spec) => evaluate(&study, spec, dir, &fig, &mut report, &mut figures).map_err(plot_err)?,
+        StudyKind::MonteCarlo(spec) => monte_carlo(&study, spec, dir, &fig, &mut report, &mut figures)?,
+        StudyKind::Pareto(spec) => pareto(&study, spec, dir, &fig, &mut report, &mut figures)?,
+        StudyKind::Sensitivity(spec) => sensitivity(spec, dir, &fig, &mut report, &mut figures)?,
+        StudyKind::Identify(spec) => identify(spec, dir, &fig, &mut report, &mut figures)?,
     }
     let mut written = Vec::new();
     for (heading, paths) in &figures {
@@ -209,6 +215,7 @@ type Figures = Vec<(String, Vec<PathBuf>)>;
 
 fn evaluate(
     study: &Study,
+    spec: &EvaluateSpec,
     dir: &Path,
     fig: &Path,
     report: &mut Report,
@@ -337,7 +344,7 @@ fn evaluate(
     }
 
     // ISO: weighting, input PSD, weighted floor and seat spectra.
-    let resolved = crate::study::evaluate::resolve(study).unwrap_or_default();
+    let resolved = crate::study::evaluate::resolve(study, spec).unwrap_or_default();
     let with_ex: Vec<_> = resolved.iter().filter(|r| r.case.excitation.is_some()).collect();
     if !with_ex.is_empty() {
         let band: Vec<f64> = (0..=300).map(|i| 0.5 * (160.0f64).powf(i as f64 / 300.0)).collect();
@@ -477,14 +484,14 @@ fn evaluate(
 
 fn monte_carlo(
     study: &Study,
+    spec: &MonteCarloSpec,
     dir: &Path,
     fig: &Path,
     report: &mut Report,
     figures: &mut Figures,
 ) -> Result<(), OutputError> {
-    use crate::study::montecarlo::{DesignContext, OBJECTIVES, Scratch, Status, evaluate_sample};
+    use crate::study::sample::{DesignContext, Scratch, Status, evaluate_sample};
     let designs = read(&dir.join("designs.parquet"))?;
-    let spec = study.monte_carlo.as_ref().expect("a monte-carlo study");
     let pe = |e: plot::PlotError| err(fig, e);
     // Population band of |M|: the first 200 occupants of up to 6 designs, re-evaluated.
     let shown: Vec<_> = spec.designs.iter().take(4).collect();
@@ -504,14 +511,14 @@ fn monte_carlo(
     let mut bands = Vec::new();
     let grid = study.grid.frequency_hz().to_vec();
     for d in &shown {
-        let Ok(ctx) = DesignContext::new(study, d) else {
+        let Ok(ctx) = DesignContext::new(study, &spec.setup, d, spec.designs.len() != 1) else {
             continue;
         };
         let mut scratch = Scratch::new(&ctx);
         let mut curves: Vec<Vec<f64>> = Vec::new();
-        for i in 0..spec.population.size.min(200) {
+        for i in 0..spec.setup.population.size.min(200) {
             let r = evaluate_sample(&ctx, i, &mut scratch);
-            if r.status != Status::Failed && r.objectives[0].is_finite() {
+            if r.status != Status::Failed && r.objectives.peak_apparent_mass_kg.is_finite() {
                 let c = &scratch.curve;
                 curves.push((0..c.len()).map(|j| c.apparent_mass_abs_kg(j)).collect());
             }
@@ -536,7 +543,7 @@ fn monte_carlo(
             hi: q(0.95),
         });
     }
-    let n_shown = spec.population.size.min(200);
+    let n_shown = spec.setup.population.size.min(200);
     figures.push((
         format!("Population band of |M| (first {n_shown} occupants per design)"),
         plot::band_chart(
@@ -600,7 +607,13 @@ fn monte_carlo(
         "area (m²)".into(),
         "feasible %".into(),
     ];
-    for o in [OBJECTIVES[0], OBJECTIVES[1], OBJECTIVES[5]] {
+    let reported = [
+        Objective::PeakApparentMass,
+        Objective::PeakFrequency,
+        Objective::SeatValue,
+    ]
+    .map(Objective::column);
+    for o in reported {
         headers.push(format!("{o} p50"));
         headers.push(format!("{o} p95"));
     }
@@ -611,7 +624,7 @@ fn monte_carlo(
         col("contact_area_m2"),
         col("feasible_share"),
     );
-    let stats: Vec<Vec<f64>> = [OBJECTIVES[0], OBJECTIVES[1], OBJECTIVES[5]]
+    let stats: Vec<Vec<f64>> = reported
         .iter()
         .flat_map(|o| [col(&format!("{o}_p50")), col(&format!("{o}_p95"))])
         .collect();
@@ -634,6 +647,7 @@ fn monte_carlo(
 
 fn pareto(
     study: &Study,
+    spec: &ParetoSpec,
     dir: &Path,
     fig: &Path,
     report: &mut Report,
@@ -641,7 +655,6 @@ fn pareto(
 ) -> Result<(), OutputError> {
     let front = read(&dir.join("front.parquet"))?;
     let gens = read(&dir.join("generations.parquet"))?;
-    let spec = study.pareto.as_ref().expect("a pareto study");
     let pe = |e: plot::PlotError| err(fig, e);
     let names: Vec<String> = spec.objectives.iter().map(|o| o.name()).collect();
     let cols: Vec<Vec<f64>> = names.iter().map(|n| f64s(&front, n)).collect();
@@ -720,7 +733,7 @@ fn pareto(
 }
 
 fn sensitivity(
-    study: &Study,
+    spec: &SensitivitySpec,
     dir: &Path,
     fig: &Path,
     report: &mut Report,
@@ -737,7 +750,7 @@ fn sensitivity(
         f64s(&sobol, "st_lo"),
         f64s(&sobol, "st_hi"),
     );
-    let names = &study.sensitivity.as_ref().expect("a sensitivity study").names;
+    let names = &spec.names;
     for obj in ["peak_apparent_mass_kg", "peak_frequency_hz", "seat_value"] {
         let idx: Vec<usize> = (0..input.len()).filter(|&i| output[i] == obj).collect();
         if idx.is_empty() {
@@ -824,7 +837,7 @@ fn sensitivity(
 }
 
 fn identify(
-    study: &Study,
+    spec: &IdentifySpec,
     dir: &Path,
     fig: &Path,
     report: &mut Report,
@@ -832,7 +845,7 @@ fn identify(
 ) -> Result<(), OutputError> {
     let pe = |e: plot::PlotError| err(fig, e);
     let curves = read(&dir.join("curves.parquet"))?;
-    if study.kind == StudyKind::IdentifyBody {
+    if matches!(spec, IdentifySpec::Body { .. }) {
         let f = f64s(&curves, "frequency_hz");
         let s = |name: &str, col: &str| Series {
             name: name.into(),

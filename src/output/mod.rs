@@ -1,10 +1,18 @@
-//! Writing results: Parquet files through polars, and the human summary printed to the terminal.
+//! Writing results: Parquet files through polars, figures and reports, and the text printed to
+//! the terminal.
 //!
 //! The engine never knows file formats: this module consumes the result types of
-//! [`crate::study`] and turns them into tables. Every file is written to a temporary name in the
-//! destination folder and renamed into place, so a reader (or a run killed half-way) sees either
-//! the previous file or the complete new one, never a truncated file.
+//! [`crate::study`] and turns them into tables. Every file is written through [`atomic`] (a
+//! temporary name in the destination folder renamed into place), so a reader, or a run killed
+//! half-way, sees either the previous file or the complete new one, never a truncated file.
+//!
+//! Rooms: [`evaluate`], [`montecarlo`], [`pareto`], [`sensitivity`], [`identify`] turn each kind's
+//! results into tables; [`parquet`] encodes them; [`check`] and [`tables`] are what `seatopt check` and `seatopt weighting` print;
+//! [`plot`] draws charts from plain data; [`figures`] and [`report`] read a results folder back
+//! and draw and describe it.
 
+pub mod atomic;
+pub mod check;
 pub mod evaluate;
 pub mod figures;
 pub mod identify;
@@ -14,5 +22,6 @@ pub mod parquet;
 pub mod plot;
 pub mod report;
 pub mod sensitivity;
+pub mod tables;
 
 pub use parquet::{OutputError, write_parquet_atomic};

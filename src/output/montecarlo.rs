@@ -3,18 +3,15 @@
 //! objective).
 
 use super::evaluate::provenance;
-use super::parquet::{OutputError, ThriftFileMetadata, temporary_path, write_parquet_atomic};
+use super::parquet::{OutputError, ThriftFileMetadata, write_parquet_atomic};
 use crate::study::Study;
-use crate::study::design::Design;
-use crate::study::design::VARIABLES;
-use crate::study::montecarlo::{DesignSummary, MonteCarloResult, OBJECTIVES, SampleRow, SampleSink};
+use crate::study::design::{Design, DesignVariable};
+use crate::study::montecarlo::{DesignSummary, MonteCarloResult, MonteCarloSpec, SampleRow};
+use crate::study::objectives::{Objective, Objectives, Statistic};
 use polars::prelude::*;
 use std::fmt::Write as _;
 use std::fs::File;
 use std::path::{Path, PathBuf};
-
-/// Percentiles reported per objective in `designs.parquet`.
-pub const PERCENTILES: [(&str, f64); 3] = [("p5", 0.05), ("p50", 0.50), ("p95", 0.95)];
 
 /// The samples table of one block (see the README for the columns).
 pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> PolarsResult<DataFrame> {
@@ -25,9 +22,8 @@ pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> Po
         Column::new("design_id".into(), rows.iter().map(|r| r.design_id).collect::<Vec<_>>()),
         Column::new("sample_id".into(), rows.iter().map(|r| r.sample_id).collect::<Vec<_>>()),
     ];
-    let values = design.values();
-    for (j, name) in VARIABLES.iter().enumerate() {
-        cols.push(Column::new((*name).into(), vec![values[j]; n]));
+    for variable in DesignVariable::ALL {
+        cols.push(Column::new(variable.column().into(), vec![design.value(variable); n]));
     }
     cols.push(col("body_mass_kg", &|r| r.occupant.body_mass_kg));
     cols.push(col("seat_load_fraction", &|r| r.occupant.seat_load_fraction));
@@ -59,13 +55,15 @@ pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> Po
     cols.push(col("b_s_alpha", &|r| r.operating_point.b_s_alpha));
     cols.push(col("c1_pa", &|r| r.operating_point.c1_pa));
     cols.push(col("c2_pa_s_alpha", &|r| r.operating_point.c2_pa_s_alpha));
-    for (j, name) in OBJECTIVES.iter().enumerate() {
-        if *name == "static_deflection_m" {
+    for objective in Objective::ALL {
+        if objective == Objective::StaticDeflection {
             continue; // written once, below, beside the operating point
         }
-        cols.push(col(name, &|r| r.objectives[j]));
+        cols.push(col(objective.column(), &|r| r.objectives.get(objective)));
     }
-    cols.push(col("static_deflection_m", &|r| r.objectives[6]));
+    cols.push(col(Objective::StaticDeflection.column(), &|r| {
+        r.objectives.static_deflection_m
+    }));
     cols.push(Column::new(
         "status".into(),
         rows.iter().map(|r| r.status.as_str()).collect::<Vec<_>>(),
@@ -75,75 +73,6 @@ pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> Po
         rows.iter().map(|r| r.reason.clone()).collect::<Vec<Option<String>>>(),
     ));
     DataFrame::new(n, cols)
-}
-
-/// Streams blocks into `samples.parquet` (temporary file until [`ParquetSamples::finish`]).
-pub struct ParquetSamples {
-    path: PathBuf,
-    tmp: PathBuf,
-    branches: usize,
-    writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
-    metadata: Vec<(String, String)>,
-}
-
-impl ParquetSamples {
-    pub fn new(path: &Path, branches: usize, metadata: Vec<(String, String)>) -> Result<Self, OutputError> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-        }
-        Ok(Self {
-            path: path.to_owned(),
-            tmp: temporary_path(path),
-            branches,
-            writer: None,
-            metadata,
-        })
-    }
-
-    /// Close the file and move it into place.
-    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
-        match self.writer.take() {
-            Some(w) => {
-                w.finish().map_err(|e| OutputError::io(&self.path, e))?;
-            }
-            None => {
-                // No rows at all: still write a valid, empty table.
-                return Err(OutputError::io(&self.path, "no samples were evaluated"));
-            }
-        }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| OutputError::io(&self.path, e))?;
-        Ok(self.path.clone())
-    }
-}
-
-impl Drop for ParquetSamples {
-    fn drop(&mut self) {
-        // An unfinished file never takes the final name.
-        if self.writer.is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
-    }
-}
-
-impl SampleSink for ParquetSamples {
-    fn block(&mut self, design: &Design, rows: &[SampleRow]) -> Result<(), String> {
-        let df = samples_frame(design, rows, self.branches).map_err(|e| e.to_string())?;
-        if self.writer.is_none() {
-            let file = File::create(&self.tmp).map_err(|e| format!("{}: {e}", self.tmp.display()))?;
-            let kv = KeyValueMetadata::from_static(self.metadata.clone());
-            let w = ParquetWriter::new(file)
-                .with_compression(ParquetCompression::Zstd(None))
-                .with_key_value_metadata(Some(kv))
-                .batched(df.schema())
-                .map_err(|e| e.to_string())?;
-            self.writer = Some(w);
-        }
-        self.writer
-            .as_mut()
-            .expect("created above")
-            .write_batch(&df)
-            .map_err(|e| format!("{}: {e}", self.path.display()))
-    }
 }
 
 /// The designs table: one row per design.
@@ -157,10 +86,10 @@ pub fn designs_frame(result: &MonteCarloResult) -> PolarsResult<DataFrame> {
             d.iter().map(|s| s.design.name.clone()).collect::<Vec<_>>(),
         ),
     ];
-    for (j, name) in VARIABLES.iter().enumerate() {
+    for variable in DesignVariable::ALL {
         cols.push(Column::new(
-            (*name).into(),
-            d.iter().map(|s| s.design.values()[j]).collect::<Vec<_>>(),
+            variable.column().into(),
+            d.iter().map(|s| s.design.value(variable)).collect::<Vec<_>>(),
         ));
     }
     cols.push(Column::new(
@@ -179,16 +108,13 @@ pub fn designs_frame(result: &MonteCarloResult) -> PolarsResult<DataFrame> {
         "feasible_share".into(),
         d.iter().map(DesignSummary::feasible_share).collect::<Vec<_>>(),
     ));
-    for (j, name) in OBJECTIVES.iter().enumerate() {
-        let stat = |f: &dyn Fn(&crate::algo::stats::ObjectiveStats) -> f64| -> Vec<f64> {
-            d.iter().map(|s| f(&s.stats[j])).collect()
-        };
-        cols.push(Column::new(format!("{name}_mean").into(), stat(&|s| s.mean())));
-        cols.push(Column::new(format!("{name}_sd").into(), stat(&|s| s.sd())));
-        for (label, p) in PERCENTILES {
-            cols.push(Column::new(format!("{name}_{label}").into(), stat(&|s| s.quantile(p))));
+    for objective in Objective::ALL {
+        for statistic in Statistic::DESIGN_COLUMNS {
+            cols.push(Column::new(
+                format!("{}_{statistic}", objective.column()).into(),
+                d.iter().map(|s| statistic.of(&s.stats[objective])).collect::<Vec<_>>(),
+            ));
         }
-        cols.push(Column::new(format!("{name}_max").into(), stat(&|s| s.max())));
     }
     cols.push(Column::new(
         "top_reason".into(),
@@ -247,11 +173,11 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
             x.contact_area_m2,
             x.plate_mass_kg,
             100.0 * d.feasible_share(),
-            d.stats[0].quantile(0.5),
-            d.stats[0].quantile(0.95),
-            d.stats[1].quantile(0.5),
-            d.stats[5].quantile(0.5),
-            d.stats[5].quantile(0.95),
+            d.stats[Objective::PeakApparentMass].quantile(0.5),
+            d.stats[Objective::PeakApparentMass].quantile(0.95),
+            d.stats[Objective::PeakFrequency].quantile(0.5),
+            d.stats[Objective::SeatValue].quantile(0.5),
+            d.stats[Objective::SeatValue].quantile(0.95),
         );
         if let Some((why, n)) = &d.top_reason {
             let _ = writeln!(s, "{:<12} most common problem: {why} ({n} samples)", "");
@@ -509,9 +435,8 @@ fn read_footer(bytes: &[u8]) -> Result<ThriftFileMetadata, String> {
 /// Recompute the statistics of every design from samples tables read in order (what
 /// `seatopt merge` does with the parts of a sharded run): the same values, pushed in the same
 /// order, as the single-process run.
-pub fn summaries_from_samples(study: &Study, parts: &[PathBuf]) -> Result<MonteCarloResult, OutputError> {
+pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Result<MonteCarloResult, OutputError> {
     use crate::study::montecarlo::Status;
-    let spec = study.monte_carlo.as_ref().expect("a monte-carlo study");
     let mut summaries: Vec<DesignSummary> = spec.designs.iter().cloned().map(DesignSummary::new).collect();
     let mut reasons = vec![std::collections::BTreeMap::<String, u64>::new(); spec.designs.len()];
     for part in parts {
@@ -526,9 +451,9 @@ pub fn summaries_from_samples(study: &Study, parts: &[PathBuf]) -> Result<MonteC
         let ids = df.column("design_id").map_err(bad)?.u64().map_err(bad)?.clone();
         let status = df.column("status").map_err(bad)?.str().map_err(bad)?.clone();
         let reason = df.column("reason").map_err(bad)?.str().map_err(bad)?.clone();
-        let objectives: Vec<Float64Chunked> = OBJECTIVES
+        let objectives: Vec<Float64Chunked> = Objective::ALL
             .iter()
-            .map(|o| df.column(o).and_then(|c| c.f64().cloned()))
+            .map(|o| df.column(o.column()).and_then(|c| c.f64().cloned()))
             .collect::<PolarsResult<_>>()
             .map_err(bad)?;
         for i in 0..df.height() {
@@ -554,7 +479,7 @@ pub fn summaries_from_samples(study: &Study, parts: &[PathBuf]) -> Result<MonteC
                 },
                 frequency_factor: f64::NAN,
                 operating_point: Default::default(),
-                objectives: std::array::from_fn(|j| objectives[j].get(i).unwrap_or(f64::NAN)),
+                objectives: Objectives::from_array(std::array::from_fn(|j| objectives[j].get(i).unwrap_or(f64::NAN))),
                 status: st,
                 reason: reason.get(i).map(str::to_owned),
             };

@@ -5,11 +5,11 @@
 
 use super::montecarlo::metadata;
 use super::parquet::{OutputError, write_parquet_atomic};
-use crate::study::Study;
-use crate::study::design::VARIABLES;
 use crate::algo::hypervolume::crowding_distance;
 use crate::algo::nsga2::{Individual, constrained_fronts};
-use crate::study::pareto::{Candidate, ParetoState, evaluate_candidate};
+use crate::study::Study;
+use crate::study::design::DesignVariable;
+use crate::study::pareto::{Candidate, ParetoSpec, ParetoState, evaluate_candidate};
 use polars::prelude::*;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -23,8 +23,7 @@ pub struct Member {
 }
 
 /// The final front (rank 1 of the last population) and the archive, re-evaluated on the population.
-pub fn members(study: &Study, state: &ParetoState) -> (Vec<Member>, Vec<Member>) {
-    let spec = study.pareto.as_ref().expect("a pareto study");
+pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Member>, Vec<Member>) {
     let pop = state.optimiser.population();
     let fronts = constrained_fronts(pop);
     let first: Vec<usize> = fronts.first().cloned().unwrap_or_default();
@@ -55,19 +54,18 @@ pub fn members(study: &Study, state: &ParetoState) -> (Vec<Member>, Vec<Member>)
     (front, archive)
 }
 
-fn members_frame(study: &Study, members: &[Member], with_crowding: bool) -> PolarsResult<DataFrame> {
-    let spec = study.pareto.as_ref().expect("a pareto study");
+fn members_frame(spec: &ParetoSpec, members: &[Member], with_crowding: bool) -> PolarsResult<DataFrame> {
     let n = members.len();
     let mut cols = vec![Column::new(
         "design_id".into(),
         members.iter().map(|m| m.candidate.design.id).collect::<Vec<_>>(),
     )];
-    for (j, name) in VARIABLES.iter().enumerate() {
+    for variable in DesignVariable::ALL {
         cols.push(Column::new(
-            (*name).into(),
+            variable.column().into(),
             members
                 .iter()
-                .map(|m| m.candidate.design.values()[j])
+                .map(|m| m.candidate.design.value(variable))
                 .collect::<Vec<_>>(),
         ));
     }
@@ -134,6 +132,7 @@ fn generations_frame(state: &ParetoState) -> PolarsResult<DataFrame> {
 /// Write the three tables; returns their paths.
 pub fn write(
     study: &Study,
+    spec: &ParetoSpec,
     state: &ParetoState,
     front: &[Member],
     archive: &[Member],
@@ -149,8 +148,8 @@ pub fn write(
     };
     let mut out = Vec::new();
     for (name, df) in [
-        ("front.parquet", members_frame(study, front, true)),
-        ("archive.parquet", members_frame(study, archive, false)),
+        ("front.parquet", members_frame(spec, front, true)),
+        ("archive.parquet", members_frame(spec, archive, false)),
         ("generations.parquet", generations_frame(state)),
     ] {
         let path = dir.join(name);
@@ -162,8 +161,7 @@ pub fn write(
 }
 
 /// The front as text, sorted by the first objective.
-pub fn summary_text(study: &Study, state: &ParetoState, front: &[Member]) -> String {
-    let spec = study.pareto.as_ref().expect("a pareto study");
+pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) -> String {
     let mut s = String::new();
     let last = state.generations.last();
     let _ = writeln!(

@@ -23,17 +23,11 @@ impl OutputError {
     }
 }
 
-/// Temporary sibling of `path` (same folder, so the rename is atomic on one file system).
-pub fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
+pub use super::atomic::temporary_path;
+use super::atomic::{Durability, write_atomic};
 
 /// Write `df` to `path` as Parquet (zstd level 3), with optional key-value metadata, atomically
-/// and flushed to disk ([`encode_parquet`], then [`write_bytes_atomic`]).
+/// and on disk ([`encode_parquet`], then [`write_atomic`] synced).
 pub fn write_parquet_atomic(path: &Path, df: &mut DataFrame, metadata: &[(String, String)]) -> Result<(), OutputError> {
     let level = polars_parquet::write::ZstdLevel::try_new(3).expect("zstd has a level 3");
     df.align_chunks();
@@ -44,7 +38,7 @@ pub fn write_parquet_atomic(path: &Path, df: &mut DataFrame, metadata: &[(String
         false,
     )
     .map_err(|e| OutputError::io(path, e))?;
-    write_bytes_atomic(path, &bytes, true)
+    write_atomic(path, &bytes, Durability::Synced)
 }
 
 /// Rows per row group of [`encode_parquet`] (polars' own default).
@@ -263,39 +257,36 @@ impl polars_parquet::parquet::FallibleStreamingIterator for PageList {
     }
 }
 
-/// Write bytes to `path` atomically (a temporary sibling renamed into place), flushed to disk
-/// first when `durable`.
-pub fn write_bytes_atomic(path: &Path, bytes: &[u8], durable: bool) -> Result<(), OutputError> {
-    use std::io::Write as _;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-    }
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
-        file.write_all(bytes).map_err(|e| OutputError::io(&tmp, e))?;
-        if durable {
-            file.sync_all().map_err(|e| OutputError::io(&tmp, e))?;
-        }
-        std::fs::rename(&tmp, path).map_err(|e| OutputError::io(path, e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+/// The key-value metadata of a Parquet file's footer.
+pub fn key_value_metadata(path: &Path) -> Result<Vec<(String, String)>, OutputError> {
+    use polars::prelude::SerReader as _;
+    let file = std::fs::File::open(path).map_err(|e| OutputError::io(path, e))?;
+    let mut reader = polars::prelude::ParquetReader::new(file);
+    let md = reader.get_metadata().map_err(|e| OutputError::io(path, e))?;
+    Ok(md
+        .key_value_metadata()
+        .as_ref()
+        .map(|kv| {
+            kv.iter()
+                .filter_map(|x| Some((x.key.clone(), x.value.clone()?)))
+                .collect()
+        })
+        .unwrap_or_default())
 }
 
-/// Write a text file atomically (same rule as Parquet files).
+/// The SHA-256 of the study a seatopt Parquet file was written for (`None`: no such file, or not
+/// one of seatopt's).
+pub fn study_sha256_of(path: &Path) -> Option<String> {
+    key_value_metadata(path)
+        .ok()?
+        .into_iter()
+        .find(|(k, _)| k == "seatopt.study_sha256")
+        .map(|(_, v)| v)
+}
+
+/// Write a text file atomically (flushed, not synced: reports and small text outputs).
 pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), OutputError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-    }
-    let tmp = temporary_path(path);
-    std::fs::write(&tmp, text).map_err(|e| OutputError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        OutputError::io(path, e)
-    })
+    write_atomic(path, text.as_bytes(), Durability::Flushed)
 }
 
 #[cfg(test)]

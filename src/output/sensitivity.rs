@@ -4,10 +4,10 @@
 
 use super::montecarlo::metadata;
 use super::parquet::{OutputError, write_parquet_atomic};
-use crate::study::Study;
-use crate::study::montecarlo::OBJECTIVES;
-use crate::study::sensitivity::SensitivityResult;
 use crate::algo::sobol::Indices;
+use crate::study::Study;
+use crate::study::objectives::Objective;
+use crate::study::sensitivity::{SensitivityResult, SensitivitySpec};
 use polars::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -31,15 +31,15 @@ fn index_columns(rows: &[&Indices], cols: &mut Vec<Column>) {
 }
 
 /// `sobol.parquet`'s table.
-pub fn sobol_frame(study: &Study, r: &SensitivityResult) -> PolarsResult<DataFrame> {
-    let names = &study.sensitivity.as_ref().expect("a sensitivity study").names;
+pub fn sobol_frame(spec: &SensitivitySpec, r: &SensitivityResult) -> PolarsResult<DataFrame> {
+    let names = &spec.names;
     let (mut input, mut output, mut missing, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (j, obj) in OBJECTIVES.iter().enumerate() {
+    for objective in Objective::ALL {
         for (k, name) in names.iter().enumerate() {
             input.push(name.clone());
-            output.push(obj.to_string());
-            missing.push(r.missing[j] as u64);
-            idx.push(&r.objectives[j][k]);
+            output.push(objective.column().to_owned());
+            missing.push(r.missing[objective] as u64);
+            idx.push(&r.objectives[objective][k]);
         }
     }
     let n = input.len();
@@ -50,8 +50,8 @@ pub fn sobol_frame(study: &Study, r: &SensitivityResult) -> PolarsResult<DataFra
 }
 
 /// `sobol_spectrum.parquet`'s table.
-pub fn spectrum_frame(study: &Study, r: &SensitivityResult) -> PolarsResult<DataFrame> {
-    let names = &study.sensitivity.as_ref().expect("a sensitivity study").names;
+pub fn spectrum_frame(spec: &SensitivitySpec, r: &SensitivityResult) -> PolarsResult<DataFrame> {
+    let names = &spec.names;
     let (mut freq, mut input, mut idx) = (Vec::new(), Vec::new(), Vec::new());
     for (j, f) in r.frequency_hz.iter().enumerate() {
         for (k, name) in names.iter().enumerate() {
@@ -71,12 +71,17 @@ pub fn spectrum_frame(study: &Study, r: &SensitivityResult) -> PolarsResult<Data
 }
 
 /// Write both tables.
-pub fn write(study: &Study, r: &SensitivityResult, dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
+pub fn write(
+    study: &Study,
+    spec: &SensitivitySpec,
+    r: &SensitivityResult,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, OutputError> {
     let meta = metadata(study);
     let mut out = Vec::new();
     for (name, df) in [
-        ("sobol.parquet", sobol_frame(study, r)),
-        ("sobol_spectrum.parquet", spectrum_frame(study, r)),
+        ("sobol.parquet", sobol_frame(spec, r)),
+        ("sobol_spectrum.parquet", spectrum_frame(spec, r)),
     ] {
         let path = dir.join(name);
         let mut df = df.map_err(|e| OutputError::Table {
@@ -90,8 +95,7 @@ pub fn write(study: &Study, r: &SensitivityResult, dir: &Path) -> Result<Vec<Pat
 }
 
 /// The Sobol table of the main objectives as text.
-pub fn summary_text(study: &Study, r: &SensitivityResult) -> String {
-    let spec = study.sensitivity.as_ref().expect("a sensitivity study");
+pub fn summary_text(spec: &SensitivitySpec, r: &SensitivityResult) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -101,21 +105,42 @@ pub fn summary_text(study: &Study, r: &SensitivityResult) -> String {
         spec.names.len(),
         100.0 * spec.confidence
     );
-    if study
-        .monte_carlo
-        .as_ref()
-        .is_some_and(|m| m.population.cholesky.is_some())
-    {
+    if spec.setup.population.cholesky.is_some() {
         s.push_str("note: [population.correlation] is ignored (Sobol' indices assume independent inputs)\n");
     }
-    for j in [0usize, 1, 5] {
-        let _ = writeln!(s, "{}:", OBJECTIVES[j]);
-        if r.missing[j] > 0 {
-            let _ = writeln!(s, "  {} rows without a value: indices undefined", r.missing[j]);
+    for objective in [
+        Objective::PeakApparentMass,
+        Objective::PeakFrequency,
+        Objective::SeatValue,
+    ] {
+        let _ = writeln!(s, "{}:", objective.column());
+        let (missing, dropped) = (r.missing[objective], r.dropped_groups[objective]);
+        let defined = r.objectives[objective].iter().any(|i| !i.s1.is_nan());
+        if missing == r.rows {
+            let _ = writeln!(
+                s,
+                "  no row has a value (an ISO objective needs an [excitation]): indices undefined"
+            );
             continue;
         }
+        if missing > 0 && !defined {
+            let _ = writeln!(
+                s,
+                "  {missing} rows without a value in {dropped} of {} base-sample groups: too few groups left, indices undefined",
+                spec.base_samples
+            );
+            continue;
+        }
+        if missing > 0 {
+            let _ = writeln!(
+                s,
+                "  {missing} rows without a value: {dropped} of {} base-sample groups dropped, indices from the {} left",
+                spec.base_samples,
+                spec.base_samples - dropped
+            );
+        }
         for (k, name) in spec.names.iter().enumerate() {
-            let i = &r.objectives[j][k];
+            let i = &r.objectives[objective][k];
             let _ = writeln!(
                 s,
                 "  {name:<26} S1 {:>6.3} ± {:.3}   ST {:>6.3} ± {:.3}",

@@ -217,7 +217,10 @@ mod tests {
         for rms in [0.5, 1.0, 2.0] {
             let s = study(rms);
             let foam = s.foam.as_ref().unwrap();
-            let case = &s.cases[0];
+            let crate::study::StudyKind::Evaluate(spec) = &s.kind else {
+                panic!("an evaluate study")
+            };
+            let case = &spec.cases[0];
             let d = case.cushion.unwrap();
             let ex = case.excitation.as_ref().unwrap();
             let inputs = CushionInputs {

@@ -21,14 +21,101 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// A design variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DesignVariable {
+    /// Cushion thickness h, m.
+    Thickness,
+    /// Foam density ρ, kg/m³ (scales every modulus by (ρ/ρref)^n).
+    Density,
+    /// Contact area S, m².
+    ContactArea,
+    /// Seat-plate mass ms, kg.
+    PlateMass,
+    /// Unweighted floor r.m.s. the excitation is rescaled to, m/s² (an operating condition).
+    ExcitationRms,
+}
+
+impl DesignVariable {
+    /// Every variable, in column order.
+    pub const ALL: [DesignVariable; 5] = [
+        DesignVariable::Thickness,
+        DesignVariable::Density,
+        DesignVariable::ContactArea,
+        DesignVariable::PlateMass,
+        DesignVariable::ExcitationRms,
+    ];
+
+    /// Its key in `[design]` and `[seat]`, and its column name.
+    pub const fn column(self) -> &'static str {
+        match self {
+            DesignVariable::Thickness => "thickness_m",
+            DesignVariable::Density => "density_kg_per_m3",
+            DesignVariable::ContactArea => "contact_area_m2",
+            DesignVariable::PlateMass => "plate_mass_kg",
+            DesignVariable::ExcitationRms => "excitation_rms_ms2",
+        }
+    }
+}
+
 /// The variables of a design, in column order.
 pub const VARIABLES: [&str; 5] = [
-    "thickness_m",
-    "density_kg_per_m3",
-    "contact_area_m2",
-    "plate_mass_kg",
-    "excitation_rms_ms2",
+    DesignVariable::Thickness.column(),
+    DesignVariable::Density.column(),
+    DesignVariable::ContactArea.column(),
+    DesignVariable::PlateMass.column(),
+    DesignVariable::ExcitationRms.column(),
 ];
+
+/// One `T` per design variable, by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerVariable<T> {
+    pub thickness_m: T,
+    pub density_kg_per_m3: T,
+    pub contact_area_m2: T,
+    pub plate_mass_kg: T,
+    pub excitation_rms_ms2: T,
+}
+
+impl<T> PerVariable<T> {
+    /// `T` for every variable from `f`.
+    pub fn from_fn(mut f: impl FnMut(DesignVariable) -> T) -> Self {
+        PerVariable {
+            thickness_m: f(DesignVariable::Thickness),
+            density_kg_per_m3: f(DesignVariable::Density),
+            contact_area_m2: f(DesignVariable::ContactArea),
+            plate_mass_kg: f(DesignVariable::PlateMass),
+            excitation_rms_ms2: f(DesignVariable::ExcitationRms),
+        }
+    }
+
+    /// The value of `variable`.
+    pub fn get(&self, variable: DesignVariable) -> &T {
+        match variable {
+            DesignVariable::Thickness => &self.thickness_m,
+            DesignVariable::Density => &self.density_kg_per_m3,
+            DesignVariable::ContactArea => &self.contact_area_m2,
+            DesignVariable::PlateMass => &self.plate_mass_kg,
+            DesignVariable::ExcitationRms => &self.excitation_rms_ms2,
+        }
+    }
+
+    /// The value of `variable`, to set.
+    pub fn get_mut(&mut self, variable: DesignVariable) -> &mut T {
+        match variable {
+            DesignVariable::Thickness => &mut self.thickness_m,
+            DesignVariable::Density => &mut self.density_kg_per_m3,
+            DesignVariable::ContactArea => &mut self.contact_area_m2,
+            DesignVariable::PlateMass => &mut self.plate_mass_kg,
+            DesignVariable::ExcitationRms => &mut self.excitation_rms_ms2,
+        }
+    }
+
+    /// (variable, value) in column order.
+    pub fn iter(&self) -> impl Iterator<Item = (DesignVariable, &T)> {
+        DesignVariable::ALL.into_iter().map(|v| (v, self.get(v)))
+    }
+}
 
 /// One seat design.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -44,15 +131,28 @@ pub struct Design {
 }
 
 impl Design {
-    /// The design variables in [`VARIABLES`] order (`excitation_rms_ms2` NaN when not set).
-    pub fn values(&self) -> [f64; 5] {
-        [
-            self.thickness_m,
-            self.density_kg_per_m3,
-            self.contact_area_m2,
-            self.plate_mass_kg,
-            self.excitation_rms_ms2.unwrap_or(f64::NAN),
-        ]
+    /// The value of `variable` (`excitation_rms_ms2` NaN when not set).
+    pub fn value(&self, variable: DesignVariable) -> f64 {
+        match variable {
+            DesignVariable::Thickness => self.thickness_m,
+            DesignVariable::Density => self.density_kg_per_m3,
+            DesignVariable::ContactArea => self.contact_area_m2,
+            DesignVariable::PlateMass => self.plate_mass_kg,
+            DesignVariable::ExcitationRms => self.excitation_rms_ms2.unwrap_or(f64::NAN),
+        }
+    }
+
+    /// The design with these variable values (`excitation_rms_ms2` NaN: as declared).
+    pub fn from_values(id: u64, name: String, v: &PerVariable<f64>) -> Design {
+        Design {
+            id,
+            name,
+            thickness_m: v.thickness_m,
+            density_kg_per_m3: v.density_kg_per_m3,
+            contact_area_m2: v.contact_area_m2,
+            plate_mass_kg: v.plate_mass_kg,
+            excitation_rms_ms2: (!v.excitation_rms_ms2.is_nan()).then_some(v.excitation_rms_ms2),
+        }
     }
 }
 

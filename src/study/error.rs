@@ -29,6 +29,31 @@ pub enum StudyError {
     },
 }
 
+/// Why a checked study could not be evaluated (its file was fine).
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// A population kind without a foam (the checker refuses such files; a study built in code
+    /// may still lack one).
+    #[error("the study has no [foam] table")]
+    NoFoam,
+    /// A design's excitation level cannot be reached by rescaling the study's spectrum.
+    #[error("design \"{design}\": the excitation cannot be rescaled: {source}")]
+    Rescale {
+        design: String,
+        #[source]
+        source: crate::iso2631::IsoError,
+    },
+    /// The NSGA-II optimiser refused its settings or an evaluation.
+    #[error("NSGA-II: {0}")]
+    Optimiser(#[from] crate::algo::nsga2::Nsga2Error),
+    /// The Sobol' design or analysis failed.
+    #[error("Sobol' analysis: {0}")]
+    Sobol(#[from] crate::algo::sobol::SobolError),
+    /// Outputs of a sensitivity run do not match its design (a damaged or foreign part).
+    #[error("expected {expected} rows of outputs, got {got}")]
+    RowCount { expected: usize, got: usize },
+}
+
 impl StudyError {
     /// The key path the error is about, when there is one.
     pub fn key(&self) -> Option<&str> {

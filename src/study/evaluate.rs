@@ -13,6 +13,13 @@ use crate::seat::{
     Curve, CurveKernel, Cushion, CushionInputs, CushionOperatingPoint, Response, SeatSystem, resolve_operating_point,
 };
 
+/// The cases of an evaluate study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateSpec {
+    /// The `[[case]]` tables, or the single case of `[seat]`.
+    pub cases: Vec<Case>,
+}
+
 /// A case with its operating point resolved and its seat system built.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedCase {
@@ -41,8 +48,8 @@ pub struct EvaluateResult {
 }
 
 /// Resolve the operating point of every case; an error names the case's key and the rule.
-pub fn resolve(study: &Study) -> Result<Vec<ResolvedCase>, StudyError> {
-    study.cases.iter().map(|case| resolve_case(study, case)).collect()
+pub fn resolve(study: &Study, spec: &EvaluateSpec) -> Result<Vec<ResolvedCase>, StudyError> {
+    spec.cases.iter().map(|case| resolve_case(study, case)).collect()
 }
 
 fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, StudyError> {
@@ -127,8 +134,8 @@ fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, StudyError> 
 }
 
 /// Run an evaluate study.
-pub fn run(study: &Study) -> Result<EvaluateResult, StudyError> {
-    let resolved = resolve(study)?;
+pub fn run(study: &Study, spec: &EvaluateSpec) -> Result<EvaluateResult, StudyError> {
+    let resolved = resolve(study, spec)?;
     let mut kernel = CurveKernel::new(study.grid.clone());
     let cases = resolved
         .into_iter()

@@ -381,7 +381,10 @@ cushion = false
         // decade (2 100 nodes).
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/iso_inputs.toml");
         let s = Study::load(&path).unwrap();
-        for c in crate::study::evaluate::resolve(&s).unwrap() {
+        let crate::study::StudyKind::Evaluate(spec) = &s.kind else {
+            panic!("an evaluate study")
+        };
+        for c in crate::study::evaluate::resolve(&s, spec).unwrap() {
             let e = c.case.excitation.as_ref().unwrap();
             let seat_on = |panels: usize| {
                 let g = crate::iso2631::IntegrationGrid::with_panels_per_decade(

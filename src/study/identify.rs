@@ -13,7 +13,7 @@
 //! ```
 
 use super::spec::{RawIdentify, RawStudy};
-use super::{Checker, FrequencyGrid, KeyPath, Spacing, Study, StudyError, StudyKind, StudySource};
+use super::{Checker, FrequencyGrid, KeyPath, KindName, Spacing, Study, StudyError, StudyKind, StudySource};
 use crate::foam::{OutsideTable, StaticCurve};
 use crate::identify::{BodyFitOptions, FoamFitOptions, FoamFix, FoamWeighting};
 use std::path::PathBuf;
@@ -29,7 +29,7 @@ impl Checker<'_> {
     pub(crate) fn identification(
         &self,
         raw: RawStudy,
-        kind: StudyKind,
+        kind: KindName,
         source: StudySource,
         name: String,
         seed: u64,
@@ -67,7 +67,6 @@ impl Checker<'_> {
         Ok(Study {
             source,
             name,
-            kind,
             description: raw.study.description.trim().to_owned(),
             grid: FrequencyGrid::from_frequencies(vec![1.0]),
             spacing: Spacing::Linear,
@@ -75,16 +74,12 @@ impl Checker<'_> {
             foam: None,
             outside_table: OutsideTable::Error,
             excitation: None,
-            cases: Vec::new(),
             seed,
-            monte_carlo: None,
-            pareto: None,
-            sensitivity: None,
-            identify: Some(spec),
+            kind: StudyKind::Identify(spec),
         })
     }
 
-    fn identify(&self, r: &RawIdentify, kind: StudyKind, seed: u64, at: &KeyPath) -> Result<IdentifySpec, StudyError> {
+    fn identify(&self, r: &RawIdentify, kind: KindName, seed: u64, at: &KeyPath) -> Result<IdentifySpec, StudyError> {
         let data = self.relative_path(std::path::Path::new(&r.data));
         let count = |key: &str, v: Option<i64>, default: usize, max: i64| -> Result<usize, StudyError> {
             match v {
@@ -105,7 +100,7 @@ impl Checker<'_> {
             ("static_curve", r.static_curve.is_some()),
         ];
         let (unused, other) = match kind {
-            StudyKind::IdentifyBody => (&foam_only[..], "identify-foam"),
+            KindName::IdentifyBody => (&foam_only[..], "identify-foam"),
             _ => (&body_only[..], "identify-body"),
         };
         for (key, set) in unused {
@@ -114,7 +109,7 @@ impl Checker<'_> {
             }
         }
         match kind {
-            StudyKind::IdentifyBody => {
+            KindName::IdentifyBody => {
                 let d = BodyFitOptions::default();
                 let lo = r.start_frequency_min_hz.unwrap_or(d.start_frequency_range_hz.0);
                 let hi = r.start_frequency_max_hz.unwrap_or(d.start_frequency_range_hz.1);

@@ -6,7 +6,17 @@
 //! 2. [`Study::from_toml`] checks every value against the model's rules (positive masses,
 //!    admissible foam constants, monotone static curve, ...) and builds the model objects.
 //!
-//! Kinds: `evaluate` ([`evaluate`]) computes M(ω), T(ω) and their peaks for each `[[case]]`.
+//! A [`Study`] holds what every kind shares (grid, foam, excitation, seed, the occupant) and its
+//! [`StudyKind`], which carries that kind's spec:
+//! - `evaluate` ([`evaluate`]): M(ω), T(ω) and their peaks for each `[[case]]`;
+//! - `monte-carlo` ([`montecarlo`]): designs (a DOE, a list or the seat) × a population;
+//! - `pareto` ([`pareto`]): the robust Pareto front by NSGA-II;
+//! - `sensitivity` ([`sensitivity`]): Sobol' indices of design variables and occupant traits;
+//! - `identify-body` / `identify-foam` ([`identify`]): fits to lab data.
+//!
+//! The three population kinds share a [`sample::PopulationSetup`] and evaluate every (design,
+//! occupant) pair with [`sample`]; [`objectives`] names what they measure and the statistics they
+//! report. How a kind is *run* (units of work, checkpoints, resume) is [`crate::exec`]'s.
 
 pub mod amplitude;
 pub mod design;
@@ -16,12 +26,14 @@ pub mod excitation;
 pub mod identify;
 pub mod locate;
 pub mod montecarlo;
+pub mod objectives;
 pub mod pareto;
 pub mod population;
+pub mod sample;
 pub mod sensitivity;
 pub mod spec;
 
-pub use error::{KeyPath, StudyError};
+pub use error::{KeyPath, RunError, StudyError};
 pub use excitation::{Excitation, ExcitationMetrics};
 
 use crate::body::{Branch, ParallelBody};
@@ -39,47 +51,103 @@ pub struct StudySource {
     pub sha256: String,
 }
 
-/// What a study does.
+/// The kind of a study, as `[study] kind` names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StudyKind {
-    /// Curves and peaks of each case.
+pub enum KindName {
     Evaluate,
-    /// Designs × a population of occupants, with robust statistics.
     MonteCarlo,
-    /// NSGA-II search for the robust Pareto front.
     Pareto,
-    /// Sobol' indices of design variables and occupant traits.
     Sensitivity,
-    /// Fit a body model to measured apparent mass.
     IdentifyBody,
-    /// Fit fractional Zener constants to measured dynamic stiffness.
     IdentifyFoam,
 }
 
-impl StudyKind {
-    pub const ALL: [(&'static str, StudyKind); 6] = [
-        ("evaluate", StudyKind::Evaluate),
-        ("monte-carlo", StudyKind::MonteCarlo),
-        ("pareto", StudyKind::Pareto),
-        ("sensitivity", StudyKind::Sensitivity),
-        ("identify-body", StudyKind::IdentifyBody),
-        ("identify-foam", StudyKind::IdentifyFoam),
+impl KindName {
+    /// Every kind, in the order messages list them.
+    pub const ALL: [KindName; 6] = [
+        KindName::Evaluate,
+        KindName::MonteCarlo,
+        KindName::Pareto,
+        KindName::Sensitivity,
+        KindName::IdentifyBody,
+        KindName::IdentifyFoam,
     ];
 
-    pub fn as_str(&self) -> &'static str {
+    /// The name in study files.
+    pub fn as_str(self) -> &'static str {
         match self {
-            StudyKind::Evaluate => "evaluate",
-            StudyKind::MonteCarlo => "monte-carlo",
-            StudyKind::Pareto => "pareto",
-            StudyKind::Sensitivity => "sensitivity",
-            StudyKind::IdentifyBody => "identify-body",
-            StudyKind::IdentifyFoam => "identify-foam",
+            KindName::Evaluate => "evaluate",
+            KindName::MonteCarlo => "monte-carlo",
+            KindName::Pareto => "pareto",
+            KindName::Sensitivity => "sensitivity",
+            KindName::IdentifyBody => "identify-body",
+            KindName::IdentifyFoam => "identify-foam",
         }
     }
 
+    /// The kind named `name` in a study file.
+    pub fn parse(name: &str) -> Option<KindName> {
+        KindName::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+
     /// Identification kinds need no occupant, seat or frequency grid.
-    pub fn is_identification(&self) -> bool {
-        matches!(self, StudyKind::IdentifyBody | StudyKind::IdentifyFoam)
+    pub fn is_identification(self) -> bool {
+        matches!(self, KindName::IdentifyBody | KindName::IdentifyFoam)
+    }
+}
+
+impl std::fmt::Display for KindName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What a study does, with the settings of that kind.
+///
+/// Adding a kind: a variant here with its spec, its name in [`KindName`], its checker in
+/// [`Study::from_toml`] and its runner in [`crate::exec`]; the compiler lists every `match` that
+/// must learn it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StudyKind {
+    /// Curves and peaks of each case.
+    Evaluate(evaluate::EvaluateSpec),
+    /// Designs × a population of occupants, with robust statistics.
+    MonteCarlo(montecarlo::MonteCarloSpec),
+    /// NSGA-II search for the robust Pareto front.
+    Pareto(pareto::ParetoSpec),
+    /// Sobol' indices of design variables and occupant traits.
+    Sensitivity(sensitivity::SensitivitySpec),
+    /// Fit a body model to measured apparent mass, or fractional Zener constants to measured
+    /// dynamic stiffness.
+    Identify(identify::IdentifySpec),
+}
+
+impl StudyKind {
+    /// The kind's name.
+    pub fn name(&self) -> KindName {
+        match self {
+            StudyKind::Evaluate(_) => KindName::Evaluate,
+            StudyKind::MonteCarlo(_) => KindName::MonteCarlo,
+            StudyKind::Pareto(_) => KindName::Pareto,
+            StudyKind::Sensitivity(_) => KindName::Sensitivity,
+            StudyKind::Identify(identify::IdentifySpec::Body { .. }) => KindName::IdentifyBody,
+            StudyKind::Identify(identify::IdentifySpec::Foam { .. }) => KindName::IdentifyFoam,
+        }
+    }
+
+    /// The kind's name in study files.
+    pub fn as_str(&self) -> &'static str {
+        self.name().as_str()
+    }
+
+    /// The population set-up of the kinds that sample occupants.
+    pub fn population(&self) -> Option<&sample::PopulationSetup> {
+        match self {
+            StudyKind::MonteCarlo(s) => Some(&s.setup),
+            StudyKind::Pareto(s) => Some(&s.setup),
+            StudyKind::Sensitivity(s) => Some(&s.setup),
+            StudyKind::Evaluate(_) | StudyKind::Identify(_) => None,
+        }
     }
 }
 
@@ -148,7 +216,6 @@ pub struct Case {
 pub struct Study {
     pub source: StudySource,
     pub name: String,
-    pub kind: StudyKind,
     pub description: String,
     pub grid: FrequencyGrid,
     pub spacing: Spacing,
@@ -159,18 +226,10 @@ pub struct Study {
     pub outside_table: OutsideTable,
     /// The study's `[excitation]`, if any.
     pub excitation: Option<Excitation>,
-    /// Evaluate studies: the cases (empty for other kinds).
-    pub cases: Vec<Case>,
     /// Seed of every random draw (`[study] seed`, default 0).
     pub seed: u64,
-    /// Monte-carlo studies: population, designs, constraints.
-    pub monte_carlo: Option<montecarlo::MonteCarloSpec>,
-    /// Pareto studies: the search (the population is in `monte_carlo`, with no designs).
-    pub pareto: Option<pareto::ParetoSpec>,
-    /// Sensitivity studies: the inputs and settings (the population is in `monte_carlo`).
-    pub sensitivity: Option<sensitivity::SensitivitySpec>,
-    /// Identification studies: the data and fit settings.
-    pub identify: Option<identify::IdentifySpec>,
+    /// What the study does, with that kind's settings.
+    pub kind: StudyKind,
 }
 
 impl Study {
@@ -222,6 +281,16 @@ impl Study {
     }
 }
 
+/// The parts of [`Study`] that evaluate and population studies share, as checked.
+struct Seated {
+    occupant: Occupant,
+    foam: Option<Foam>,
+    outside_table: OutsideTable,
+    excitation: Option<Excitation>,
+    /// `[constraints] min_feasible_share` (pareto studies only).
+    min_share: Option<f64>,
+}
+
 /// Validation context: builds errors that carry file, key and line.
 pub(crate) struct Checker<'a> {
     pub path: &'a Path,
@@ -269,21 +338,17 @@ impl Checker<'_> {
                 "names the results folder: no '/' or '\\', not '.' or '..'",
             ));
         }
-        let kind = StudyKind::ALL
-            .iter()
-            .find(|(s, _)| *s == raw.study.kind)
-            .map(|(_, k)| *k)
-            .ok_or_else(|| {
-                let known: Vec<_> = StudyKind::ALL.iter().map(|(s, _)| format!("\"{s}\"")).collect();
-                self.error(
-                    &header.key("kind"),
-                    format!(
-                        "unknown study kind \"{}\"; expected one of {}",
-                        raw.study.kind,
-                        known.join(", ")
-                    ),
-                )
-            })?;
+        let kind = KindName::parse(&raw.study.kind).ok_or_else(|| {
+            let known: Vec<_> = KindName::ALL.iter().map(|k| format!("\"{k}\"")).collect();
+            self.error(
+                &header.key("kind"),
+                format!(
+                    "unknown study kind \"{}\"; expected one of {}",
+                    raw.study.kind,
+                    known.join(", ")
+                ),
+            )
+        })?;
 
         let fq = root.key("frequency");
         let f = &raw.frequency;
@@ -316,12 +381,94 @@ impl Checker<'_> {
             Some(s) if s >= 0 => s as u64,
             Some(s) => return Err(self.error(&header.key("seed"), format!("must be >= 0, got {s}"))),
         };
-        if kind.is_identification() {
-            return self.identification(raw, kind, source, name, seed);
-        }
+        // Each arm checks the shared parts first, so their errors come before the kind's own.
+        let (seated, kind) = match kind {
+            KindName::IdentifyBody | KindName::IdentifyFoam => {
+                return self.identification(raw, kind, source, name, seed);
+            }
+            KindName::Evaluate => {
+                let seated = self.seated(&raw, kind)?;
+                let cases = self.cases(&raw, seated.foam.as_ref(), seated.excitation.as_ref())?;
+                (seated, StudyKind::Evaluate(evaluate::EvaluateSpec { cases }))
+            }
+            KindName::MonteCarlo => {
+                let seated = self.seated(&raw, kind)?;
+                let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
+                let (setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let designs = self.designs(raw.design.as_ref(), &base, seed, excitation.is_some())?;
+                let write_samples = raw.monte_carlo.as_ref().and_then(|m| m.write_samples).unwrap_or(true);
+                let spec = montecarlo::MonteCarloSpec {
+                    setup,
+                    designs,
+                    write_samples,
+                };
+                (seated, StudyKind::MonteCarlo(spec))
+            }
+            KindName::Sensitivity => {
+                let seated = self.seated(&raw, kind)?;
+                let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
+                let (setup, base) = self.population_setup(&raw, foam, excitation)?;
+                if raw.design.as_ref().is_some_and(|d| d.excitation_rms_ms2.is_some()) && excitation.is_none() {
+                    return Err(self.error(
+                        &root.key("design").key("excitation_rms_ms2"),
+                        "rescales the study's excitation, so the study needs an [excitation]",
+                    ));
+                }
+                let spec = self.sensitivity(raw.sensitivity.as_ref(), raw.design.as_ref(), &base, setup)?;
+                (seated, StudyKind::Sensitivity(spec))
+            }
+            KindName::Pareto => {
+                let seated = self.seated(&raw, kind)?;
+                let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
+                let (setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let spec = self.pareto(
+                    raw.design.as_ref(),
+                    &raw.objective,
+                    raw.pareto.as_ref(),
+                    &base,
+                    seated.min_share,
+                    setup,
+                )?;
+                if !matches!(spec.variables.excitation_rms_ms2, pareto::SearchVariable::Fixed(_))
+                    && excitation.is_none()
+                {
+                    return Err(self.error(
+                        &root.key("design").key("excitation_rms_ms2"),
+                        "rescales the study's excitation, so the study needs an [excitation]",
+                    ));
+                }
+                (seated, StudyKind::Pareto(spec))
+            }
+        };
+        let Seated {
+            occupant,
+            foam,
+            outside_table,
+            excitation,
+            ..
+        } = seated;
+        Ok(Study {
+            source,
+            name,
+            description: raw.study.description.trim().to_owned(),
+            grid,
+            spacing,
+            occupant: Some(occupant),
+            foam,
+            outside_table,
+            excitation,
+            seed,
+            kind,
+        })
+    }
+
+    /// What evaluate and population studies share: the occupant (or the population's median
+    /// one), the foam and the excitation; refuses tables that have no meaning for `kind`.
+    fn seated(&self, raw: &RawStudy, kind: KindName) -> Result<Seated, StudyError> {
+        let root = KeyPath::root();
         let occupant = match (&raw.occupant, kind) {
             (Some(o), _) => self.occupant(o, &root.key("occupant"))?,
-            (None, StudyKind::Evaluate) => {
+            (None, KindName::Evaluate) => {
                 return Err(self.error(&root.key("occupant"), "this study kind needs an [occupant] table"));
             }
             (None, _) => match &raw.population {
@@ -329,7 +476,6 @@ impl Checker<'_> {
                 None => return Err(self.error(&root.key("population"), "this study kind needs a [population] table")),
             },
         };
-        let occupant = Some(occupant);
         let foam = raw.foam.as_ref().map(|f| self.foam(f, &root.key("foam"))).transpose()?;
         let outside_table = match raw.foam.as_ref().map(|f| f.outside_table) {
             Some(spec::RawOutsideTable::Clamp) => OutsideTable::Clamp,
@@ -340,107 +486,37 @@ impl Checker<'_> {
             .as_ref()
             .map(|e| self.excitation(e, &root.key("excitation")))
             .transpose()?;
+        let population_kind = kind != KindName::Evaluate;
         for (table, present, wanted) in [
-            ("population", raw.population.is_some(), kind != StudyKind::Evaluate),
-            ("design", raw.design.is_some(), kind != StudyKind::Evaluate),
-            ("constraints", raw.constraints.is_some(), kind != StudyKind::Evaluate),
-            ("monte_carlo", raw.monte_carlo.is_some(), kind != StudyKind::Evaluate),
-            ("objective", !raw.objective.is_empty(), kind == StudyKind::Pareto),
-            ("pareto", raw.pareto.is_some(), kind == StudyKind::Pareto),
-            ("sensitivity", raw.sensitivity.is_some(), kind == StudyKind::Sensitivity),
-            ("case", !raw.case.is_empty(), kind == StudyKind::Evaluate),
+            ("population", raw.population.is_some(), population_kind),
+            ("design", raw.design.is_some(), population_kind),
+            ("constraints", raw.constraints.is_some(), population_kind),
+            ("monte_carlo", raw.monte_carlo.is_some(), population_kind),
+            ("objective", !raw.objective.is_empty(), kind == KindName::Pareto),
+            ("pareto", raw.pareto.is_some(), kind == KindName::Pareto),
+            ("sensitivity", raw.sensitivity.is_some(), kind == KindName::Sensitivity),
+            ("case", !raw.case.is_empty(), kind == KindName::Evaluate),
         ] {
             if present && !wanted {
                 return Err(self.error(
                     &root.key(table),
-                    format!("has no meaning in a study of kind \"{}\"", kind.as_str()),
+                    format!("has no meaning in a study of kind \"{kind}\""),
                 ));
             }
         }
         let min_share = raw.constraints.as_ref().and_then(|c| c.min_feasible_share);
-        if min_share.is_some() && kind != StudyKind::Pareto {
+        if min_share.is_some() && kind != KindName::Pareto {
             return Err(self.error(
                 &root.key("constraints").key("min_feasible_share"),
                 "is a constraint on designs of a pareto search; monte-carlo studies report feasible_share",
             ));
         }
-        let mut sensitivity = None;
-        let (cases, monte_carlo, pareto) = match kind {
-            StudyKind::Evaluate => (self.cases(&raw, foam.as_ref(), excitation.as_ref())?, None, None),
-            StudyKind::MonteCarlo => (
-                Vec::new(),
-                Some(self.monte_carlo(&raw, foam.as_ref(), excitation.as_ref(), seed, true)?),
-                None,
-            ),
-            StudyKind::Sensitivity => {
-                let mc = self.monte_carlo(&raw, foam.as_ref(), excitation.as_ref(), seed, false)?;
-                let seat = raw.seat.as_ref().expect("checked by monte_carlo");
-                let baseline = [
-                    seat.thickness_m,
-                    Some(
-                        seat.density_kg_per_m3
-                            .unwrap_or(foam.as_ref().expect("checked").reference_density_kg_per_m3()),
-                    ),
-                    seat.contact_area_m2,
-                    Some(seat.plate_mass_kg),
-                    None,
-                ];
-                if raw.design.as_ref().is_some_and(|d| d.excitation_rms_ms2.is_some()) && excitation.is_none() {
-                    return Err(self.error(
-                        &root.key("design").key("excitation_rms_ms2"),
-                        "rescales the study's excitation, so the study needs an [excitation]",
-                    ));
-                }
-                sensitivity =
-                    Some(self.sensitivity(raw.sensitivity.as_ref(), raw.design.as_ref(), baseline, &mc.population)?);
-                (Vec::new(), Some(mc), None)
-            }
-            StudyKind::Pareto => {
-                let mc = self.monte_carlo(&raw, foam.as_ref(), excitation.as_ref(), seed, false)?;
-                let seat = raw.seat.as_ref().expect("checked by monte_carlo");
-                let base = design::Baseline {
-                    thickness_m: seat.thickness_m,
-                    density_kg_per_m3: seat
-                        .density_kg_per_m3
-                        .unwrap_or(foam.as_ref().expect("checked").reference_density_kg_per_m3()),
-                    contact_area_m2: seat.contact_area_m2,
-                    plate_mass_kg: seat.plate_mass_kg,
-                };
-                let p = self.pareto(
-                    raw.design.as_ref(),
-                    &raw.objective,
-                    raw.pareto.as_ref(),
-                    &base,
-                    min_share,
-                )?;
-                if !matches!(p.variables[4], pareto::SearchVariable::Fixed(_)) && excitation.is_none() {
-                    return Err(self.error(
-                        &root.key("design").key("excitation_rms_ms2"),
-                        "rescales the study's excitation, so the study needs an [excitation]",
-                    ));
-                }
-                (Vec::new(), Some(mc), Some(p))
-            }
-            StudyKind::IdentifyBody | StudyKind::IdentifyFoam => unreachable!("returned above"),
-        };
-
-        Ok(Study {
-            source,
-            name,
-            kind,
-            description: raw.study.description.trim().to_owned(),
-            grid,
-            spacing,
+        Ok(Seated {
             occupant,
             foam,
             outside_table,
             excitation,
-            cases,
-            seed,
-            monte_carlo,
-            pareto,
-            sensitivity,
-            identify: None,
+            min_share,
         })
     }
 
@@ -508,13 +584,9 @@ impl Checker<'_> {
             let constants =
                 FractionalZener::new(d.k_pa, d.alpha, d.b_s_alpha, d.c1_pa, d.c2_pa_s_alpha).map_err(|e| {
                     let key = match &e {
-                        crate::foam::FoamError::Inadmissible { rule, .. } => match *rule {
-                            "0 < alpha < 1" => dp.key("alpha"),
-                            "b > 0" => dp.key("b_s_alpha"),
-                            "C1 >= 0" => dp.key("c1_pa"),
-                            "k >= 0" => dp.key("k_pa"),
-                            "C2 >= b*C1" => dp.key("c2_pa_s_alpha"),
-                            _ => dp.clone(),
+                        crate::foam::FoamError::Inadmissible { rule, .. } => match rule.key() {
+                            Some(k) => dp.key(k),
+                            None => dp.clone(),
                         },
                         _ => dp.clone(),
                     };

@@ -18,11 +18,12 @@
 //! the worst feasible value of each objective plus 10 % of its range. The whole search state is
 //! checkpointed after every generation, so a resumed search ends with the same front.
 
-use super::design::{Baseline, Design, VARIABLES};
-use super::montecarlo::{self, DesignContext, DesignSummary, OBJECTIVES};
-use crate::algo::nsga2::{Evaluation, Nsga2, Nsga2Config, ProblemDims, Variable};
+use super::design::{Baseline, Design, DesignVariable, PerVariable};
+use super::objectives::{OBJECTIVE_COLUMNS, Objective, Statistic};
+use super::sample::{self, DesignContext, DesignSummary, PopulationSetup};
 use super::spec::{RawDesign, RawObjective, RawPareto, RawVariable};
-use super::{Checker, KeyPath, Study, StudyError};
+use super::{Checker, KeyPath, RunError, Study, StudyError};
+use crate::algo::nsga2::{Evaluation, Nsga2, Nsga2Config, ProblemDims, Variable};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -34,28 +35,27 @@ pub enum SearchVariable {
     Choice(Vec<f64>),
 }
 
-/// What an objective measures.
+/// What a search objective measures.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Quantity {
-    /// Index into [`OBJECTIVES`].
-    Sample(usize),
-    /// ρ·h·S, kg.
+    /// A statistic of a per-sample objective over the population.
+    Sample(Objective, Statistic),
+    /// ρ·h·S, kg (a property of the design).
     FoamMass,
 }
 
-/// A robust objective.
+/// A robust objective of the search.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Objective {
+pub struct SearchObjective {
     pub quantity: Quantity,
-    pub statistic: String,
     pub maximise: bool,
 }
 
-impl Objective {
+impl SearchObjective {
     /// Column name, e.g. `peak_apparent_mass_kg_p95`, `foam_mass_kg`.
     pub fn name(&self) -> String {
         match self.quantity {
-            Quantity::Sample(i) => format!("{}_{}", OBJECTIVES[i], self.statistic),
+            Quantity::Sample(o, s) => format!("{}_{s}", o.column()),
             Quantity::FoamMass => "foam_mass_kg".to_owned(),
         }
     }
@@ -64,33 +64,18 @@ impl Objective {
     pub fn value(&self, design: &Design, summary: &DesignSummary) -> f64 {
         match self.quantity {
             Quantity::FoamMass => design.density_kg_per_m3 * design.thickness_m * design.contact_area_m2,
-            Quantity::Sample(i) => statistic(&summary.stats[i], &self.statistic),
+            Quantity::Sample(o, s) => s.of(&summary.stats[o]),
         }
     }
 }
 
-/// The named statistic of a streaming summary.
-pub fn statistic(s: &crate::algo::stats::ObjectiveStats, name: &str) -> f64 {
-    match name {
-        "mean" => s.mean(),
-        "sd" => s.sd(),
-        "min" => s.min(),
-        "max" => s.max(),
-        "p5" => s.quantile(0.05),
-        "p50" => s.quantile(0.5),
-        "p95" => s.quantile(0.95),
-        _ => f64::NAN,
-    }
-}
-
-/// Statistics an objective may use.
-pub const STATISTICS: [&str; 7] = ["mean", "sd", "p5", "p50", "p95", "max", "min"];
-
 /// The checked search settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParetoSpec {
-    pub variables: [SearchVariable; 5],
-    pub objectives: Vec<Objective>,
+    /// Population, constraints, operating-point rules, block size.
+    pub setup: PopulationSetup,
+    pub variables: PerVariable<SearchVariable>,
+    pub objectives: Vec<SearchObjective>,
     pub min_feasible_share: f64,
     pub generations: usize,
     pub config: Nsga2Config,
@@ -103,7 +88,7 @@ impl ParetoSpec {
         let variables = self
             .variables
             .iter()
-            .filter_map(|v| match v {
+            .filter_map(|(_, v)| match v {
                 SearchVariable::Fixed(_) => None,
                 SearchVariable::Real { min, max } => Some(Variable::Real { lo: *min, hi: *max }),
                 SearchVariable::Choice(xs) => Some(Variable::Categorical { n: xs.len() }),
@@ -118,35 +103,21 @@ impl ParetoSpec {
     /// The design coded by an NSGA-II vector.
     pub fn design(&self, id: u64, x: &[f64]) -> Design {
         let mut it = x.iter();
-        let v: Vec<f64> = self
-            .variables
-            .iter()
-            .map(|var| match var {
-                SearchVariable::Fixed(v) => *v,
-                SearchVariable::Real { .. } => *it.next().expect("one value per searched variable"),
-                SearchVariable::Choice(xs) => {
-                    let k = *it.next().expect("one value per searched variable") as usize;
-                    xs[k.min(xs.len() - 1)]
-                }
-            })
-            .collect();
-        Design {
-            id,
-            name: format!("candidate {id}"),
-            thickness_m: v[0],
-            density_kg_per_m3: v[1],
-            contact_area_m2: v[2],
-            plate_mass_kg: v[3],
-            excitation_rms_ms2: (!v[4].is_nan()).then_some(v[4]),
-        }
+        let values = PerVariable::from_fn(|variable| match self.variables.get(variable) {
+            SearchVariable::Fixed(v) => *v,
+            SearchVariable::Real { .. } => *it.next().expect("one value per searched variable"),
+            SearchVariable::Choice(xs) => {
+                let k = *it.next().expect("one value per searched variable") as usize;
+                xs[k.min(xs.len() - 1)]
+            }
+        });
+        Design::from_values(id, format!("candidate {id}"), &values)
     }
 }
 
 /// What is checkpointed after every generation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ParetoState {
-    /// SHA-256 of the study file the state belongs to.
-    pub study_sha256: String,
     pub optimiser: Nsga2,
     /// The hypervolume reference (searched sign: every objective minimised).
     pub reference_point: Option<Vec<f64>>,
@@ -159,11 +130,14 @@ pub struct ParetoState {
 pub struct GenerationRow {
     pub generation: u64,
     pub evaluations: u64,
+    #[serde(with = "crate::algo::exact")]
     pub feasible_share: f64,
     pub front_size: u64,
-    /// Hypervolume of the population's feasible first front.
+    /// Hypervolume of the population's feasible first front (NaN without a reference point).
+    #[serde(with = "crate::algo::exact")]
     pub hypervolume: f64,
     /// Hypervolume of the archive (every feasible non-dominated design so far; never decreases).
+    #[serde(with = "crate::algo::exact")]
     pub archive_hypervolume: f64,
 }
 
@@ -180,18 +154,18 @@ pub struct Candidate {
 /// Evaluate one candidate on the population.
 pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) -> Candidate {
     let design = spec.design(id, x);
-    let mc = study.monte_carlo.as_ref().expect("a pareto study has its population");
+    let setup = &spec.setup;
     let mut summary = DesignSummary::new(design.clone());
     let m = spec.objectives.len();
-    let evaluation = match DesignContext::new(study, &design) {
+    let evaluation = match DesignContext::new(study, setup, &design, true) {
         Err(_) => Evaluation::failed(m),
         Ok(ctx) => {
             let mut reasons = std::collections::BTreeMap::new();
             let mut start = 0;
-            while start < mc.population.size {
-                let end = (start + mc.block_size).min(mc.population.size);
-                let rows = montecarlo::evaluate_block(&ctx, start..end);
-                montecarlo::accumulate(&mut summary, &rows, &mut reasons);
+            while start < setup.population.size {
+                let end = (start + setup.block_size).min(setup.population.size);
+                let rows = sample::evaluate_block(&ctx, start..end);
+                sample::accumulate(&mut summary, &rows, &mut reasons);
                 start = end;
             }
             let values: Vec<f64> = spec.objectives.iter().map(|o| o.value(&design, &summary)).collect();
@@ -221,11 +195,9 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
 }
 
 /// A fresh search state.
-pub fn start(study: &Study) -> Result<ParetoState, String> {
-    let spec = study.pareto.as_ref().ok_or("not a pareto study")?;
-    let optimiser = Nsga2::new(spec.config.clone(), spec.dims(), study.seed).map_err(|e| e.to_string())?;
+pub fn start(study: &Study, spec: &ParetoSpec) -> Result<ParetoState, RunError> {
+    let optimiser = Nsga2::new(spec.config.clone(), spec.dims(), study.seed)?;
     Ok(ParetoState {
-        study_sha256: study.source.sha256.clone(),
         optimiser,
         reference_point: spec.reference_point.as_ref().map(|r| {
             r.iter()
@@ -254,8 +226,7 @@ fn default_reference(points: &[Vec<f64>], m: usize) -> Option<Vec<f64>> {
 }
 
 /// Run one generation: ask, evaluate every candidate (samples in parallel), tell, record.
-pub fn step(study: &Study, state: &mut ParetoState) -> Result<(), String> {
-    let spec = study.pareto.as_ref().ok_or("not a pareto study")?;
+pub fn step(study: &Study, spec: &ParetoSpec, state: &mut ParetoState) -> Result<(), RunError> {
     let xs = state.optimiser.ask();
     let base_id = state.optimiser.evaluations() as u64;
     // Candidates in parallel, and each candidate's samples in parallel (rayon nests).
@@ -264,7 +235,7 @@ pub fn step(study: &Study, state: &mut ParetoState) -> Result<(), String> {
         .enumerate()
         .map(|(i, x)| evaluate_candidate(study, spec, base_id + i as u64, x).evaluation)
         .collect();
-    state.optimiser.tell(evaluations).map_err(|e| e.to_string())?;
+    state.optimiser.tell(evaluations)?;
     let pop = state.optimiser.population();
     let feasible: Vec<Vec<f64>> = pop
         .iter()
@@ -313,6 +284,7 @@ impl Checker<'_> {
         raw: Option<&RawPareto>,
         base: &Baseline,
         min_feasible_share: Option<f64>,
+        setup: PopulationSetup,
     ) -> Result<ParetoSpec, StudyError> {
         let root = KeyPath::root();
         let at = root.key("design");
@@ -333,38 +305,37 @@ impl Checker<'_> {
         if !design.point.is_empty() {
             return Err(self.error(&at.key("point"), "has no meaning in a pareto study"));
         }
-        let fallback = [
-            base.thickness_m,
-            Some(base.density_kg_per_m3),
-            base.contact_area_m2,
-            Some(base.plate_mass_kg),
-            None,
-        ];
-        let raws = [
-            &design.thickness_m,
-            &design.density_kg_per_m3,
-            &design.contact_area_m2,
-            &design.plate_mass_kg,
-            &design.excitation_rms_ms2,
-        ];
-        let mut vars = Vec::new();
-        for j in 0..5 {
-            let key = at.key(VARIABLES[j]);
-            let check = |x: f64| {
-                if j == 0 || j == 3 {
-                    self.non_negative(&key, x)
-                } else {
-                    self.positive(&key, x)
-                }
+        let fallback = PerVariable {
+            thickness_m: base.thickness_m,
+            density_kg_per_m3: Some(base.density_kg_per_m3),
+            contact_area_m2: base.contact_area_m2,
+            plate_mass_kg: Some(base.plate_mass_kg),
+            excitation_rms_ms2: None,
+        };
+        let raws = PerVariable {
+            thickness_m: &design.thickness_m,
+            density_kg_per_m3: &design.density_kg_per_m3,
+            contact_area_m2: &design.contact_area_m2,
+            plate_mass_kg: &design.plate_mass_kg,
+            excitation_rms_ms2: &design.excitation_rms_ms2,
+        };
+        let mut vars = PerVariable::from_fn(|_| SearchVariable::Fixed(f64::NAN));
+        for variable in DesignVariable::ALL {
+            let name = variable.column();
+            let key = at.key(name);
+            let check = |x: f64| match variable {
+                // A cushion may be absent (h = 0) and a plate massless.
+                DesignVariable::Thickness | DesignVariable::PlateMass => self.non_negative(&key, x),
+                _ => self.positive(&key, x),
             };
-            vars.push(match raws[j] {
-                None => match fallback[j] {
-                    Some(v) => SearchVariable::Fixed(v),
-                    None if j == 4 => SearchVariable::Fixed(f64::NAN),
+            *vars.get_mut(variable) = match raws.get(variable) {
+                None => match fallback.get(variable) {
+                    Some(v) => SearchVariable::Fixed(*v),
+                    None if variable == DesignVariable::ExcitationRms => SearchVariable::Fixed(f64::NAN),
                     None => {
                         return Err(self.error(
-                            &root.key("seat").key(VARIABLES[j]),
-                            format!("is required (or give design.{} a range)", VARIABLES[j]),
+                            &root.key("seat").key(name),
+                            format!("is required (or give design.{name} a range)"),
                         ));
                     }
                 },
@@ -386,9 +357,9 @@ impl Checker<'_> {
                     }
                     SearchVariable::Real { min: r.min, max: r.max }
                 }
-            });
+            };
         }
-        if vars.iter().all(|v| matches!(v, SearchVariable::Fixed(_))) {
+        if vars.iter().all(|(_, v)| matches!(v, SearchVariable::Fixed(_))) {
             return Err(self.error(
                 &at,
                 "a pareto study needs at least one variable with a range or a list of choices",
@@ -401,33 +372,35 @@ impl Checker<'_> {
         let mut objs = Vec::new();
         for (i, o) in objectives.iter().enumerate() {
             let k = ok.index(i);
-            let quantity = if o.quantity == "foam_mass_kg" {
-                Quantity::FoamMass
+            let objective = if o.quantity == "foam_mass_kg" {
+                None
             } else {
-                match OBJECTIVES.iter().position(|n| *n == o.quantity) {
-                    Some(p) => Quantity::Sample(p),
+                match Objective::from_column(&o.quantity) {
+                    Some(objective) => Some(objective),
                     None => {
                         return Err(self.error(
                             &k.key("quantity"),
                             format!(
                                 "unknown quantity \"{}\"; expected one of {} or foam_mass_kg",
                                 o.quantity,
-                                OBJECTIVES.join(", ")
+                                OBJECTIVE_COLUMNS.join(", ")
                             ),
                         ));
                     }
                 }
             };
-            let statistic = o.statistic.clone().unwrap_or_else(|| "mean".to_owned());
-            if !STATISTICS.contains(&statistic.as_str()) {
+            let name = o.statistic.as_deref().unwrap_or("mean");
+            let Some(statistic) = Statistic::parse(name) else {
+                let known: Vec<&str> = Statistic::ALL.iter().map(|s| s.as_str()).collect();
                 return Err(self.error(
                     &k.key("statistic"),
-                    format!(
-                        "unknown statistic \"{statistic}\"; expected one of {}",
-                        STATISTICS.join(", ")
-                    ),
+                    format!("unknown statistic \"{name}\"; expected one of {}", known.join(", ")),
                 ));
-            }
+            };
+            let quantity = match objective {
+                Some(objective) => Quantity::Sample(objective, statistic),
+                None => Quantity::FoamMass,
+            };
             if quantity == Quantity::FoamMass && o.statistic.is_some() {
                 return Err(self.error(
                     &k.key("statistic"),
@@ -444,11 +417,7 @@ impl Checker<'_> {
                     ));
                 }
             };
-            objs.push(Objective {
-                quantity,
-                statistic,
-                maximise,
-            });
+            objs.push(SearchObjective { quantity, maximise });
         }
         let pk = root.key("pareto");
         let rp = raw.cloned().unwrap_or_default();
@@ -498,7 +467,8 @@ impl Checker<'_> {
             ));
         }
         Ok(ParetoSpec {
-            variables: vars.try_into().expect("five variables"),
+            setup,
+            variables: vars,
             objectives: objs,
             min_feasible_share: share,
             generations: generations as usize,

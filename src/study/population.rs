@@ -24,9 +24,9 @@
 //! with a the unweighted floor r.m.s. of the design's excitation over its band and a_ref =
 //! `reference_rms_ms2` (default 1 m/s², the magnitude at which the drawn fp hold).
 
-use crate::algo::distribution::{Bounds, Distribution};
 use super::spec::{RawDist, RawPopulation};
 use super::{Checker, KeyPath, Occupant, StudyError};
+use crate::algo::distribution::{Bounds, Distribution};
 use crate::body::{Branch, ParallelBody};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -11,23 +11,35 @@
 //! frequency of the study grid (which input drives which part of the spectrum).
 //!
 //! Sobol' indices assume independent inputs: a `[population.correlation]` is ignored here (and
-//! said so in the summary). A row whose operating point cannot be derived has no objectives; the
-//! indices of an output with any such row are reported as NaN with the count, so use
-//! `outside_table = "clamp"` (flagged) for wide input ranges.
+//! said so in the summary).
+//!
+//! **Rows without an output.** A row whose operating point cannot be derived, or whose body is
+//! invalid (branch mass fractions summing past 1), has no objectives. The estimators need every
+//! row of a base sample's group (A_j, the k rows A_B^(i)_j, B_j), so for each output the groups
+//! with such a row are dropped and the indices are estimated from the N' groups that remain
+//! (counted in `rows_without_output`, the dropped groups stated in the summary). That is an
+//! estimate over the part of the input space where the model has an answer: biased where the
+//! failures depend on the inputs, which is why a run with such rows exits with status 2. With
+//! fewer than half the groups left (or fewer than 2), the output's indices are NaN.
 
-use super::design::{Design, VARIABLES};
-use super::montecarlo::{DesignContext, OBJECTIVES, Scratch, Status, evaluate_occupant};
+use super::design::{Design, DesignVariable, PerVariable};
+use super::objectives::{OBJECTIVE_COUNT, Objectives, PerObjective};
 use super::population::OccupantSample;
-use crate::algo::sobol::{Indices, SaltelliDesign, analyse_vector};
+use super::sample::{DesignContext, PopulationSetup, Scratch, Status, evaluate_occupant};
 use super::spec::{RawDesign, RawSensitivity, RawVariable};
-use super::{Checker, KeyPath, Study, StudyError};
+use super::{Checker, KeyPath, RunError, Study, StudyError};
+use crate::algo::sobol::{ConfidenceInterval, Indices, SaltelliDesign, analyse_groups};
 use rayon::prelude::*;
 
 /// One input of the analysis.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Input {
-    /// Design variable `VARIABLES[index]`, uniform over [min, max].
-    Design { index: usize, min: f64, max: f64 },
+    /// A design variable, uniform over [min, max].
+    Design {
+        variable: DesignVariable,
+        min: f64,
+        max: f64,
+    },
     /// Population input `Population::inputs()[index]`.
     Occupant { index: usize },
 }
@@ -35,173 +47,236 @@ pub enum Input {
 /// The checked analysis settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensitivitySpec {
+    /// Population, constraints, operating-point rules (occupant traits not analysed stay at their
+    /// median).
+    pub setup: PopulationSetup,
     pub names: Vec<String>,
     pub inputs: Vec<Input>,
-    /// Baseline design values (VARIABLES order; excitation NaN when not set).
-    pub baseline: [f64; 5],
+    /// Baseline design values (excitation NaN when not set).
+    pub baseline: PerVariable<f64>,
     pub base_samples: usize,
     pub bootstrap: usize,
     pub confidence: f64,
+}
+
+impl SensitivitySpec {
+    /// Rows of the Saltelli design: N (k + 2).
+    pub fn rows(&self) -> usize {
+        self.base_samples * (self.inputs.len() + 2)
+    }
 }
 
 /// The result: indices per scalar objective and per frequency of |M|.
 #[derive(Debug, Clone)]
 pub struct SensitivityResult {
     /// `[objective][input]`.
-    pub objectives: Vec<Vec<Indices>>,
+    pub objectives: PerObjective<Vec<Indices>>,
     /// `[frequency][input]`.
     pub spectrum: Vec<Vec<Indices>>,
     pub frequency_hz: Vec<f64>,
-    /// Rows without objectives (per objective).
-    pub missing: Vec<usize>,
+    /// Rows without a value, per objective.
+    pub missing: PerObjective<usize>,
+    /// Base-sample groups dropped, per objective (see the module doc).
+    pub dropped_groups: PerObjective<usize>,
+    /// Rows without a response (no |M| curve: the body was invalid, the operating point could not
+    /// be derived, or the response was not finite).
+    pub spectrum_missing: usize,
     pub rows: usize,
 }
 
-/// One design row's outputs: the objectives ([`OBJECTIVES`] order) and |M| on the study grid.
-pub type RowOutputs = (Vec<f64>, Vec<f64>);
-
-/// Rows of the study's Saltelli design: N (k + 2).
-pub fn row_count(study: &Study) -> Result<usize, String> {
-    let spec = study.sensitivity.as_ref().ok_or("not a sensitivity study")?;
-    Ok(spec.base_samples * (spec.inputs.len() + 2))
+impl SensitivityResult {
+    /// Rows whose model had no answer (a run with any exits with status 2). Objectives that no row
+    /// has by design (the ISO ones without an excitation) are not counted.
+    pub fn rows_without_output(&self) -> usize {
+        self.spectrum_missing
+    }
 }
 
-/// Outputs of design rows `range`, in row order: per row the objectives ([`OBJECTIVES`] order) and
-/// |M| on the study grid (NaN where a row has none). Evaluated in parallel; the values depend only
-/// on the study and the row index.
-pub fn evaluate_rows(study: &Study, range: std::ops::Range<usize>) -> Result<Vec<RowOutputs>, String> {
-    let spec = study.sensitivity.as_ref().ok_or("not a sensitivity study")?;
-    let mc = study.monte_carlo.as_ref().ok_or("the study has no population")?;
+/// One design row's outputs: the objectives and |M| on the study grid (NaN where a row has none).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowOutputs {
+    pub objectives: Objectives,
+    pub apparent_mass_abs_kg: Vec<f64>,
+}
+
+impl RowOutputs {
+    /// Values per row in the part files: the objectives, then |M|.
+    pub fn width(grid_len: usize) -> usize {
+        OBJECTIVE_COUNT + grid_len
+    }
+
+    /// Little-endian f64s: the objectives in column order, then |M|.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        for v in self.objectives.to_array().iter().chain(&self.apparent_mass_abs_kg) {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+
+    /// Rows from [`RowOutputs::encode`]d bytes; `None` when they are not whole rows.
+    pub fn decode_all(bytes: &[u8], grid_len: usize) -> Option<Vec<RowOutputs>> {
+        let per_row = Self::width(grid_len) * 8;
+        if !bytes.len().is_multiple_of(per_row) {
+            return None;
+        }
+        let rows = bytes
+            .chunks_exact(per_row)
+            .map(|row| {
+                let v: Vec<f64> = row
+                    .chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                    .collect();
+                RowOutputs {
+                    objectives: Objectives::from_array(v[..OBJECTIVE_COUNT].try_into().expect("the objectives")),
+                    apparent_mass_abs_kg: v[OBJECTIVE_COUNT..].to_vec(),
+                }
+            })
+            .collect();
+        Some(rows)
+    }
+}
+
+/// Outputs of design rows `range`, in row order. Evaluated in parallel; the values depend only on
+/// the study and the row index.
+pub fn evaluate_rows(
+    study: &Study,
+    spec: &SensitivitySpec,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<RowOutputs>, RunError> {
     let k = spec.inputs.len();
-    let design = SaltelliDesign::new(k, spec.base_samples, study.seed).map_err(|e| e.to_string())?;
-    let population_inputs = mc.population.inputs();
+    let design = SaltelliDesign::new(k, spec.base_samples, study.seed)?;
+    let population_inputs = spec.setup.population.inputs();
     let grid_len = study.grid.len();
     Ok(range
         .into_par_iter()
         .map(|r| {
             let u = design.row(r);
-            let mut values = spec.baseline;
+            let mut values = spec.baseline.clone();
             let mut occ: Vec<f64> = population_inputs.iter().map(|d| d.median()).collect();
             for (input, &ui) in spec.inputs.iter().zip(&u) {
                 match input {
-                    Input::Design { index, min, max } => values[*index] = min + (max - min) * ui,
+                    Input::Design { variable, min, max } => *values.get_mut(*variable) = min + (max - min) * ui,
                     Input::Occupant { index } => occ[*index] = population_inputs[*index].inverse_cdf(ui),
                 }
             }
-            let d = Design {
-                id: r as u64,
-                name: format!("row {r}"),
-                thickness_m: values[0],
-                density_kg_per_m3: values[1],
-                contact_area_m2: values[2],
-                plate_mass_kg: values[3],
-                excitation_rms_ms2: (!values[4].is_nan()).then_some(values[4]),
-            };
+            let d = Design::from_values(r as u64, format!("row {r}"), &values);
             let occupant = OccupantSample {
                 body_mass_kg: occ[0],
                 seat_load_fraction: occ[1],
                 branches: occ[2..].chunks(3).map(|c| (c[0], c[1], c[2])).collect(),
             };
-            let nan = (vec![f64::NAN; OBJECTIVES.len()], vec![f64::NAN; grid_len]);
-            let Ok(ctx) = DesignContext::new(study, &d) else {
+            let nan = RowOutputs {
+                objectives: Objectives::NAN,
+                apparent_mass_abs_kg: vec![f64::NAN; grid_len],
+            };
+            let Ok(ctx) = DesignContext::new(study, &spec.setup, &d, true) else {
                 return nan;
             };
             let mut scratch = Scratch::new(&ctx);
             let row = evaluate_occupant(&ctx, r as u64, occupant, &mut scratch);
-            if row.status == Status::Failed || !row.objectives[0].is_finite() {
-                return (row.objectives.to_vec(), vec![f64::NAN; grid_len]);
+            if row.status == Status::Failed || !row.objectives.peak_apparent_mass_kg.is_finite() {
+                return RowOutputs {
+                    objectives: row.objectives,
+                    apparent_mass_abs_kg: vec![f64::NAN; grid_len],
+                };
             }
             let c = &scratch.curve;
-            let m_abs = (0..c.len()).map(|i| c.apparent_mass_abs_kg(i)).collect();
-            (row.objectives.to_vec(), m_abs)
+            RowOutputs {
+                objectives: row.objectives,
+                apparent_mass_abs_kg: (0..c.len()).map(|i| c.apparent_mass_abs_kg(i)).collect(),
+            }
         })
         .collect())
 }
 
-/// Run the analysis; `progress` gets the number of rows done per chunk.
-pub fn run(study: &Study, progress: &dyn Fn(u64)) -> Result<SensitivityResult, String> {
-    let n_rows = row_count(study)?;
-    let chunk = 1024;
-    let mut scalar: Vec<Vec<f64>> = Vec::with_capacity(n_rows);
-    let mut spectrum: Vec<Vec<f64>> = Vec::with_capacity(n_rows);
-    let mut start = 0;
-    while start < n_rows {
-        let end = (start + chunk).min(n_rows);
-        let rows = evaluate_rows(study, start..end)?;
-        for (s, m) in rows {
-            scalar.push(s);
-            spectrum.push(m);
-        }
-        progress((end - start) as u64);
-        start = end;
-    }
-    analyse(study, scalar, spectrum)
-}
-
-/// Sobol' indices from every row's outputs (as [`evaluate_rows`] gives them, all rows in order).
-pub fn analyse(
-    study: &Study,
-    mut scalar: Vec<Vec<f64>>,
-    mut spectrum: Vec<Vec<f64>>,
-) -> Result<SensitivityResult, String> {
-    let spec = study.sensitivity.as_ref().ok_or("not a sensitivity study")?;
-    let k = spec.inputs.len();
-    let design = SaltelliDesign::new(k, spec.base_samples, study.seed).map_err(|e| e.to_string())?;
-    let n_rows = design.rows();
-    if scalar.len() != n_rows || spectrum.len() != n_rows {
-        return Err(format!("expected {n_rows} rows of outputs, got {}", scalar.len()));
-    }
-    let missing: Vec<usize> = (0..OBJECTIVES.len())
-        .map(|j| scalar.iter().filter(|r| !r[j].is_finite()).count())
-        .collect();
-    // Components with missing rows get NaN indices (analyse_vector would reject NaN): zero them
-    // out and overwrite their indices afterwards.
-    let clean = |rows: &mut Vec<Vec<f64>>| -> Vec<bool> {
-        let m = rows.first().map(Vec::len).unwrap_or(0);
-        let bad: Vec<bool> = (0..m).map(|j| rows.iter().any(|r| !r[j].is_finite())).collect();
-        for r in rows.iter_mut() {
-            for (j, b) in bad.iter().enumerate() {
-                if *b {
-                    r[j] = 0.0;
-                }
-            }
-        }
-        bad
-    };
-    let nan_indices = Indices {
+/// Indices of every component of `outputs` (one row per design row, in order; components in
+/// columns), each from the base-sample groups where it has a value in every row. Returns the
+/// indices per component and the groups dropped per component.
+fn indices_over_complete_groups(
+    k: usize,
+    n_base: usize,
+    outputs: &[Vec<f64>],
+    spec: &SensitivitySpec,
+    seed: u64,
+) -> Result<(Vec<Vec<Indices>>, Vec<usize>), RunError> {
+    let stride = k + 2;
+    let m = outputs.first().map(Vec::len).unwrap_or(0);
+    let nan = Indices {
         s1: f64::NAN,
-        s1_conf: crate::algo::sobol::ConfidenceInterval {
+        s1_conf: ConfidenceInterval {
             lo: f64::NAN,
             hi: f64::NAN,
         },
         st: f64::NAN,
-        st_conf: crate::algo::sobol::ConfidenceInterval {
+        st_conf: ConfidenceInterval {
             lo: f64::NAN,
             hi: f64::NAN,
         },
     };
-    let bad_scalar = clean(&mut scalar);
-    let bad_spectrum = clean(&mut spectrum);
+    // Components that lack a value in the same groups are analysed together.
+    let mut by_gaps: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
+    for c in 0..m {
+        let gaps: Vec<usize> = (0..n_base)
+            .filter(|&j| outputs[j * stride..(j + 1) * stride].iter().any(|r| !r[c].is_finite()))
+            .collect();
+        by_gaps.entry(gaps).or_default().push(c);
+    }
+    let mut indices = vec![Vec::new(); m];
+    let mut dropped = vec![0; m];
+    for (gaps, comps) in by_gaps {
+        let kept: Vec<usize> = (0..n_base).filter(|j| gaps.binary_search(j).is_err()).collect();
+        for &c in &comps {
+            dropped[c] = gaps.len();
+        }
+        if kept.len() < 2 || 2 * kept.len() < n_base {
+            for &c in &comps {
+                indices[c] = vec![nan; k];
+            }
+            continue;
+        }
+        let rows: Vec<Vec<f64>> = kept
+            .iter()
+            .flat_map(|&j| outputs[j * stride..(j + 1) * stride].iter())
+            .map(|r| comps.iter().map(|&c| r[c]).collect())
+            .collect();
+        let result = analyse_groups(k, &rows, spec.bootstrap, spec.confidence, seed)?;
+        for (&c, idx) in comps.iter().zip(result) {
+            indices[c] = idx;
+        }
+    }
+    Ok((indices, dropped))
+}
+
+/// Sobol' indices from every row's outputs (as [`evaluate_rows`] gives them, all rows in order).
+pub fn analyse(study: &Study, spec: &SensitivitySpec, rows: Vec<RowOutputs>) -> Result<SensitivityResult, RunError> {
+    let k = spec.inputs.len();
+    let n_rows = spec.rows();
+    if rows.len() != n_rows {
+        return Err(RunError::RowCount {
+            expected: n_rows,
+            got: rows.len(),
+        });
+    }
+    let missing = PerObjective::from_fn(|o| rows.iter().filter(|r| !r.objectives.get(o).is_finite()).count());
+    let spectrum_missing = rows
+        .iter()
+        .filter(|r| r.apparent_mass_abs_kg.iter().any(|v| !v.is_finite()))
+        .count();
     let seed = study.seed ^ 0x5345_4e53; // "SENS": bootstrap stream apart from the design's
-    let mut objectives =
-        analyse_vector(&design, &scalar, spec.bootstrap, spec.confidence, seed).map_err(|e| e.to_string())?;
-    let mut spec_idx =
-        analyse_vector(&design, &spectrum, spec.bootstrap, spec.confidence, seed).map_err(|e| e.to_string())?;
-    for (j, b) in bad_scalar.iter().enumerate() {
-        if *b {
-            objectives[j] = vec![nan_indices; k];
-        }
-    }
-    for (j, b) in bad_spectrum.iter().enumerate() {
-        if *b {
-            spec_idx[j] = vec![nan_indices; k];
-        }
-    }
+    let (scalar, spectrum): (Vec<Vec<f64>>, Vec<Vec<f64>>) = rows
+        .into_iter()
+        .map(|r| (r.objectives.to_array().to_vec(), r.apparent_mass_abs_kg))
+        .unzip();
+    let (scalar_idx, scalar_dropped) = indices_over_complete_groups(k, spec.base_samples, &scalar, spec, seed)?;
+    let (spectrum, _) = indices_over_complete_groups(k, spec.base_samples, &spectrum, spec, seed)?;
+    let mut scalar_idx = scalar_idx.into_iter();
+    let objectives = PerObjective::from_fn(|_| scalar_idx.next().expect("one per objective"));
     Ok(SensitivityResult {
         objectives,
-        spectrum: spec_idx,
+        spectrum,
         frequency_hz: study.grid.frequency_hz().to_vec(),
         missing,
+        dropped_groups: PerObjective::from_fn(|o| scalar_dropped[o.index()]),
+        spectrum_missing,
         rows: n_rows,
     })
 }
@@ -212,9 +287,17 @@ impl Checker<'_> {
         &self,
         raw: Option<&RawSensitivity>,
         design: Option<&RawDesign>,
-        baseline: [Option<f64>; 5],
-        population: &super::population::Population,
+        baseline: &super::design::Baseline,
+        setup: PopulationSetup,
     ) -> Result<SensitivitySpec, StudyError> {
+        let population = &setup.population;
+        let baseline = PerVariable {
+            thickness_m: baseline.thickness_m,
+            density_kg_per_m3: Some(baseline.density_kg_per_m3),
+            contact_area_m2: baseline.contact_area_m2,
+            plate_mass_kg: Some(baseline.plate_mass_kg),
+            excitation_rms_ms2: None,
+        };
         let root = KeyPath::root();
         let sk = root.key("sensitivity");
         if population.subjects.is_some() {
@@ -225,16 +308,14 @@ impl Checker<'_> {
         }
         let dk = root.key("design");
         let r = raw.cloned().unwrap_or_default();
-        let mut base = [f64::NAN; 5];
+        let mut base = PerVariable::from_fn(|_| f64::NAN);
         let mut candidates: Vec<(String, Input)> = Vec::new();
-        let raws = design.map(|d| {
-            [
-                d.thickness_m.clone(),
-                d.density_kg_per_m3.clone(),
-                d.contact_area_m2.clone(),
-                d.plate_mass_kg.clone(),
-                d.excitation_rms_ms2.clone(),
-            ]
+        let raws = design.map(|d| PerVariable {
+            thickness_m: d.thickness_m.clone(),
+            density_kg_per_m3: d.density_kg_per_m3.clone(),
+            contact_area_m2: d.contact_area_m2.clone(),
+            plate_mass_kg: d.plate_mass_kg.clone(),
+            excitation_rms_ms2: d.excitation_rms_ms2.clone(),
         });
         if let Some(d) = design {
             for (key, set) in [
@@ -247,11 +328,13 @@ impl Checker<'_> {
                 }
             }
         }
-        for j in 0..5 {
-            let key = dk.key(VARIABLES[j]);
-            match raws.as_ref().and_then(|r| r[j].clone()) {
-                None => base[j] = baseline[j].unwrap_or(f64::NAN),
-                Some(RawVariable::Value(x)) => base[j] = self.positive(&key, x)?,
+        for variable in DesignVariable::ALL {
+            let name = variable.column();
+            let key = dk.key(name);
+            let value = base.get_mut(variable);
+            match raws.as_ref().and_then(|r| r.get(variable).clone()) {
+                None => *value = baseline.get(variable).unwrap_or(f64::NAN),
+                Some(RawVariable::Value(x)) => *value = self.positive(&key, x)?,
                 Some(RawVariable::List(_)) => {
                     return Err(self.error(
                         &key,
@@ -264,22 +347,19 @@ impl Checker<'_> {
                     if rg.max <= rg.min {
                         return Err(self.error(&key, format!("max must be above min ({}), got {}", rg.min, rg.max)));
                     }
-                    base[j] = 0.5 * (rg.min + rg.max);
+                    *value = 0.5 * (rg.min + rg.max);
                     candidates.push((
-                        VARIABLES[j].to_owned(),
+                        name.to_owned(),
                         Input::Design {
-                            index: j,
+                            variable,
                             min: rg.min,
                             max: rg.max,
                         },
                     ));
                 }
             }
-            if j < 4 && base[j].is_nan() {
-                return Err(self.error(
-                    &root.key("seat").key(VARIABLES[j]),
-                    "is required (or give design a range)",
-                ));
+            if variable != DesignVariable::ExcitationRms && value.is_nan() {
+                return Err(self.error(&root.key("seat").key(name), "is required (or give design a range)"));
             }
         }
         for (index, (name, d)) in population
@@ -338,6 +418,7 @@ impl Checker<'_> {
         }
         let (names, inputs) = chosen.into_iter().unzip();
         Ok(SensitivitySpec {
+            setup,
             names,
             inputs,
             baseline: base,
@@ -345,5 +426,89 @@ impl Checker<'_> {
             bootstrap: bootstrap as usize,
             confidence,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algo::sobol::analyse_vector;
+    use crate::study::StudyKind;
+    use crate::study::objectives::Objective;
+
+    fn small() -> Study {
+        let text = include_str!("../../studies/sensitivity.toml")
+            .replace("base_samples = 1024", "base_samples = 32")
+            .replace("bootstrap = 200", "bootstrap = 20");
+        Study::from_toml(std::path::Path::new("studies/sensitivity.toml"), &text).unwrap()
+    }
+
+    fn spec(study: &Study) -> &SensitivitySpec {
+        match &study.kind {
+            StudyKind::Sensitivity(s) => s,
+            _ => panic!("a sensitivity study"),
+        }
+    }
+
+    /// Without failed rows the indices are those of the whole design (what the study wrote before
+    /// rows could be dropped, bit for bit); with a few failed rows their groups are dropped and the
+    /// indices stay finite and near; with most groups failed they are NaN.
+    #[test]
+    fn failed_rows_drop_their_groups_only() {
+        let study = small();
+        let spec = spec(&study);
+        let rows = evaluate_rows(&study, spec, 0..spec.rows()).unwrap();
+        assert!(rows.iter().all(|r| r.objectives.peak_apparent_mass_kg.is_finite()));
+        let full = analyse(&study, spec, rows.clone()).unwrap();
+        let design = SaltelliDesign::new(spec.inputs.len(), spec.base_samples, study.seed).unwrap();
+        let scalar: Vec<Vec<f64>> = rows.iter().map(|r| vec![r.objectives.peak_apparent_mass_kg]).collect();
+        let seed = study.seed ^ 0x5345_4e53;
+        let whole = analyse_vector(&design, &scalar, spec.bootstrap, spec.confidence, seed).unwrap();
+        assert_eq!(
+            format!("{:?}", full.objectives[Objective::PeakApparentMass]),
+            format!("{:?}", whole[0])
+        );
+        assert_eq!(full.dropped_groups[Objective::PeakApparentMass], 0);
+
+        // Two rows of two groups fail (as an invalid body does: no objectives, no curve).
+        let stride = spec.inputs.len() + 2;
+        let mut failed = rows.clone();
+        for r in [2 * stride + 1, 5 * stride + stride - 1] {
+            failed[r] = RowOutputs {
+                objectives: Objectives::NAN,
+                apparent_mass_abs_kg: vec![f64::NAN; study.grid.len()],
+            };
+        }
+        let some = analyse(&study, spec, failed.clone()).unwrap();
+        assert_eq!(some.missing[Objective::PeakApparentMass], 2);
+        assert_eq!(some.dropped_groups[Objective::PeakApparentMass], 2);
+        assert_eq!(some.rows_without_output(), 2);
+        for (k, (a, b)) in some.objectives[Objective::PeakApparentMass]
+            .iter()
+            .zip(&full.objectives[Objective::PeakApparentMass])
+            .enumerate()
+        {
+            assert!(a.s1.is_finite() && a.st.is_finite(), "input {k}: {a:?}");
+            assert!(
+                (a.st - b.st).abs() < 0.2,
+                "input {k}: ST {} against {} with every group",
+                a.st,
+                b.st
+            );
+        }
+        for (a, b) in some.spectrum.iter().flatten().zip(full.spectrum.iter().flatten()) {
+            assert_eq!(a.st.is_finite(), b.st.is_finite());
+        }
+
+        // With most groups failed there is too little left: NaN, not a number from a handful.
+        for j in 0..20 {
+            failed[j * stride].objectives = Objectives::NAN;
+        }
+        let most = analyse(&study, spec, failed).unwrap();
+        assert!(
+            most.objectives[Objective::PeakApparentMass]
+                .iter()
+                .all(|i| i.s1.is_nan())
+        );
     }
 }

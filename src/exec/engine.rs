@@ -1,0 +1,359 @@
+//! The loop every long run goes through: units of work, checkpoints, Ctrl-C, resume.
+//!
+//! A kind describes its run as a [`Job`]: a number of units (monte-carlo blocks, sensitivity
+//! chunks, pareto generations), how to evaluate one, how to fold an evaluated unit into its state
+//! (and what to append to its output stream), and how to finish. [`drive`] then:
+//! 1. takes this process's units (all, or its shard's contiguous slice);
+//! 2. starts from the checkpoint (`--resume`), or fresh;
+//! 3. evaluates unit k + 1 on the rayon pool while, beside it in the same pool (`rayon::join`),
+//!    unit k is folded and encoded (for a job whose units are independent; a pareto generation
+//!    needs the one before, so it runs one after the other);
+//! 4. hands what is to be stored to an I/O thread, which appends it to the stream and, when a
+//!    checkpoint comes with it, syncs the stream before it writes the checkpoint (so a checkpoint
+//!    never names bytes that are not on disk); a checkpoint is taken at most every
+//!    [`CHECKPOINT_INTERVAL`] and after the last unit evaluated when the run is interrupted;
+//! 5. stops after the unit in flight when Ctrl-C was pressed (exit 130, nothing computed lost),
+//!    otherwise finishes the job and removes the checkpoint.
+//!
+//! The compute threads never wait for the bookkeeping, and the process never runs more busy
+//! threads than the pool has. Since a unit's result depends only on the study and the unit's index,
+//! and units are folded in order, the outputs are bit-identical for any thread count, any kill
+//! point and any sharding.
+
+use super::checkpoint::{self, Envelope};
+use super::{ExecError, Observer, Outcome, Report, Shard, interrupt};
+use crate::study::Study;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The longest a kill -9 can cost (the time since the last checkpoint), and the shortest time
+/// between checkpoints.
+pub const CHECKPOINT_INTERVAL: Duration = Duration::from_secs(1);
+
+/// Where a job's output goes between checkpoints (samples.parquet as it grows, a sensitivity run's
+/// rows).
+pub trait Stream: Send {
+    /// What one unit appends.
+    type Part: Send;
+    fn append(&mut self, part: Self::Part) -> Result<(), ExecError>;
+    /// Put everything appended so far on disk.
+    fn sync(&mut self) -> Result<(), ExecError>;
+}
+
+/// The stream of a job that keeps its whole state in the checkpoint (pareto).
+pub enum NoStream {}
+
+impl Stream for NoStream {
+    type Part = std::convert::Infallible;
+    fn append(&mut self, part: Self::Part) -> Result<(), ExecError> {
+        match part {}
+    }
+    fn sync(&mut self) -> Result<(), ExecError> {
+        match *self {}
+    }
+}
+
+/// What a finished job wrote and reports.
+#[derive(Debug, Clone, Default)]
+pub struct Finished {
+    pub written: Vec<PathBuf>,
+    /// The text printed on stdout (the designs' statistics, the front, the indices).
+    pub summary: String,
+    /// Samples (or rows) that failed; a run with failures exits with status 2.
+    pub failed: u64,
+    /// What the failures mean, for the warning.
+    pub failure_note: Option<String>,
+    /// A line for a shard that finished (how to merge).
+    pub shard_note: Option<String>,
+}
+
+/// One kind of long run, as [`drive`] runs it.
+pub trait Job: Sync {
+    /// Everything needed to continue after a unit (besides the units' stream).
+    type State: Serialize + DeserializeOwned + Send;
+    /// An evaluated unit, before it is folded.
+    type Evaluated: Send;
+    type Stream: Stream;
+
+    /// Whether unit k + 1 can be evaluated before unit k is folded (units are independent).
+    const PIPELINED: bool;
+
+    /// What progress counts (`samples`, `rows`, `generations`).
+    fn unit_label(&self) -> &'static str;
+    /// Units of the whole study (a shard runs a contiguous slice of them).
+    fn units(&self) -> u64;
+    /// What one unit counts in progress (samples of a block, rows of a chunk, 1 generation).
+    fn weight(&self, unit: u64) -> u64;
+    /// The state before `first_unit`, the first unit of this process.
+    fn fresh(&self, first_unit: u64) -> Result<Self::State, ExecError>;
+    /// The stream, new or (when `resumed` is given) continued from the checkpoint's state.
+    fn open_stream(&self, resumed: Option<&Self::State>) -> Result<Option<Self::Stream>, ExecError>;
+    /// Evaluate unit `unit` (in parallel inside; independent of the state when PIPELINED).
+    fn evaluate(&self, unit: u64) -> Result<Self::Evaluated, ExecError>;
+    /// Fold an evaluated unit into the state; returns what to append to the stream.
+    fn fold(
+        &self,
+        state: &mut Self::State,
+        unit: u64,
+        evaluated: Self::Evaluated,
+    ) -> Result<Option<<Self::Stream as Stream>::Part>, ExecError>;
+    /// Write the results of units `units` (all of this process's).
+    fn finish(
+        &self,
+        state: Self::State,
+        stream: Option<Self::Stream>,
+        units: Range<u64>,
+    ) -> Result<Finished, ExecError>;
+    /// Remove what only a resume would need, once the checkpoint is gone (a kill before that
+    /// still finds what the checkpoint names).
+    fn clean_up(&self) {}
+}
+
+/// Where and how [`drive`] runs a job.
+pub struct Run<'a> {
+    pub study: &'a Study,
+    pub dir: &'a Path,
+    pub shard: Option<Shard>,
+    pub resume: bool,
+    /// The file whose presence, written for this study, means the run is complete.
+    pub completion: PathBuf,
+    pub observer: &'a mut dyn Observer,
+}
+
+impl Run<'_> {
+    /// The checkpoint file of this run (one per shard).
+    pub fn checkpoint_path(&self) -> PathBuf {
+        self.dir.join(match self.shard {
+            None => super::CHECKPOINT.to_owned(),
+            Some(s) => format!("checkpoint-{}-of-{}.json", s.index, s.count),
+        })
+    }
+}
+
+/// Units a test may stop after, as if interrupted (`SEATOPT_STOP_AFTER_UNITS`, or for pareto runs
+/// `SEATOPT_STOP_AFTER_GENERATION`).
+fn stop_after_units() -> Option<u64> {
+    ["SEATOPT_STOP_AFTER_UNITS", "SEATOPT_STOP_AFTER_GENERATION"]
+        .iter()
+        .find_map(|k| std::env::var(k).ok()?.parse().ok())
+}
+
+/// What every checkpoint of a run says besides its state.
+struct Header<'a> {
+    kind: &'static str,
+    study_sha256: &'a str,
+    shard: Option<Shard>,
+}
+
+impl Header<'_> {
+    /// The checkpoint of `state` after the units before `next_unit`.
+    fn encode<S: Serialize>(&self, state: &S, next_unit: u64) -> Result<Vec<u8>, ExecError> {
+        checkpoint::encode(&Envelope {
+            schema_version: checkpoint::SCHEMA_VERSION,
+            kind: self.kind.to_owned(),
+            study_sha256: self.study_sha256.to_owned(),
+            shard: self.shard,
+            next_unit,
+            state,
+        })
+    }
+}
+
+/// What the compute side hands the I/O thread.
+struct Stored<P> {
+    part: Option<P>,
+    checkpoint: Option<Vec<u8>>,
+}
+
+/// Run `job` as the module doc says.
+pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
+    let total_units = job.units();
+    let range = run.shard.map_or(0..total_units, |s| s.range(total_units));
+    let checkpoint_path = run.checkpoint_path();
+    let header = Header {
+        kind: run.study.kind.as_str(),
+        study_sha256: &run.study.source.sha256,
+        shard: run.shard,
+    };
+    let resumed = if run.resume {
+        checkpoint::read::<J::State>(&checkpoint_path, run.study, run.shard, range.clone())?
+    } else {
+        None
+    };
+    if run.resume && resumed.is_none() {
+        if super::completed_for(&run.completion, run.study) {
+            run.observer.notice(&format!(
+                "already complete: {} was written for this study; nothing to do",
+                run.completion.display()
+            ));
+            return Ok(Report::new(Outcome::AlreadyComplete));
+        }
+        run.observer.notice(&format!(
+            "nothing to resume in {} (no checkpoint, no finished run): starting fresh",
+            run.dir.display()
+        ));
+    }
+    let is_resumed = resumed.is_some();
+    let (mut state, mut next_unit) = match resumed {
+        Some(e) => {
+            run.observer.notice(&format!(
+                "resuming {} after {} of {} units",
+                checkpoint_path.display(),
+                e.next_unit - range.start,
+                range.end - range.start
+            ));
+            (e.state, e.next_unit)
+        }
+        None => (job.fresh(range.start)?, range.start),
+    };
+    let stream = job.open_stream(is_resumed.then_some(&state))?;
+    let weight_of = |r: Range<u64>| r.map(|u| job.weight(u)).sum::<u64>();
+    let total_weight = weight_of(range.clone());
+    run.observer
+        .start(total_weight, weight_of(range.start..next_unit), job.unit_label());
+    let started = Instant::now();
+    let first_unit_here = next_unit;
+    let stop_after = stop_after_units();
+    let mut stopped = false;
+    let mut last_checkpoint = Instant::now();
+    let observer = &mut *run.observer;
+    let stream = std::thread::scope(|scope| -> Result<Option<J::Stream>, ExecError> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Stored<<J::Stream as Stream>::Part>>(2);
+        let checkpoint_path = &checkpoint_path;
+        let io = scope.spawn(move || -> Result<Option<J::Stream>, ExecError> {
+            let mut stream = stream;
+            for stored in rx {
+                if let (Some(part), Some(stream)) = (stored.part, &mut stream) {
+                    stream.append(part)?;
+                    // To disk now, while the pool computes, so that neither a checkpoint nor the
+                    // end of the run waits for many parts at once.
+                    stream.sync()?;
+                }
+                if let Some(bytes) = &stored.checkpoint {
+                    if let Some(stream) = &mut stream {
+                        stream.sync()?;
+                    }
+                    checkpoint::write(checkpoint_path, bytes)?;
+                }
+            }
+            Ok(stream)
+        });
+        // Fold an evaluated unit and encode what is to be stored.
+        let book = |state: &mut J::State,
+                    (unit, evaluated): (u64, J::Evaluated),
+                    checkpoint_due: bool|
+         -> Result<Stored<<J::Stream as Stream>::Part>, ExecError> {
+            let part = job.fold(state, unit, evaluated)?;
+            let checkpoint = match checkpoint_due {
+                true => Some(header.encode(&*state, unit + 1)?),
+                false => None,
+            };
+            Ok(Stored { part, checkpoint })
+        };
+        let mut outcome = Ok(());
+        let mut in_flight: Option<(u64, J::Evaluated)> = None;
+        while next_unit < range.end {
+            if interrupt::requested() || stop_after.is_some_and(|n| next_unit - first_unit_here >= n) {
+                stopped = true;
+                break;
+            }
+            let unit = next_unit;
+            let stored = if J::PIPELINED {
+                let previous = in_flight.take();
+                let due = previous.is_some() && last_checkpoint.elapsed() >= CHECKPOINT_INTERVAL;
+                let (evaluated, stored) = rayon::join(
+                    || job.evaluate(unit),
+                    || previous.map(|p| book(&mut state, p, due)).transpose(),
+                );
+                match (evaluated, stored) {
+                    (Ok(e), Ok(s)) => {
+                        in_flight = Some((unit, e));
+                        if due {
+                            last_checkpoint = Instant::now();
+                        }
+                        s
+                    }
+                    (Err(e), _) | (_, Err(e)) => {
+                        outcome = Err(e);
+                        break;
+                    }
+                }
+            } else {
+                let due = last_checkpoint.elapsed() >= CHECKPOINT_INTERVAL;
+                match job.evaluate(unit).and_then(|e| book(&mut state, (unit, e), due)) {
+                    Ok(s) => {
+                        if due {
+                            last_checkpoint = Instant::now();
+                        }
+                        Some(s)
+                    }
+                    Err(e) => {
+                        outcome = Err(e);
+                        break;
+                    }
+                }
+            };
+            if let Some(stored) = stored
+                && tx.send(stored).is_err()
+            {
+                break; // the I/O thread failed: its error is reported below
+            }
+            next_unit += 1;
+            observer.advance(job.weight(unit));
+        }
+        // The unit still in flight (also after an interrupt: nothing computed is lost). A
+        // checkpoint only when the run stops early: a finishing run writes its results next (and a
+        // run killed while finishing resumes from the checkpoint before).
+        if let Some(last) = in_flight.take()
+            && outcome.is_ok()
+        {
+            match book(&mut state, last, stopped) {
+                Ok(stored) => {
+                    let _ = tx.send(stored);
+                }
+                Err(e) => outcome = Err(e),
+            }
+        } else if stopped && outcome.is_ok() && !J::PIPELINED && next_unit > first_unit_here {
+            // Units run one after the other were folded already: checkpoint what they hold.
+            let _ = tx.send(Stored {
+                part: None,
+                checkpoint: Some(header.encode(&state, next_unit)?),
+            });
+        }
+        drop(tx);
+        let stream = io.join().map_err(|_| ExecError::IoThread)?;
+        outcome.and(stream)
+    })?;
+    if stopped {
+        observer.finish(false);
+        let text = if next_unit > first_unit_here || is_resumed {
+            format!(
+                "interrupted: {} of {} units done and checkpointed in {}; continue with --resume",
+                next_unit - range.start,
+                range.end - range.start,
+                checkpoint_path.display()
+            )
+        } else {
+            "interrupted before the first unit finished: nothing to checkpoint; run again (--resume starts fresh)"
+                .to_owned()
+        };
+        observer.notice(&text);
+        let mut report = Report::new(Outcome::Interrupted);
+        report.units_done = weight_of(first_unit_here..next_unit);
+        report.seconds = started.elapsed().as_secs_f64();
+        return Ok(report);
+    }
+    observer.finish(true);
+    let finished = job.finish(state, stream, range.clone())?;
+    let _ = std::fs::remove_file(&checkpoint_path);
+    job.clean_up();
+    let mut report = Report::new(Outcome::Finished);
+    report.units_done = weight_of(first_unit_here..range.end);
+    report.unit = job.unit_label();
+    report.seconds = started.elapsed().as_secs_f64();
+    report.finished = finished;
+    Ok(report)
+}

@@ -1,0 +1,335 @@
+//! Running a study: the one loop that the CLI, the tests and the library share.
+//!
+//! [`run_study`] loads a study file and runs it into a results folder, whatever its kind:
+//! - `evaluate` and the identification kinds are short: run, write, done;
+//! - `monte-carlo` (and DOE), `sensitivity` and `pareto` are long: each is a [`engine::Job`] of
+//!   units of work (blocks of samples, chunks of Saltelli rows, generations) that
+//!   [`engine::drive`] runs with sharding (`--shard I/N`), the evaluate-while-writing pipeline,
+//!   checkpoints at most once a second, Ctrl-C (stop at the next unit, exit 130) and an idempotent
+//!   `--resume` (no checkpoint and no finished output: start fresh; finished: nothing to do;
+//!   otherwise continue, bit-identical to an uninterrupted run).
+//!
+//! Progress and notices go to an [`Observer`] (the CLI's draws a progress bar on a terminal); the
+//! caller gets a [`Report`] (what was written, the summary text, the [`Outcome`]) and maps it to
+//! an exit status ([`Report::exit_code`]). [`merge`] combines the shards of a sharded run.
+//!
+//! Rooms: [`engine`] (the loop and the [`engine::Job`] trait), [`checkpoint`] (the envelope),
+//! [`interrupt`] (Ctrl-C), [`progress`] (the terminal observer), and one file per long kind
+//! ([`montecarlo`], [`sensitivity`], [`pareto`]) with its job.
+
+pub mod checkpoint;
+pub mod engine;
+pub mod interrupt;
+pub mod merge;
+pub mod montecarlo;
+pub mod pareto;
+pub mod progress;
+pub mod sensitivity;
+
+pub use engine::Finished;
+pub use progress::{Observer, Silent, TerminalProgress};
+
+use crate::output::{self, OutputError};
+use crate::study::{RunError, Study, StudyError, StudyKind};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Name of the checkpoint file of an unsharded run in its output folder.
+pub const CHECKPOINT: &str = "checkpoint.json";
+
+/// Exit status of a run stopped by Ctrl-C (128 + SIGINT, the shell convention).
+pub const EXIT_INTERRUPTED: u8 = 130;
+/// Exit status of a run that finished with failed samples (or rows without an output).
+pub const EXIT_SAMPLES_FAILED: u8 = 2;
+/// Exit status of a command-line usage error (BSD's EX_USAGE).
+pub const EXIT_USAGE: u8 = 64;
+
+/// Shard `index` of `count` (`--shard I/N`): a contiguous slice of the study's units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// `I/N` with 0 ≤ I < N.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let (i, n) = text.split_once('/').ok_or("expected I/N, e.g. 0/4")?;
+        let index: u64 = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard index {i:?} is not a whole number"))?;
+        let count: u64 = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard count {n:?} is not a whole number"))?;
+        if count == 0 || index >= count {
+            return Err(format!("need 0 <= I < N, got {index}/{count}"));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The units of `total` that this shard runs: shards in order cover every unit once, so their
+    /// outputs concatenate to the single-process order.
+    pub fn range(self, total: u64) -> std::ops::Range<u64> {
+        (total * self.index / self.count)..(total * (self.index + 1) / self.count)
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Options of `seatopt run`.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Output folder (default `results/<study name>/`).
+    pub out: Option<PathBuf>,
+    /// No file list, no timing line (the observer decides about progress).
+    pub quiet: bool,
+    /// Continue from the checkpoint in the output folder (idempotent: see the module doc).
+    pub resume: bool,
+    /// Run only this shard (monte-carlo and sensitivity studies).
+    pub shard: Option<Shard>,
+    /// Skip the figures and the report.
+    pub no_plots: bool,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every unit was evaluated and the results written.
+    Finished,
+    /// Stopped by Ctrl-C after a checkpoint.
+    Interrupted,
+    /// `--resume` found the finished results of this very study: nothing was touched.
+    AlreadyComplete,
+}
+
+/// What a run did.
+#[derive(Debug, Clone)]
+pub struct Report {
+    pub outcome: Outcome,
+    /// The results of the job (files, summary text, failures).
+    pub finished: Finished,
+    /// Work done by this process (samples, rows or generations), for the rate.
+    pub units_done: u64,
+    /// What [`Report::units_done`] counts.
+    pub unit: &'static str,
+    /// Seconds this process spent on the run.
+    pub seconds: f64,
+}
+
+impl Report {
+    fn new(outcome: Outcome) -> Self {
+        Report {
+            outcome,
+            finished: Finished::default(),
+            units_done: 0,
+            unit: "",
+            seconds: 0.0,
+        }
+    }
+
+    /// The exit status: 0 ok (or already complete), 2 samples failed, 130 interrupted.
+    pub fn exit_code(&self) -> u8 {
+        match self.outcome {
+            Outcome::Interrupted => EXIT_INTERRUPTED,
+            Outcome::Finished if self.finished.failed > 0 => EXIT_SAMPLES_FAILED,
+            Outcome::Finished | Outcome::AlreadyComplete => 0,
+        }
+    }
+}
+
+/// Why a run or a merge failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ExecError {
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Identify(#[from] crate::identify::IdentifyError),
+    /// `--resume` cannot use the checkpoint.
+    #[error("--resume: {}: {problem}", path.display())]
+    Checkpoint {
+        path: PathBuf,
+        problem: checkpoint::CheckpointProblem,
+    },
+    /// A stream file cannot be continued from its checkpoint.
+    #[error("--resume: {}: {reason}", path.display())]
+    Stream { path: PathBuf, reason: String },
+    /// A command-line option that the study cannot take (a usage error).
+    #[error("{option}: {reason}")]
+    Usage { option: &'static str, reason: String },
+    /// The shards of a folder cannot be merged.
+    #[error("{}: {reason}", path.display())]
+    Merge { path: PathBuf, reason: String },
+    /// A value that could not be encoded.
+    #[error("cannot encode the {what}: {reason}")]
+    Encode { what: &'static str, reason: String },
+    #[error("the I/O thread panicked")]
+    IoThread,
+}
+
+impl ExecError {
+    /// Whether this is a command-line usage error (exit status [`EXIT_USAGE`]).
+    pub fn is_usage(&self) -> bool {
+        matches!(self, ExecError::Usage { .. })
+    }
+}
+
+/// Default output folder of a study: `results/<study name>/`.
+pub fn default_output_dir(study: &Study) -> PathBuf {
+    Path::new("results").join(&study.name)
+}
+
+/// Whether `path` exists and was written for `study` (its Parquet metadata or, for a JSON shard
+/// record, its `study_sha256` names the study's SHA-256).
+pub fn completed_for(path: &Path, study: &Study) -> bool {
+    let sha = match path.extension().and_then(|e| e.to_str()) {
+        Some("parquet") => output::parquet::study_sha256_of(path),
+        Some("json") => std::fs::read(path).ok().and_then(|b| {
+            serde_json::from_slice::<serde_json::Value>(&b)
+                .ok()?
+                .get("study_sha256")?
+                .as_str()
+                .map(str::to_owned)
+        }),
+        _ => None,
+    };
+    sha.as_deref() == Some(study.source.sha256.as_str())
+}
+
+/// Run the study file `path` as `seatopt run` does: load it, run its kind, write its results and
+/// (unless `no_plots` or a shard) `run.json`, the figures and the report.
+pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer) -> Result<Report, ExecError> {
+    let started = Instant::now();
+    let study = Study::load(path)?;
+    let dir = options.out.clone().unwrap_or_else(|| default_output_dir(&study));
+    if let Some(shard) = options.shard
+        && !matches!(study.kind, StudyKind::MonteCarlo(_) | StudyKind::Sensitivity(_))
+    {
+        return Err(ExecError::Usage {
+            option: "--shard",
+            reason: format!(
+                "only monte-carlo and sensitivity studies are sharded (this one is \"{}\"; asked for {shard})",
+                study.kind.as_str()
+            ),
+        });
+    }
+    if let Some(w) = output::evaluate::seated_mass_warning(&study) {
+        observer.notice(&format!("warning: {w}"));
+    }
+    interrupt::install();
+    let mut report = match &study.kind {
+        StudyKind::Evaluate(spec) => short_run(&study, &dir, options, observer, "summary.parquet", |dir| {
+            let result = crate::study::evaluate::run(&study, spec)?;
+            Ok(Finished {
+                written: output::evaluate::write(&study, &result, dir)?,
+                summary: output::evaluate::summary_text(&result),
+                ..Finished::default()
+            })
+        })?,
+        StudyKind::Identify(spec) => short_run(&study, &dir, options, observer, "curves.parquet", |dir| {
+            identify(&study, spec, dir)
+        })?,
+        StudyKind::MonteCarlo(spec) => {
+            let job = montecarlo::MonteCarloJob::new(&study, spec, &dir, options.shard);
+            let completion = job.completion_path();
+            engine::drive(&job, run(&study, &dir, options, completion, observer))?
+        }
+        StudyKind::Sensitivity(spec) => {
+            let job = sensitivity::SensitivityJob::new(&study, spec, &dir, options.shard);
+            let completion = job.completion_path();
+            engine::drive(&job, run(&study, &dir, options, completion, observer))?
+        }
+        StudyKind::Pareto(spec) => {
+            let job = pareto::ParetoJob::new(&study, spec, &dir);
+            let completion = dir.join("front.parquet");
+            engine::drive(&job, run(&study, &dir, options, completion, observer))?
+        }
+    };
+    if report.outcome == Outcome::Finished && options.shard.is_none() && !options.no_plots {
+        let record = output::figures::RunRecord::now(started.elapsed().as_secs_f64());
+        let text = serde_json::to_string_pretty(&record).map_err(|e| ExecError::Encode {
+            what: "run record",
+            reason: e.to_string(),
+        })?;
+        output::parquet::write_text_atomic(&dir.join("run.json"), &text)?;
+        let figures = output::figures::write_all(&dir)?;
+        report.finished.written.extend(figures);
+    }
+    Ok(report)
+}
+
+fn run<'a>(
+    study: &'a Study,
+    dir: &'a Path,
+    options: &RunOptions,
+    completion: PathBuf,
+    observer: &'a mut dyn Observer,
+) -> engine::Run<'a> {
+    engine::Run {
+        study,
+        dir,
+        shard: options.shard,
+        resume: options.resume,
+        completion,
+        observer,
+    }
+}
+
+/// A kind without checkpoints: `--resume` on its finished results does nothing, otherwise it runs.
+fn short_run(
+    study: &Study,
+    dir: &Path,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+    completion: &str,
+    body: impl FnOnce(&Path) -> Result<Finished, ExecError>,
+) -> Result<Report, ExecError> {
+    let completion = dir.join(completion);
+    if options.resume && completed_for(&completion, study) {
+        observer.notice(&format!(
+            "already complete: {} was written for this study; nothing to do",
+            completion.display()
+        ));
+        return Ok(Report::new(Outcome::AlreadyComplete));
+    }
+    let started = Instant::now();
+    let mut report = Report::new(Outcome::Finished);
+    report.finished = body(dir)?;
+    report.seconds = started.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+fn identify(study: &Study, spec: &crate::study::identify::IdentifySpec, dir: &Path) -> Result<Finished, ExecError> {
+    use crate::study::identify::IdentifySpec;
+    let meta = output::montecarlo::metadata(study);
+    Ok(match spec {
+        IdentifySpec::Body { data, options } => {
+            let d = crate::identify::BodyData::from_csv_file(data)?;
+            let fit = crate::identify::fit_body(&d, options)?;
+            Finished {
+                summary: fit.report(),
+                written: output::identify::write_body(&fit, &d, dir, &meta)?,
+                ..Finished::default()
+            }
+        }
+        IdentifySpec::Foam { data, options } => {
+            let d = crate::identify::FoamData::from_csv_file(data)?;
+            let fit = crate::identify::fit_foam(&d, options)?;
+            Finished {
+                summary: fit.report(),
+                written: output::identify::write_foam(&fit, dir, &meta)?,
+                ..Finished::default()
+            }
+        }
+    })
+}

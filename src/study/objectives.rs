@@ -1,0 +1,268 @@
+//! What a study measures of every (design, occupant) sample, and the statistics it reports of them.
+//!
+//! [`Objectives`] holds one value per objective, by name; [`Objective`] names one of them (a
+//! Pareto objective, a designs.parquet column group, a sensitivity output); [`PerObjective`] keeps
+//! one `T` per objective (the streaming statistics of a design). All three, and the column list
+//! [`OBJECTIVE_COLUMNS`], come from the single list in the `objectives!` invocation below: adding
+//! an objective is one line there plus its computation in
+//! [`crate::study::montecarlo::evaluate_occupant`]; the Parquet writers, the study checker and the
+//! reports follow from the list.
+//!
+//! [`Statistic`] names a robust statistic over a population (mean, sd, min, max, p5, p50, p95),
+//! computed from an [`ObjectiveStats`] sketch.
+
+use crate::algo::stats::ObjectiveStats;
+use serde::{Deserialize, Serialize};
+
+macro_rules! objectives {
+    ($( $(#[$doc:meta])* $field:ident => $variant:ident, )*) => {
+        /// The objectives of one sample; NaN where not computed (no excitation, or the sample
+        /// failed before that stage).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Objectives {
+            $( $(#[$doc])* pub $field: f64, )*
+        }
+
+        /// One objective of [`Objectives`].
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+        pub enum Objective {
+            $( $(#[$doc])* $variant, )*
+        }
+
+        impl Objective {
+            /// Every objective, in column order.
+            pub const ALL: [Objective; OBJECTIVE_COUNT] = [$(Objective::$variant),*];
+
+            /// The objective's column name (its field name in [`Objectives`], with the unit).
+            pub fn column(self) -> &'static str {
+                match self {
+                    $(Objective::$variant => stringify!($field),)*
+                }
+            }
+        }
+
+        impl Objectives {
+            /// Every objective NaN.
+            pub const NAN: Objectives = Objectives { $( $field: f64::NAN, )* };
+
+            /// The value of `objective`.
+            pub fn get(&self, objective: Objective) -> f64 {
+                match objective {
+                    $(Objective::$variant => self.$field,)*
+                }
+            }
+
+            /// The value of `objective`, to set.
+            pub fn get_mut(&mut self, objective: Objective) -> &mut f64 {
+                match objective {
+                    $(Objective::$variant => &mut self.$field,)*
+                }
+            }
+        }
+
+        /// The column names of [`Objectives`], in column order.
+        pub const OBJECTIVE_COLUMNS: [&str; OBJECTIVE_COUNT] = [$(stringify!($field)),*];
+    };
+}
+
+/// How many objectives a sample has.
+pub const OBJECTIVE_COUNT: usize = 7;
+
+objectives! {
+    /// Peak of |M(ω)| over the grid, refined by Brent's method, kg.
+    peak_apparent_mass_kg => PeakApparentMass,
+    /// Frequency of that peak, Hz.
+    peak_frequency_hz => PeakFrequency,
+    /// Peak of |T(ω)| (plate to cushion top).
+    peak_transmissibility => PeakTransmissibility,
+    /// Frequency of that peak, Hz.
+    peak_transmissibility_frequency_hz => PeakTransmissibilityFrequency,
+    /// ISO 2631-1 weighted r.m.s. acceleration on the seat, m/s² (under an excitation).
+    seat_weighted_rms_ms2 => SeatWeightedRms,
+    /// SEAT: seat over floor weighted r.m.s. (under an excitation).
+    seat_value => SeatValue,
+    /// Static deflection ε0·h of the cushion under the occupant, m.
+    static_deflection_m => StaticDeflection,
+}
+
+impl Objective {
+    /// The objective whose column is `name`.
+    pub fn from_column(name: &str) -> Option<Objective> {
+        Objective::ALL.into_iter().find(|o| o.column() == name)
+    }
+
+    /// Its position in column order.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl Objectives {
+    /// The values in column order.
+    pub fn to_array(&self) -> [f64; OBJECTIVE_COUNT] {
+        Objective::ALL.map(|o| self.get(o))
+    }
+
+    /// From values in column order.
+    pub fn from_array(values: [f64; OBJECTIVE_COUNT]) -> Objectives {
+        let mut out = Objectives::NAN;
+        for (o, v) in Objective::ALL.into_iter().zip(values) {
+            *out.get_mut(o) = v;
+        }
+        out
+    }
+}
+
+/// One `T` per objective, indexed by [`Objective`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PerObjective<T>([T; OBJECTIVE_COUNT]);
+
+impl<T> PerObjective<T> {
+    /// `T` for every objective from `f`.
+    pub fn from_fn(f: impl FnMut(Objective) -> T) -> Self {
+        PerObjective(Objective::ALL.map(f))
+    }
+
+    /// (objective, value) in column order.
+    pub fn iter(&self) -> impl Iterator<Item = (Objective, &T)> {
+        Objective::ALL.into_iter().zip(self.0.iter())
+    }
+
+    /// (objective, value) in column order, to change.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = (Objective, &mut T)> {
+        Objective::ALL.into_iter().zip(self.0.iter_mut())
+    }
+}
+
+impl<T: Default> Default for PerObjective<T> {
+    fn default() -> Self {
+        Self::from_fn(|_| T::default())
+    }
+}
+
+impl<T> std::ops::Index<Objective> for PerObjective<T> {
+    type Output = T;
+    fn index(&self, o: Objective) -> &T {
+        &self.0[o.index()]
+    }
+}
+
+impl<T> std::ops::IndexMut<Objective> for PerObjective<T> {
+    fn index_mut(&mut self, o: Objective) -> &mut T {
+        &mut self.0[o.index()]
+    }
+}
+
+/// A robust statistic of an objective over a population.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Statistic {
+    Mean,
+    /// Sample standard deviation (n − 1).
+    Sd,
+    /// 5th percentile.
+    P5,
+    /// Median.
+    P50,
+    /// 95th percentile.
+    P95,
+    Max,
+    Min,
+}
+
+impl Statistic {
+    /// Every statistic, in the order study files and messages list them.
+    pub const ALL: [Statistic; 7] = [
+        Statistic::Mean,
+        Statistic::Sd,
+        Statistic::P5,
+        Statistic::P50,
+        Statistic::P95,
+        Statistic::Max,
+        Statistic::Min,
+    ];
+
+    /// The statistics of every objective in `designs.parquet`, in column order.
+    pub const DESIGN_COLUMNS: [Statistic; 6] = [
+        Statistic::Mean,
+        Statistic::Sd,
+        Statistic::P5,
+        Statistic::P50,
+        Statistic::P95,
+        Statistic::Max,
+    ];
+
+    /// The name used in study files and as a column suffix (`peak_apparent_mass_kg_p95`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Statistic::Mean => "mean",
+            Statistic::Sd => "sd",
+            Statistic::P5 => "p5",
+            Statistic::P50 => "p50",
+            Statistic::P95 => "p95",
+            Statistic::Max => "max",
+            Statistic::Min => "min",
+        }
+    }
+
+    /// The statistic named `name` in a study file.
+    pub fn parse(name: &str) -> Option<Statistic> {
+        Statistic::ALL.into_iter().find(|s| s.as_str() == name)
+    }
+
+    /// Its value for a streaming summary (NaN for an empty one).
+    pub fn of(self, s: &ObjectiveStats) -> f64 {
+        match self {
+            Statistic::Mean => s.mean(),
+            Statistic::Sd => s.sd(),
+            Statistic::Min => s.min(),
+            Statistic::Max => s.max(),
+            Statistic::P5 => s.quantile(0.05),
+            Statistic::P50 => s.quantile(0.5),
+            Statistic::P95 => s.quantile(0.95),
+        }
+    }
+}
+
+impl std::fmt::Display for Statistic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_fields_and_variants_agree() {
+        assert_eq!(OBJECTIVE_COLUMNS.len(), Objective::ALL.len());
+        for (k, o) in Objective::ALL.into_iter().enumerate() {
+            assert_eq!(o.index(), k);
+            assert_eq!(o.column(), OBJECTIVE_COLUMNS[k]);
+            assert_eq!(Objective::from_column(o.column()), Some(o));
+        }
+        let mut v = Objectives::NAN;
+        *v.get_mut(Objective::SeatValue) = 0.75;
+        assert_eq!(v.seat_value, 0.75);
+        assert_eq!(v.to_array()[Objective::SeatValue.index()], 0.75);
+        assert_eq!(Objectives::from_array(v.to_array()).seat_value, 0.75);
+        assert_eq!(Objective::from_column("nonsense"), None);
+    }
+
+    #[test]
+    fn statistics_parse_and_evaluate() {
+        for s in Statistic::ALL {
+            assert_eq!(Statistic::parse(s.as_str()), Some(s));
+        }
+        assert_eq!(Statistic::parse("median"), None);
+        let mut stats = ObjectiveStats::default();
+        for v in [1.0, 2.0, 3.0, 4.0] {
+            stats.push(v);
+        }
+        assert_eq!(Statistic::Mean.of(&stats), 2.5);
+        assert_eq!(Statistic::Min.of(&stats), 1.0);
+        assert_eq!(Statistic::Max.of(&stats), 4.0);
+        // Sample sd of 1..4: sqrt(5/3).
+        assert!((Statistic::Sd.of(&stats) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+    }
+}

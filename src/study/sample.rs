@@ -1,0 +1,606 @@
+//! One (design, occupant) sample, as every population study evaluates it: monte-carlo designs,
+//! pareto candidates and sensitivity rows alike.
+//!
+//! Per sample:
+//! 1. the occupant is drawn from (study seed, sample index) ([`super::population`]); its body's
+//!    resonances are softened for the design's excitation magnitude when `[population.softening]`
+//!    is given;
+//! 2. the operating point is derived, never typed in: seat stress σ0 = λ·m·g / S, pre-strain on the
+//!    design's (density-scaled) static curve, foam constants interpolated at (pre-strain,
+//!    amplitude), the amplitude given or `"auto"` ([`super::amplitude`]);
+//! 3. M(ω) and T(ω) on the study's (coarse) frequency grid by the batch kernel, peaks refined by
+//!    Brent's method on the exact Eq. 13 to 1e-5 Hz, so a 256-point grid suffices;
+//! 4. under an excitation: a_wS and SEAT on the excitation's own quadrature grid (with amplitude
+//!    `"auto"`, from the amplitude iteration's last pass over its nodes).
+//!
+//! The objectives of a sample are [`Objectives`]. Constraints (`[constraints]`) mark a sample
+//! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
+//! it `failed`. Statistics per design ([`DesignSummary`]) run over every sample that has
+//! objectives (feasible or not), with the feasible share beside them.
+//!
+//! [`PopulationSetup`] is what the three population kinds share: the population, the constraints,
+//! how pre-strain and amplitude are set, and the block size. Every draw depends only on (seed,
+//! index), and blocks are reduced in index order, so results are bit-identical for any thread
+//! count, order or sharding.
+
+use super::amplitude::{self, AmplitudeScratch};
+use super::design::Design;
+use super::objectives::{Objectives, PerObjective};
+use super::population::{OccupantSample, Population};
+use super::{Amplitude, Excitation, PreStrain, RunError, Study};
+use crate::algo::stats::ObjectiveStats;
+use crate::foam::Foam;
+use crate::seat::{Curve, CurveKernel, Cushion, CushionInputs, Response, SeatSystem, resolve_operating_point};
+use rayon::prelude::*;
+
+/// Limits on derived quantities.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Constraints {
+    pub max_pre_strain: Option<f64>,
+    pub max_static_deflection_m: Option<f64>,
+    pub max_strain_amplitude: Option<f64>,
+}
+
+/// What monte-carlo, pareto and sensitivity studies share: who sits on the seat and how each
+/// sample's operating point is set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PopulationSetup {
+    pub population: Population,
+    pub constraints: Constraints,
+    pub pre_strain: PreStrain,
+    pub strain_amplitude: Amplitude,
+    /// Samples per block (the unit of parallel work, of statistics and of checkpoints).
+    pub block_size: u64,
+}
+
+/// Outcome class of a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Infeasible,
+    Failed,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Infeasible => "infeasible",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// The derived operating point of a sample (NaN where it could not be derived).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleOperatingPoint {
+    pub seat_stress_pa: f64,
+    pub pre_strain: f64,
+    pub strain_amplitude: f64,
+    pub amplitude_iterations: u32,
+    pub k_pa: f64,
+    pub alpha: f64,
+    pub b_s_alpha: f64,
+    pub c1_pa: f64,
+    pub c2_pa_s_alpha: f64,
+}
+
+impl Default for SampleOperatingPoint {
+    fn default() -> Self {
+        Self {
+            seat_stress_pa: f64::NAN,
+            pre_strain: f64::NAN,
+            strain_amplitude: f64::NAN,
+            amplitude_iterations: 0,
+            k_pa: f64::NAN,
+            alpha: f64::NAN,
+            b_s_alpha: f64::NAN,
+            c1_pa: f64::NAN,
+            c2_pa_s_alpha: f64::NAN,
+        }
+    }
+}
+
+/// One evaluated (design, occupant) pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleRow {
+    pub design_id: u64,
+    pub sample_id: u64,
+    pub occupant: OccupantSample,
+    /// Factor applied to the drawn branch frequencies (softening; 1 without).
+    pub frequency_factor: f64,
+    pub operating_point: SampleOperatingPoint,
+    /// NaN where not computed.
+    pub objectives: Objectives,
+    pub status: Status,
+    pub reason: Option<String>,
+}
+
+/// Statistics of one design.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DesignSummary {
+    pub design: Design,
+    pub samples: u64,
+    pub feasible: u64,
+    pub failed: u64,
+    /// Streaming statistics of every objective.
+    pub stats: PerObjective<ObjectiveStats>,
+    /// The most frequent reason of infeasible or failed samples, with its count.
+    pub top_reason: Option<(String, u64)>,
+}
+
+impl DesignSummary {
+    pub fn new(design: Design) -> Self {
+        Self {
+            design,
+            samples: 0,
+            feasible: 0,
+            failed: 0,
+            stats: PerObjective::default(),
+            top_reason: None,
+        }
+    }
+
+    pub fn feasible_share(&self) -> f64 {
+        if self.samples == 0 {
+            f64::NAN
+        } else {
+            self.feasible as f64 / self.samples as f64
+        }
+    }
+}
+
+/// A design with what every one of its samples shares: the (rescaled) excitation and the
+/// softening factor.
+#[derive(Debug, Clone)]
+pub struct DesignContext<'a> {
+    pub study: &'a Study,
+    pub foam: &'a Foam,
+    pub setup: &'a PopulationSetup,
+    /// Whether occupants come from the population drawn once for every design (studies of many
+    /// designs), rather than drawn per sample (the same values; a cache, not a different law).
+    pub shared_draws: bool,
+    pub design: Design,
+    pub excitation: Option<Excitation>,
+    pub frequency_factor: f64,
+    /// Start of every sample's amplitude iteration (`"auto"`): the converged amplitude of the
+    /// population's median occupant on this design, NaN when there is none. It changes the path
+    /// of the iteration, not its answer beyond the tolerance, and it depends on the design alone,
+    /// so results stay identical for any thread count, order or sharding.
+    pub amplitude_start: f64,
+    /// Scratch buffers of finished pieces of [`evaluate_block`], for the next pieces (a scratch
+    /// costs a `powf` per grid point and per excitation node to set up, and a block is split into
+    /// many pieces).
+    scratches: ScratchPool,
+}
+
+/// Spare [`Scratch`]es of one design (a clone starts empty).
+#[derive(Default)]
+struct ScratchPool(std::sync::Mutex<Vec<Scratch>>);
+
+impl Clone for ScratchPool {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for ScratchPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ScratchPool")
+    }
+}
+
+/// A scratch taken from a design's pool, given back when dropped.
+struct Pooled<'p> {
+    scratch: Option<Scratch>,
+    pool: &'p ScratchPool,
+}
+
+impl Drop for Pooled<'_> {
+    fn drop(&mut self) {
+        if let (Some(s), Ok(mut pool)) = (self.scratch.take(), self.pool.0.lock()) {
+            pool.push(s);
+        }
+    }
+}
+
+impl<'a> DesignContext<'a> {
+    /// Prepare `design` of `study` for samples of `setup` (the study's population); `shared_draws`
+    /// as [`DesignContext::shared_draws`] says.
+    pub fn new(
+        study: &'a Study,
+        setup: &'a PopulationSetup,
+        design: &Design,
+        shared_draws: bool,
+    ) -> Result<Self, RunError> {
+        let foam = study.foam.as_ref().ok_or(RunError::NoFoam)?;
+        let excitation = match (&study.excitation, design.excitation_rms_ms2) {
+            (Some(e), Some(a)) => Some(e.rescaled_to_unweighted_rms(a).map_err(|source| RunError::Rescale {
+                design: design.name.clone(),
+                source,
+            })?),
+            (e, _) => e.clone(),
+        };
+        let frequency_factor = match (&setup.population.softening, &excitation) {
+            (Some(s), Some(e)) => s.factor(e.unweighted_rms_m_per_s2()),
+            _ => 1.0,
+        };
+        let mut ctx = Self {
+            study,
+            foam,
+            setup,
+            shared_draws,
+            design: design.clone(),
+            excitation,
+            frequency_factor,
+            amplitude_start: f64::NAN,
+            scratches: ScratchPool::default(),
+        };
+        if let (Amplitude::Auto, Some(_)) = (setup.strain_amplitude, &ctx.excitation) {
+            let median = setup.population.median();
+            let mut scratch = Scratch::new(&ctx);
+            let row = evaluate_occupant(&ctx, 0, median, &mut scratch);
+            if row.operating_point.strain_amplitude > 0.0 {
+                ctx.amplitude_start = row.operating_point.strain_amplitude;
+            }
+        }
+        Ok(ctx)
+    }
+}
+
+/// Per-worker buffers.
+pub struct Scratch {
+    kernel: CurveKernel,
+    /// M and T of the last evaluated sample on the study grid (left empty by a scratch from
+    /// [`Scratch::without_curve`]).
+    pub curve: Curve,
+    keep_curve: bool,
+    nodes: Option<AmplitudeScratch>,
+}
+
+impl Scratch {
+    /// Scratch that keeps each evaluated sample's curve in [`Scratch::curve`].
+    pub fn new(ctx: &DesignContext) -> Self {
+        Self {
+            kernel: CurveKernel::new(ctx.study.grid.clone()),
+            curve: Curve::default(),
+            keep_curve: true,
+            nodes: ctx.excitation.as_ref().map(AmplitudeScratch::new),
+        }
+    }
+
+    /// Scratch for callers that need the objectives only: the grid pass computes |M|² and |T|²
+    /// and no curve ([`CurveKernel::magnitudes_sq`]); the objectives are the same bits.
+    pub fn without_curve(ctx: &DesignContext) -> Self {
+        Self {
+            keep_curve: false,
+            ..Self::new(ctx)
+        }
+    }
+}
+
+/// Evaluate one occupant on one design.
+pub fn evaluate_sample(ctx: &DesignContext, sample_id: u64, scratch: &mut Scratch) -> SampleRow {
+    // Studies with many designs (DOE, Pareto) see the same occupants on every design: draw them once.
+    let population = &ctx.setup.population;
+    let occupant = if ctx.shared_draws {
+        population.sample_shared(ctx.study.seed, sample_id)
+    } else {
+        population.sample(ctx.study.seed, sample_id)
+    };
+    evaluate_occupant(ctx, sample_id, occupant, scratch)
+}
+
+/// Evaluate a given occupant on one design (the curve on the study grid is left in
+/// [`Scratch::curve`]).
+pub fn evaluate_occupant(
+    ctx: &DesignContext,
+    sample_id: u64,
+    occupant: OccupantSample,
+    scratch: &mut Scratch,
+) -> SampleRow {
+    let mut row = SampleRow {
+        design_id: ctx.design.id,
+        sample_id,
+        occupant,
+        frequency_factor: ctx.frequency_factor,
+        operating_point: SampleOperatingPoint::default(),
+        objectives: Objectives::NAN,
+        status: Status::Ok,
+        reason: None,
+    };
+    let fail = |mut row: SampleRow, status: Status, why: String| {
+        row.status = status;
+        row.reason = Some(why);
+        row
+    };
+    let body = match row.occupant.body(ctx.frequency_factor) {
+        Ok(b) => b,
+        Err(why) => return fail(row, Status::Failed, format!("body: {why}")),
+    };
+    let d = &ctx.design;
+    let load = row.occupant.seat_load_n();
+    let op = &mut row.operating_point;
+    op.seat_stress_pa = load / d.contact_area_m2;
+    let inputs = CushionInputs {
+        thickness_m: d.thickness_m,
+        contact_area_m2: d.contact_area_m2,
+        density_kg_per_m3: d.density_kg_per_m3,
+        pre_strain: match ctx.setup.pre_strain {
+            PreStrain::Auto => None,
+            PreStrain::Given(e) => Some(e),
+        },
+        strain_amplitude: match ctx.setup.strain_amplitude {
+            Amplitude::Given(a) => a,
+            Amplitude::Auto => ctx.amplitude_start,
+        },
+    };
+    let resolved = match (ctx.setup.strain_amplitude, &ctx.excitation, &mut scratch.nodes) {
+        (Amplitude::Auto, Some(ex), Some(nodes)) => {
+            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, &body, ex, nodes)
+                .map(|s| {
+                    (
+                        s.operating_point,
+                        s.iterations as u32,
+                        Some(s.seat_weighted_rms_m_per_s2),
+                    )
+                })
+                .map_err(|e| match e {
+                    amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, f.to_string()),
+                    other => (Status::Failed, other.to_string()),
+                })
+        }
+        _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
+            .map(|o| (o, 0, None))
+            .map_err(|e| (Status::Infeasible, e.to_string())),
+    };
+    let (cop, iterations, seat_from_amplitude) = match resolved {
+        Ok(x) => x,
+        Err((status, why)) => {
+            // The pre-strain may still be known (e.g. amplitude outside the table).
+            if let Ok(e) = ctx.foam.pre_strain(op.seat_stress_pa, d.density_kg_per_m3) {
+                op.pre_strain = e;
+                row.objectives.static_deflection_m = e * d.thickness_m;
+            }
+            return fail(row, status, why);
+        }
+    };
+    let k = &cop.constants;
+    *op = SampleOperatingPoint {
+        seat_stress_pa: cop.seat_stress_pa,
+        pre_strain: cop.pre_strain,
+        strain_amplitude: cop.strain_amplitude,
+        amplitude_iterations: iterations,
+        k_pa: k.k_pa(),
+        alpha: k.alpha(),
+        b_s_alpha: k.b_s_alpha(),
+        c1_pa: k.c1_pa(),
+        c2_pa_s_alpha: k.c2_pa_s_alpha(),
+    };
+    let cushion = match Cushion::new(d.thickness_m, d.contact_area_m2, cop.constants) {
+        Ok(c) => c,
+        Err(e) => return fail(row, Status::Failed, format!("cushion: {e}")),
+    };
+    let system = match SeatSystem::new(body, d.plate_mass_kg, Some(cushion)) {
+        Ok(s) => s,
+        Err(e) => return fail(row, Status::Failed, format!("seat: {e}")),
+    };
+    let response = match system.cushion() {
+        Some(cushion) if !scratch.keep_curve => {
+            let (m_sq, t_sq) = scratch
+                .kernel
+                .magnitudes_sq(system.body(), system.plate_mass_kg(), cushion);
+            Response::locate_sq(&system, &ctx.study.grid, m_sq, t_sq)
+        }
+        _ => {
+            scratch.kernel.evaluate(
+                system.body(),
+                system.plate_mass_kg(),
+                system.cushion(),
+                &mut scratch.curve,
+            );
+            Response::locate(&system, &ctx.study.grid, &scratch.curve)
+        }
+    };
+    let mut obj = Objectives {
+        peak_apparent_mass_kg: response.apparent_mass.value,
+        peak_frequency_hz: response.apparent_mass.frequency_hz,
+        peak_transmissibility: response.transmissibility.value,
+        peak_transmissibility_frequency_hz: response.transmissibility.frequency_hz,
+        seat_weighted_rms_ms2: f64::NAN,
+        seat_value: f64::NAN,
+        static_deflection_m: cop.static_deflection_m,
+    };
+    if let (Some(ex), Some(nodes)) = (&ctx.excitation, &mut scratch.nodes) {
+        // The amplitude iteration's last pass over the nodes was this very cushion's.
+        let seat = match (seat_from_amplitude, system.cushion()) {
+            (Some(seat), _) => seat,
+            (None, Some(cushion)) => amplitude::strain_and_seat(system.body(), cushion, ex, nodes).1,
+            (None, None) => ex.floor_weighted_rms_m_per_s2(),
+        };
+        obj.seat_weighted_rms_ms2 = seat;
+        obj.seat_value = seat / ex.floor_weighted_rms_m_per_s2();
+    }
+    row.objectives = obj;
+    let response_finite = [
+        obj.peak_apparent_mass_kg,
+        obj.peak_frequency_hz,
+        obj.peak_transmissibility,
+        obj.peak_transmissibility_frequency_hz,
+    ]
+    .iter()
+    .all(|v| v.is_finite());
+    if !response_finite {
+        return fail(row, Status::Failed, "non-finite response".to_owned());
+    }
+    let c = &ctx.setup.constraints;
+    let mut broken = Vec::new();
+    if let Some(m) = c.max_pre_strain.filter(|m| cop.pre_strain > *m) {
+        broken.push(format!("pre_strain {:.4} > max_pre_strain {m}", cop.pre_strain));
+    }
+    if let Some(m) = c.max_static_deflection_m.filter(|m| cop.static_deflection_m > *m) {
+        broken.push(format!(
+            "static deflection {:.4} m > max_static_deflection_m {m}",
+            cop.static_deflection_m
+        ));
+    }
+    if let Some(m) = c.max_strain_amplitude.filter(|m| cop.strain_amplitude > *m) {
+        broken.push(format!(
+            "strain amplitude {:.4} > max_strain_amplitude {m}",
+            cop.strain_amplitude
+        ));
+    }
+    if !broken.is_empty() {
+        return fail(row, Status::Infeasible, broken.join("; "));
+    }
+    // A feasible sample notes where the table was left (an infeasible one names its constraints).
+    if let Some(why) = &cop.clamped {
+        row.reason = Some(format!("clamped: {why}"));
+    }
+    row
+}
+
+/// Evaluate samples `range` of one design in parallel, in index order.
+pub fn evaluate_block(ctx: &DesignContext, range: std::ops::Range<u64>) -> Vec<SampleRow> {
+    range
+        .into_par_iter()
+        .map_init(
+            || {
+                let spare = ctx.scratches.0.lock().ok().and_then(|mut pool| pool.pop());
+                Pooled {
+                    scratch: Some(spare.unwrap_or_else(|| Scratch::without_curve(ctx))),
+                    pool: &ctx.scratches,
+                }
+            },
+            |pooled, i| evaluate_sample(ctx, i, pooled.scratch.as_mut().expect("held until dropped")),
+        )
+        .collect()
+}
+
+/// Fold a block into a design's statistics.
+pub fn accumulate(
+    summary: &mut DesignSummary,
+    rows: &[SampleRow],
+    reasons: &mut std::collections::BTreeMap<String, u64>,
+) {
+    for r in rows {
+        summary.samples += 1;
+        match r.status {
+            Status::Ok => summary.feasible += 1,
+            Status::Failed => summary.failed += 1,
+            Status::Infeasible => {}
+        }
+        if r.status != Status::Ok
+            && let Some(why) = &r.reason
+        {
+            // Group by the rule, not the number: cut at the first digit.
+            let key: String = why
+                .split(|c: char| c.is_ascii_digit())
+                .next()
+                .unwrap_or(why)
+                .trim()
+                .to_owned();
+            *reasons.entry(key).or_default() += 1;
+        }
+    }
+    let mut scratch = crate::algo::stats::BucketScratch::default();
+    for (objective, s) in summary.stats.iter_mut() {
+        s.push_all(rows.iter().map(|r| r.objectives.get(objective)), &mut scratch);
+    }
+    summary.top_reason = reasons.iter().max_by_key(|(_, n)| **n).map(|(k, n)| (k.clone(), *n));
+}
+
+impl super::Checker<'_> {
+    /// Check what a population study shares (`[population]`, `[seat]`'s operating-point rules,
+    /// `[constraints]`, `[monte_carlo] block_size`); also gives the baseline design of `[seat]`.
+    pub(crate) fn population_setup(
+        &self,
+        raw: &super::spec::RawStudy,
+        foam: Option<&Foam>,
+        excitation: Option<&Excitation>,
+    ) -> Result<(PopulationSetup, super::design::Baseline), super::StudyError> {
+        use super::KeyPath;
+        use super::spec::AutoOr;
+        let root = KeyPath::root();
+        let Some(pop) = &raw.population else {
+            return Err(self.error(
+                &root.key("population"),
+                "a monte-carlo study needs a [population] table",
+            ));
+        };
+        let population = self.population(pop, &root.key("population"))?;
+        let Some(foam) = foam else {
+            return Err(self.error(&root.key("foam"), "a monte-carlo study needs a [foam] table"));
+        };
+        let Some(seat) = &raw.seat else {
+            return Err(self.error(
+                &root.key("seat"),
+                "a monte-carlo study needs a [seat] table (the baseline design)",
+            ));
+        };
+        let sk = root.key("seat");
+        let base = super::design::Baseline {
+            thickness_m: seat.thickness_m,
+            density_kg_per_m3: seat.density_kg_per_m3.unwrap_or(foam.reference_density_kg_per_m3()),
+            contact_area_m2: seat.contact_area_m2,
+            plate_mass_kg: seat.plate_mass_kg,
+        };
+        if population.softening.is_some() && excitation.is_none() {
+            return Err(self.error(
+                &root.key("population").key("softening"),
+                "softens the body with the excitation magnitude, so the study needs an [excitation]",
+            ));
+        }
+        let pre_strain = match seat.pre_strain {
+            AutoOr::Auto => PreStrain::Auto,
+            AutoOr::Value(v) if v.is_finite() && (0.0..1.0).contains(&v) => PreStrain::Given(v),
+            AutoOr::Value(v) => {
+                return Err(self.error(&sk.key("pre_strain"), format!("must be in [0, 1) or \"auto\", got {v}")));
+            }
+        };
+        let strain_amplitude = match seat.strain_amplitude {
+            None => return Err(self.error(&sk.key("strain_amplitude"), "is required (a number or \"auto\")")),
+            Some(AutoOr::Value(v)) => Amplitude::Given(self.positive(&sk.key("strain_amplitude"), v)?),
+            Some(AutoOr::Auto) if excitation.is_none() => {
+                return Err(self.error(
+                    &sk.key("strain_amplitude"),
+                    "\"auto\" is the r.m.s. strain under the excitation, so the study needs an [excitation]",
+                ));
+            }
+            Some(AutoOr::Auto) => Amplitude::Auto,
+        };
+        let ck = root.key("constraints");
+        let rc = raw.constraints.clone().unwrap_or_default();
+        let constraints = Constraints {
+            max_pre_strain: rc
+                .max_pre_strain
+                .map(|v| self.positive(&ck.key("max_pre_strain"), v))
+                .transpose()?,
+            max_static_deflection_m: rc
+                .max_static_deflection_m
+                .map(|v| self.positive(&ck.key("max_static_deflection_m"), v))
+                .transpose()?,
+            max_strain_amplitude: rc
+                .max_strain_amplitude
+                .map(|v| self.positive(&ck.key("max_strain_amplitude"), v))
+                .transpose()?,
+        };
+        let mk = root.key("monte_carlo");
+        let rm = raw.monte_carlo.clone().unwrap_or_default();
+        let block_size = rm.block_size.unwrap_or(4096);
+        if !(1..=10_000_000).contains(&block_size) {
+            return Err(self.error(
+                &mk.key("block_size"),
+                format!("must be between 1 and 10^7, got {block_size}"),
+            ));
+        }
+        let setup = PopulationSetup {
+            population,
+            constraints,
+            pre_strain,
+            strain_amplitude,
+            block_size: block_size as u64,
+        };
+        Ok((setup, base))
+    }
+}
