@@ -988,7 +988,7 @@ mod tests {
             .flatten()
             .cloned()
             .collect();
-        assert!(kept.len() < y.len() * 9 / 10 && kept.len() % 5 == 0);
+        assert!(kept.len() < y.len() * 9 / 10 && kept.len().is_multiple_of(5));
         let idx = &analyse_groups(3, &kept, 200, 0.95, 11).unwrap()[0];
         for i in 0..3 {
             assert_abs_diff_eq!(idx[i].s1, s1_true[i], epsilon = 0.02);

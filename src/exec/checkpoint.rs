@@ -120,7 +120,7 @@ pub fn read<S: DeserializeOwned>(
     Ok(Some(envelope))
 }
 
-/// The envelope as the bytes [`write`] stores.
+/// The envelope as the bytes [`write()`] stores.
 pub fn encode<S: Serialize>(envelope: &Envelope<S>) -> Result<Vec<u8>, ExecError> {
     serde_json::to_vec(envelope).map_err(|e| ExecError::Encode {
         what: "checkpoint",

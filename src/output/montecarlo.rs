@@ -217,10 +217,9 @@ pub fn encode_part(
     rows: &[SampleRow],
     branches: usize,
     meta: &[(String, String)],
-) -> Result<EncodedPart, String> {
-    let df = samples_frame(design, rows, branches).map_err(|e| format!("building the samples table: {e}"))?;
-    let (bytes, footer) = super::parquet::encode_parquet_with_footer(&df, meta, samples_compression(), true)
-        .map_err(|e| format!("encoding the samples: {e}"))?;
+) -> PolarsResult<EncodedPart> {
+    let df = samples_frame(design, rows, branches)?;
+    let (bytes, footer) = super::parquet::encode_parquet_with_footer(&df, meta, samples_compression(), true)?;
     Ok(EncodedPart { bytes, footer })
 }
 

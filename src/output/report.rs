@@ -44,8 +44,8 @@ pub enum ReportError {
     #[error("reading {path}: {source}")]
     Read { path: PathBuf, source: io::Error },
     /// A report file could not be written.
-    #[error("writing {path}: {source}")]
-    Write { path: PathBuf, source: io::Error },
+    #[error("writing the report: {0}")]
+    Write(#[from] super::parquet::OutputError),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -306,14 +306,10 @@ impl Report {
         out
     }
 
-    /// Writes `report.html` and `report.md` into `dir` (created if missing), each through a
-    /// temporary file renamed into place. `image_dir_relative` is where the PNGs are, relative to
+    /// Writes `report.html` and `report.md` into `dir` (created if missing), each through
+    /// [`super::atomic::write_atomic`]. `image_dir_relative` is where the PNGs are, relative to
     /// `dir`.
     pub fn write(&self, dir: &Path, image_dir_relative: &Path) -> Result<ReportFiles, ReportError> {
-        fs::create_dir_all(dir).map_err(|source| ReportError::Write {
-            path: dir.to_path_buf(),
-            source,
-        })?;
         let html = dir.join("report.html");
         let markdown = dir.join("report.md");
         write_atomic(&html, &self.render_html())?;
@@ -524,19 +520,11 @@ fn label_svg(svg: &str, heading: &str) -> String {
 }
 
 fn write_atomic(path: &Path, text: &str) -> Result<(), ReportError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-    fs::write(&tmp, text).map_err(|source| ReportError::Write {
-        path: tmp.clone(),
-        source,
-    })?;
-    fs::rename(&tmp, path).map_err(|source| ReportError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(super::atomic::write_atomic(
+        path,
+        text.as_bytes(),
+        super::atomic::Durability::Flushed,
+    )?)
 }
 
 #[cfg(test)]

@@ -31,6 +31,8 @@ start_cluster() {
         if [[ $(id -u) -ne 0 ]] || ! command -v apt-get >/dev/null 2>&1; then
             echo "sbatch missing and cannot install slurm-wlm (need root and apt-get)"; return 1
         fi
+        # A brand-new machine has no package lists yet.
+        DEBIAN_FRONTEND=noninteractive timeout 300 apt-get update -qq >/dev/null 2>&1 || true
         DEBIAN_FRONTEND=noninteractive timeout 600 apt-get install -y -qq slurm-wlm munge >/dev/null 2>&1 \
             || { echo "apt-get install slurm-wlm munge failed"; return 1; }
     fi
