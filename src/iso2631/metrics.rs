@@ -33,6 +33,9 @@
 //!
 //! **eVDV** = 1.4 a_w T^¼ (BS 6841:1987; the constant 1.4 is the ratio VDV/(a_rms T^¼) of a
 //! stationary Gaussian signal, valid for crest factors up to about 6).
+//!
+//! Dependencies point one way: this module builds on [`super::spectrum`] (what is integrated) and
+//! [`super::weighting`]; neither of them uses it.
 
 use super::spectrum::Spectrum;
 use super::weighting::Weighting;

@@ -22,10 +22,15 @@
 //! Submodules:
 //! - [`weighting`]: Wb, Wc, Wd, We, Wf, Wj, Wk, Wm as complex responses, factors and phases;
 //! - [`spectrum`]: flat bands, seat-test input classes (ISO 7096 EM1–EM9, EN 13490 IT1–IT4,
-//!   ISO 5007 AG1–AG3), ISO 8608 road classes A–H, tabulated PSDs from CSV, and scaling to a target
-//!   r.m.s.;
+//!   ISO 5007 AG1–AG3), ISO 8608 road classes A–H, tabulated PSDs from CSV, and scaling by a gain;
 //! - [`metrics`]: the integration grid, weighted and unweighted r.m.s., SEAT, the ISO 2631-1 comfort
-//!   scale and the estimated vibration dose value.
+//!   scale and the estimated vibration dose value;
+//! - `scaling` (private): scaling a spectrum to a target unweighted or weighted r.m.s.
+//!   ([`Spectrum::scaled_to_unweighted_rms`], [`Spectrum::scaled_to_weighted_rms`]), which measures
+//!   the spectrum with [`metrics`].
+//!
+//! Dependencies point one way: `weighting` and `spectrum` use nothing of the others (but
+//! [`IsoError`]), `metrics` uses both, `scaling` uses all three.
 //!
 //! Example: SEAT of a single-degree-of-freedom seat (4 Hz, 25 % damping) on a flat spectrum.
 //!
@@ -58,6 +63,7 @@
 //! (road profiles); M. J. Griffin, *Handbook of Human Vibration* (1990) for SEAT.
 
 pub mod metrics;
+mod scaling;
 pub mod spectrum;
 pub mod weighting;
 

@@ -40,14 +40,17 @@
 //! - **Scaled**: any of the above times a gain, e.g. to reach a target unweighted or weighted r.m.s.
 //!   ([`Spectrum::scaled_to_unweighted_rms`], [`Spectrum::scaled_to_weighted_rms`]).
 //!
+//! This module owns the PSD shapes, their parameters and their checked construction, and depends on
+//! nothing else in `iso2631` but its error type. Measuring a spectrum (r.m.s., SEAT) belongs to
+//! [`super::metrics`], which builds on this module; scaling a spectrum to a target r.m.s. needs that
+//! measurement and is defined beside it, in `scaling.rs`.
+//!
 //! Seat-test constants: ISO 7096:2000 (EN ISO 7096:2000), EN 13490:2001 and ISO 5007:2003, as
 //! transcribed in the HVLab Human Response to Vibration toolbox of ISVR, University of Southampton
 //! (`hvtestspectrum.m` issue 1.1, PSD filters and G0; `hvtestsignal.m` issue 2.1, r.m.s. values and
 //! their bands). EM1, EM6, IT2 and AG1 agree with docs/model.md §5. The PSD of every class
 //! reproduces its printed r.m.s. within 0.5 % except EM7 — see [`SeatTestClass::Em7`].
 
-use super::metrics::{IntegrationGrid, floor_weighted_rms, unweighted_rms};
-use super::weighting::Weighting;
 use super::{IsoError, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -180,46 +183,6 @@ impl Spectrum {
                 base: Box::new(other),
             }),
         })
-    }
-
-    /// This spectrum scaled so that its unweighted r.m.s. over [min_hz, max_hz] is
-    /// `target_rms_m_per_s2`. Errors when the band is invalid or carries no power.
-    pub fn scaled_to_unweighted_rms(self, target_rms_m_per_s2: f64, min_hz: f64, max_hz: f64) -> Result<Self> {
-        check_target(target_rms_m_per_s2)?;
-        let grid = IntegrationGrid::new(min_hz, max_hz, &self)?;
-        let current = unweighted_rms(&self, &grid);
-        self.rescale(current, target_rms_m_per_s2, min_hz, max_hz)
-    }
-
-    /// This spectrum scaled so that its `weighting`-weighted r.m.s. over [min_hz, max_hz] is
-    /// `target_rms_m_per_s2`. Errors when the band is invalid or carries no power.
-    pub fn scaled_to_weighted_rms(
-        self,
-        target_rms_m_per_s2: f64,
-        weighting: Weighting,
-        min_hz: f64,
-        max_hz: f64,
-    ) -> Result<Self> {
-        check_target(target_rms_m_per_s2)?;
-        let grid = IntegrationGrid::new(min_hz, max_hz, &self)?;
-        let current = floor_weighted_rms(&self, weighting, &grid);
-        self.rescale(current, target_rms_m_per_s2, min_hz, max_hz)
-    }
-
-    fn rescale(self, current_rms: f64, target_rms: f64, min_hz: f64, max_hz: f64) -> Result<Self> {
-        if !(current_rms > 0.0 && current_rms.is_finite()) {
-            return Err(IsoError::NoPowerInBand { min_hz, max_hz });
-        }
-        let ratio = target_rms / current_rms;
-        self.scaled(ratio * ratio)
-    }
-}
-
-fn check_target(target_rms_m_per_s2: f64) -> Result<()> {
-    if target_rms_m_per_s2.is_finite() && target_rms_m_per_s2 > 0.0 {
-        Ok(())
-    } else {
-        Err(IsoError::InvalidTarget { target_rms_m_per_s2 })
     }
 }
 
@@ -874,7 +837,10 @@ fn check_point(file: &str, line: usize, frequency_hz: f64, psd: f64, previous_hz
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::iso2631::metrics::{IntegrationGrid, unweighted_rms_in_band};
+    // The printed r.m.s. values are checked with the integration grid of `metrics`, and EM7's is
+    // reached with the scaling of `scaling`: only these tests look downstream; the spectra
+    // themselves depend on neither.
+    use crate::iso2631::metrics::unweighted_rms_in_band;
     use approx::assert_relative_eq;
 
     /// Every class's PSD reproduces the unweighted r.m.s. its standard prints, over the band the
@@ -1145,37 +1111,13 @@ mod tests {
     }
 
     #[test]
-    fn scaling_merges_gains_and_hits_targets() {
+    fn scaling_merges_gains() {
         let flat = Spectrum::flat(1.0, 10.0, 2.0).unwrap();
         let twice = flat.clone().scaled(2.0).unwrap().scaled(3.0).unwrap();
         assert_eq!(twice.gain(), 6.0);
         assert_eq!(twice.base(), &flat);
         assert_eq!(twice.psd(5.0), 12.0);
         assert!(matches!(flat.clone().scaled(0.0), Err(IsoError::InvalidGain { gain }) if gain == 0.0));
-
-        // Unweighted target over a sub-band: exact for a flat band, rms = √(G·Δf).
-        let scaled = flat.clone().scaled_to_unweighted_rms(1.5, 2.0, 6.0).unwrap();
-        assert_relative_eq!(scaled.psd(3.0), 1.5 * 1.5 / 4.0, max_relative = 1e-12);
-
-        // Weighted target, checked with an independent grid.
-        let em6 = Spectrum::seat_test(SeatTestClass::Em6);
-        let target = 0.8;
-        let scaled = em6.scaled_to_weighted_rms(target, Weighting::Wk, 0.5, 80.0).unwrap();
-        let grid = IntegrationGrid::with_panels_per_decade(0.5, 80.0, &scaled, 200).unwrap();
-        assert_relative_eq!(
-            floor_weighted_rms(&scaled, Weighting::Wk, &grid),
-            target,
-            max_relative = 1e-9
-        );
-
-        assert!(matches!(
-            flat.clone().scaled_to_unweighted_rms(1.0, 20.0, 30.0),
-            Err(IsoError::NoPowerInBand { min_hz, .. }) if min_hz == 20.0
-        ));
-        assert!(matches!(
-            flat.scaled_to_unweighted_rms(-1.0, 2.0, 3.0),
-            Err(IsoError::InvalidTarget { .. })
-        ));
     }
 
     #[test]
