@@ -454,7 +454,7 @@ fn sensitivity_killed_at_random_points_resumes_to_the_same_bytes() {
 #[test]
 fn pareto_ctrl_c_then_resume_gives_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let study = write_study(dir.path(), "pareto.toml", &pareto(100, 16, 24));
+    let study = write_study(dir.path(), "pareto.toml", &pareto(100, 16, 48));
     let reference = dir.path().join("straight");
     let t = straight(&study, &reference);
     let out = dir.path().join("out");

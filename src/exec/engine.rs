@@ -197,21 +197,22 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         ));
     }
     let is_resumed = resumed.is_some();
+    let weight_of = |r: Range<u64>| r.map(|u| job.weight(u)).sum::<u64>();
+    let total_weight = weight_of(range.clone());
     let (mut state, mut next_unit) = match resumed {
         Some(e) => {
             run.observer.notice(&format!(
-                "resuming {} after {} of {} units",
+                "resuming from {}: {} of {} {} done",
                 checkpoint_path.display(),
-                e.next_unit - range.start,
-                range.end - range.start
+                weight_of(range.start..e.next_unit),
+                total_weight,
+                job.unit_label()
             ));
             (e.state, e.next_unit)
         }
         None => (job.fresh(range.start)?, range.start),
     };
     let stream = job.open_stream(is_resumed.then_some(&state))?;
-    let weight_of = |r: Range<u64>| r.map(|u| job.weight(u)).sum::<u64>();
-    let total_weight = weight_of(range.clone());
     run.observer
         .start(total_weight, weight_of(range.start..next_unit), job.unit_label());
     let started = Instant::now();
@@ -331,13 +332,14 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         observer.finish(false);
         let text = if next_unit > first_unit_here || is_resumed {
             format!(
-                "interrupted: {} of {} units done and checkpointed in {}; continue with --resume",
-                next_unit - range.start,
-                range.end - range.start,
+                "interrupted: {} of {} {} done and checkpointed in {}; continue with --resume",
+                weight_of(range.start..next_unit),
+                total_weight,
+                job.unit_label(),
                 checkpoint_path.display()
             )
         } else {
-            "interrupted before the first unit finished: nothing to checkpoint; run again (--resume starts fresh)"
+            "interrupted before the first unit of work finished: nothing to checkpoint; run again (--resume starts fresh)"
                 .to_owned()
         };
         observer.notice(&text);

@@ -13,6 +13,7 @@ use super::frame::{PixelRect, PlotFrame};
 use super::style::{INK, LEGEND_EDGE, LINE_WIDTH_PX};
 use super::text::{LEGEND_FONT_PX, ellipsize, text_width};
 
+// Legend box layout, in pixels.
 const LEGEND_INSET_PX: i32 = 10;
 const LEGEND_PAD_PX: i32 = 8;
 const LEGEND_ROW_PX: i32 = 24;
