@@ -7,8 +7,11 @@
 //! - [`sobol`]: scrambled Sobol' sequences (Joe–Kuo directions) and Saltelli/Jansen estimators of
 //!   first-order and total indices, tested on the Ishigami function;
 //! - [`stats`]: streaming mean, standard deviation, extremes and a mergeable quantile sketch;
-//! - [`distribution`]: univariate laws sampled by inverse CDF (for Gaussian copulas).
+//! - [`distribution`]: univariate laws sampled by inverse CDF (for Gaussian copulas);
+//! - [`brent`]: Brent's maximiser of a function of one variable on a bracket (parabolic steps
+//!   safeguarded by golden section).
 
+pub mod brent;
 pub mod distribution;
 pub mod hypervolume;
 pub mod nsga2;

@@ -4,13 +4,16 @@
 //! surface, F(ω) / (−ω² Z0(ω)), in kg. At ω = 0 it is the static mass the seat carries.
 //!
 //! The trait [`BodyModel`] is what the coupled seat system (paper Eq. 13, [`crate::seat`]) needs from a
-//! body, so any body model can sit on the cushion (Hou 2014, §4.2). The shipped model is the parallel
+//! body, so any body model can sit on the cushion (Hou 2014, §4.2): H(ω) at one frequency, its
+//! static mass, and optionally H as a fraction A/B and H over a whole grid for the batch kernel
+//! (by default from H(ω) point by point). The shipped model is the parallel
 //! frame-mass-plus-branches model of the paper's Eq. 1, in [`parallel`].
 
 pub mod parallel;
 
 pub use parallel::{Branch, BranchSpec, ParallelBody};
 
+use crate::seat::GridFraction;
 use num_complex::Complex64;
 use thiserror::Error;
 
@@ -27,6 +30,14 @@ pub trait BodyModel {
     /// (H, 1).
     fn apparent_mass_fraction(&self, omega_rad_s: f64) -> (Complex64, Complex64) {
         (self.apparent_mass_kg(omega_rad_s), Complex64::new(1.0, 0.0))
+    }
+
+    /// H(ω) = A/B at every frequency of the seat's batch kernel ([`crate::seat::CurveKernel`]),
+    /// into `out`. The default evaluates [`BodyModel::apparent_mass_fraction`] point by point
+    /// ([`GridFraction::fill_pointwise`]); a model with a faster form over a whole grid overrides it
+    /// ([`ParallelBody`] hands its branches to [`GridFraction::accumulate_parallel`]).
+    fn apparent_mass_on_grid(&self, out: &mut GridFraction<'_>) {
+        out.fill_pointwise(|omega_rad_s| self.apparent_mass_fraction(omega_rad_s));
     }
 }
 

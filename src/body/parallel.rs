@@ -12,6 +12,7 @@
 //! One branch with m0 = 0 is the textbook base-excited single-degree-of-freedom oscillator.
 
 use super::{BodyError, BodyModel, check_non_negative, check_positive};
+use crate::seat::GridFraction;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -174,6 +175,12 @@ impl BodyModel for ParallelBody {
                 (a * d + n * b, b * d)
             },
         )
+    }
+
+    /// The branches over the whole grid, one vectorised pass per branch (each branch term divided by
+    /// its k; [`GridFraction::accumulate_parallel`]).
+    fn apparent_mass_on_grid(&self, out: &mut GridFraction<'_>) {
+        out.accumulate_parallel(self.frame_mass_kg, &self.branches);
     }
 }
 

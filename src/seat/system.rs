@@ -1,0 +1,214 @@
+//! The occupant–cushion–plate system and Eq. 13 at one frequency (Hou 2014, §4, Eqs. 8–13).
+//!
+//! A [`SeatSystem`] is a body (any [`BodyModel`]) on an optional [`Cushion`] on a plate of mass ms.
+//! With H(ω) the body's apparent mass and G(ω) the foam's complex modulus (Pa), a cushion of
+//! thickness h (m) and contact area S (m²) gives
+//!
+//! ```text
+//!     M(ω) = ms + H(ω) / (1 − ω² h H(ω) / (S G(ω)))          [kg]       (Eq. 13)
+//!     T(ω) = Z0 / Zs = 1 / (1 − ω² h H(ω) / (S G(ω)))
+//! ```
+//!
+//! [`SeatSystem::response`] is that formula; [`SeatSystem::response_sq`] gives |M|² and |T|² in the
+//! batch kernel's algebra (H = A/B, G = P/D, one real division per magnitude), which is what the peak
+//! search maximises. Without a cushion (the rigid seat) M = ms + H and T = 1.
+
+use super::kernel::passes::{CoupledConstants, closing_terms};
+use crate::body::BodyModel;
+use crate::foam::FractionalZener;
+use num_complex::Complex64;
+use thiserror::Error;
+
+/// Standard acceleration of gravity, m/s² (CGPM 1901; ISO 80000-3).
+pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.80665;
+
+/// A seat-geometry value that breaks a rule.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SeatError {
+    #[error("{name} must be a finite number > 0, got {value}")]
+    NotPositive { name: &'static str, value: f64 },
+    #[error("{name} must be a finite number >= 0, got {value}")]
+    Negative { name: &'static str, value: f64 },
+}
+
+/// The foam layer at its operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cushion {
+    pub(super) thickness_m: f64,
+    pub(super) contact_area_m2: f64,
+    pub(super) law: FractionalZener,
+}
+
+impl Cushion {
+    /// A cushion of thickness h (≥ 0; h = 0 is the rigid limit) and contact area S (> 0).
+    pub fn new(thickness_m: f64, contact_area_m2: f64, law: FractionalZener) -> Result<Self, SeatError> {
+        if !(thickness_m.is_finite() && thickness_m >= 0.0) {
+            return Err(SeatError::Negative {
+                name: "thickness_m",
+                value: thickness_m,
+            });
+        }
+        if !(contact_area_m2.is_finite() && contact_area_m2 > 0.0) {
+            return Err(SeatError::NotPositive {
+                name: "contact_area_m2",
+                value: contact_area_m2,
+            });
+        }
+        Ok(Self {
+            thickness_m,
+            contact_area_m2,
+            law,
+        })
+    }
+    pub fn thickness_m(&self) -> f64 {
+        self.thickness_m
+    }
+    pub fn contact_area_m2(&self) -> f64 {
+        self.contact_area_m2
+    }
+    pub fn law(&self) -> &FractionalZener {
+        &self.law
+    }
+}
+
+/// Body on an optional cushion on a seat plate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeatSystem<B> {
+    body: B,
+    plate_mass_kg: f64,
+    cushion: Option<Cushion>,
+}
+
+impl<B: BodyModel> SeatSystem<B> {
+    /// `cushion = None` is the rigid seat: M = ms + H, T = 1.
+    pub fn new(body: B, plate_mass_kg: f64, cushion: Option<Cushion>) -> Result<Self, SeatError> {
+        if !(plate_mass_kg.is_finite() && plate_mass_kg >= 0.0) {
+            return Err(SeatError::Negative {
+                name: "plate_mass_kg",
+                value: plate_mass_kg,
+            });
+        }
+        Ok(Self {
+            body,
+            plate_mass_kg,
+            cushion,
+        })
+    }
+
+    pub fn body(&self) -> &B {
+        &self.body
+    }
+    pub fn plate_mass_kg(&self) -> f64 {
+        self.plate_mass_kg
+    }
+    pub fn cushion(&self) -> Option<&Cushion> {
+        self.cushion.as_ref()
+    }
+
+    /// Apparent mass M(ω) at the plate (Eq. 13) and transmissibility T(ω), by the direct formula.
+    pub fn response(&self, omega_rad_s: f64) -> (Complex64, Complex64) {
+        let h = self.body.apparent_mass_kg(omega_rad_s);
+        let t = match &self.cushion {
+            None => Complex64::new(1.0, 0.0),
+            Some(c) => {
+                let g = c.law.modulus_pa(omega_rad_s);
+                let coupling = h * (omega_rad_s * omega_rad_s * c.thickness_m) / (g * c.contact_area_m2);
+                (Complex64::new(1.0, 0.0) - coupling).inv()
+            }
+        };
+        (h * t + self.plate_mass_kg, t)
+    }
+
+    /// (|M(ω)|², |T(ω)|²), what the peak search maximises, in the batch kernel's algebra: with
+    /// H = A/B ([`BodyModel::apparent_mass_fraction`]), P = k·D + C1 + C2·w, D = 1 + b·w,
+    /// w = (iω)^α and Q = B·S·P − ω²h·A·D, M = (ms·Q + A·S·P)/Q and T = B·S·P/Q, so each
+    /// magnitude costs one real division and no complex one. Equal to [`SeatSystem::response`]'s
+    /// magnitudes to rounding (a test checks 1e-12).
+    pub fn response_sq(&self, omega_rad_s: f64) -> (f64, f64) {
+        self.response_sq_with(omega_rad_s, &|c: &Cushion| c.law.power(omega_rad_s))
+    }
+
+    /// [`SeatSystem::response_sq`] with (iω)^α from `power` (the peak search computes it from a
+    /// nearby grid point's, [`NearPower`](super::peak::NearPower)).
+    pub(super) fn response_sq_with(&self, omega_rad_s: f64, power: &dyn Fn(&Cushion) -> Complex64) -> (f64, f64) {
+        let (a, b) = self.body.apparent_mass_fraction(omega_rad_s);
+        match &self.cushion {
+            None => ((a + b * self.plate_mass_kg).norm_sqr() / b.norm_sqr(), 1.0),
+            Some(c) => {
+                let w = power(c);
+                let t = closing_terms(
+                    omega_rad_s * omega_rad_s,
+                    (w.re, w.im),
+                    (a.re, a.im),
+                    (b.re, b.im),
+                    CoupledConstants::new(self.plate_mass_kg, c),
+                );
+                let (q, sp, bsp) = (
+                    Complex64::new(t.q.0, t.q.1),
+                    Complex64::new(t.sp.0, t.sp.1),
+                    Complex64::new(t.bsp.0, t.bsp.1),
+                );
+                let q_sq = q.norm_sqr();
+                (
+                    (q * self.plate_mass_kg + a * sp).norm_sqr() / q_sq,
+                    bsp.norm_sqr() / q_sq,
+                )
+            }
+        }
+    }
+
+    /// Apparent mass M(ω) in kg (Eq. 13).
+    pub fn apparent_mass_kg(&self, omega_rad_s: f64) -> Complex64 {
+        self.response(omega_rad_s).0
+    }
+
+    /// Transmissibility T(ω) = Z0/Zs, plate to cushion top.
+    pub fn transmissibility(&self, omega_rad_s: f64) -> Complex64 {
+        self.response(omega_rad_s).1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixtures::{paper_body, paper_cushion};
+    use super::*;
+    use approx::assert_relative_eq;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn static_limit_is_plate_plus_body_mass() {
+        let s = SeatSystem::new(paper_body(), 8.1, Some(paper_cushion(0.1))).unwrap();
+        let (m, t) = s.response(0.0);
+        assert_relative_eq!(m.re, 8.1 + 62.25, max_relative = 1e-14);
+        assert!(m.im.abs() < 1e-12);
+        assert_relative_eq!(t.re, 1.0, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn zero_thickness_is_the_rigid_seat() {
+        let body = paper_body();
+        let thin = SeatSystem::new(body.clone(), 8.1, Some(paper_cushion(0.0))).unwrap();
+        let thinner = SeatSystem::new(body.clone(), 8.1, Some(paper_cushion(1e-9))).unwrap();
+        let rigid = SeatSystem::new(body.clone(), 8.1, None).unwrap();
+        for f in [0.5, 3.0, 4.3, 9.0, 20.0] {
+            let w = 2.0 * PI * f;
+            let expected = body.apparent_mass_kg(w) + 8.1;
+            for s in [&thin, &rigid] {
+                let (m, t) = s.response(w);
+                assert_relative_eq!(m.re, expected.re, max_relative = 1e-14);
+                assert_relative_eq!(m.im, expected.im, max_relative = 1e-14);
+                assert_eq!(t, Complex64::new(1.0, 0.0));
+            }
+            let (m, _) = thinner.response(w);
+            assert_relative_eq!(m.re, expected.re, max_relative = 1e-6);
+        }
+    }
+
+    #[test]
+    fn bad_geometry_is_rejected() {
+        let law = FractionalZener::new(1.0, 0.4, 0.02, 1.0, 1.0).unwrap();
+        assert!(Cushion::new(-0.1, 0.1, law).is_err());
+        assert!(Cushion::new(0.1, 0.0, law).is_err());
+        assert!(SeatSystem::new(paper_body(), f64::NAN, None).is_err());
+    }
+}
