@@ -8,8 +8,11 @@
 //!   first-order and total indices, tested on the Ishigami function;
 //! - [`stats`]: streaming mean, standard deviation, extremes and a mergeable quantile sketch;
 //! - [`distribution`]: univariate laws sampled by inverse CDF (for Gaussian copulas);
+//! - [`brent`]: Brent's maximiser of a function of one variable on a bracket (parabolic steps
+//!   safeguarded by golden section);
 //! - [`exact`]: `f64` values that serialise exactly, NaN and infinities included (checkpoints).
 
+pub mod brent;
 pub mod distribution;
 pub mod exact;
 pub mod hypervolume;
