@@ -2,22 +2,13 @@
 //! exactly the uninterrupted result with no truncated file at any kill point; Ctrl-C stops at a
 //! checkpoint; shards run as separate processes merge into the single-process result.
 
+mod common;
+
+use common::{assert_no_truncated_parquet, bin, delays, frame, root};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_seatopt"))
-}
-
-fn frame(path: &Path) -> DataFrame {
-    ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap()
-}
 
 /// studies/population.toml with `size` occupants in blocks of `block`.
 fn population(size: u64, block: u64) -> String {
@@ -42,25 +33,6 @@ fn run(study: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
         .args(extra)
         .output()
         .unwrap()
-}
-
-/// Every visible Parquet file in `dir` (recursively) opens and reads completely.
-fn assert_no_truncated_parquet(dir: &Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    for e in entries.flatten() {
-        let p = e.path();
-        let name = p.file_name().unwrap().to_string_lossy().into_owned();
-        if p.is_dir() {
-            assert_no_truncated_parquet(&p);
-        } else if name.ends_with(".parquet") && !name.starts_with('.') {
-            let file = std::fs::File::open(&p).unwrap();
-            assert!(
-                ParquetReader::new(file).finish().is_ok(),
-                "truncated or unreadable: {}",
-                p.display()
-            );
-        }
-    }
 }
 
 /// Start a run, kill -9 it after `delay`, return whether it had already finished.
@@ -113,17 +85,6 @@ fn interrupt_repeatedly(study: &Path, out: &Path, checkpoint: &str, delays_ms: &
         let o = run(study, out, extra);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-}
-
-/// Pseudo-random kill delays (a fixed LCG: reproducible test, varied kill points).
-fn delays(seed: u64, n: usize, lo: u64, hi: u64) -> Vec<u64> {
-    let mut x = seed;
-    (0..n)
-        .map(|_| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (x >> 33) % (hi - lo)
-        })
-        .collect()
 }
 
 #[test]
