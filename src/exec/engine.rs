@@ -184,12 +184,8 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         None
     };
     if run.resume && resumed.is_none() {
-        if super::completed_for(&run.completion, run.study) {
-            run.observer.notice(&format!(
-                "already complete: {} was written for this study; nothing to do",
-                run.completion.display()
-            ));
-            return Ok(Report::new(Outcome::AlreadyComplete));
+        if let Some(report) = super::already_complete(&run.completion, run.study, run.observer) {
+            return Ok(report);
         }
         run.observer.notice(&format!(
             "nothing to resume in {} (no checkpoint, no finished run): starting fresh",

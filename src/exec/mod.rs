@@ -189,6 +189,18 @@ pub fn default_output_dir(study: &Study) -> PathBuf {
     Path::new("results").join(&study.name)
 }
 
+/// `Some(report)` when `completion` holds this very study's finished results: said to the
+/// observer, and nothing is touched (`--resume` on a finished run).
+fn already_complete(completion: &Path, study: &Study, observer: &mut dyn Observer) -> Option<Report> {
+    completed_for(completion, study).then(|| {
+        observer.notice(&format!(
+            "already complete: {} was written for this study; nothing to do",
+            completion.display()
+        ));
+        Report::new(Outcome::AlreadyComplete)
+    })
+}
+
 /// Whether `path` exists and was written for `study` (its Parquet metadata or, for a JSON shard
 /// record, its `study_sha256` names the study's SHA-256).
 pub fn completed_for(path: &Path, study: &Study) -> bool {
@@ -294,13 +306,10 @@ fn short_run(
     completion: &str,
     body: impl FnOnce(&Path) -> Result<Finished, ExecError>,
 ) -> Result<Report, ExecError> {
-    let completion = dir.join(completion);
-    if options.resume && completed_for(&completion, study) {
-        observer.notice(&format!(
-            "already complete: {} was written for this study; nothing to do",
-            completion.display()
-        ));
-        return Ok(Report::new(Outcome::AlreadyComplete));
+    if options.resume
+        && let Some(report) = already_complete(&dir.join(completion), study, observer)
+    {
+        return Ok(report);
     }
     let started = Instant::now();
     let mut report = Report::new(Outcome::Finished);

@@ -89,11 +89,6 @@ impl KindName {
     pub fn parse(name: &str) -> Option<KindName> {
         KindName::ALL.into_iter().find(|k| k.as_str() == name)
     }
-
-    /// Identification kinds need no occupant, seat or frequency grid.
-    pub fn is_identification(self) -> bool {
-        matches!(self, KindName::IdentifyBody | KindName::IdentifyFoam)
-    }
 }
 
 impl std::fmt::Display for KindName {

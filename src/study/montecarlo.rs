@@ -11,7 +11,6 @@
 use super::design::Design;
 use super::sample::PopulationSetup;
 
-pub use super::objectives::OBJECTIVE_COLUMNS as OBJECTIVES;
 pub use super::sample::{
     DesignContext, DesignSummary, SampleOperatingPoint, SampleRow, Scratch, Status, accumulate, evaluate_block,
     evaluate_occupant, evaluate_sample,

@@ -7,7 +7,7 @@
 //! N base samples on a scrambled Sobol' sequence gives N·(k + 2) evaluations ([`crate::algo::sobol`]);
 //! S1 uses Saltelli et al. (2010), ST Jansen (1999), both with percentile-bootstrap intervals.
 //!
-//! Outputs: every per-sample objective of [`super::montecarlo::OBJECTIVES`], and |M| at every
+//! Outputs: every per-sample objective of [`super::objectives::Objectives`], and |M| at every
 //! frequency of the study grid (which input drives which part of the spectrum).
 //!
 //! Sobol' indices assume independent inputs: a `[population.correlation]` is ignored here (and
