@@ -161,6 +161,33 @@ fn kill_after(study: &Path, out: &Path, delay: Duration, extra: &[&str]) -> Opti
     None
 }
 
+/// kill -9 a run of `study` `after` its first checkpoint appears (polling for `checkpoint.json`,
+/// which must not exist yet); the kill lands after a checkpoint whatever the host's speed, since
+/// the executor checkpoints by wall time (at most once a second). Returns false when the run
+/// finished by itself (exit 0) before the kill.
+fn kill_after_checkpoint(study: &Path, out: &Path, after: Duration, extra: &[&str]) -> bool {
+    let checkpoint = out.join("checkpoint.json");
+    assert!(!checkpoint.exists(), "a checkpoint is already there");
+    let mut child = spawn(study, out, extra);
+    let t0 = Instant::now();
+    let mut since = None;
+    while since.is_none_or(|s: Instant| s.elapsed() < after) {
+        if child.try_wait().unwrap().is_some() {
+            let o = child.wait_with_output().unwrap();
+            assert_exit(&o, 0, "a run that ended before it was killed");
+            return false;
+        }
+        assert!(t0.elapsed() < LIMIT, "no checkpoint within {LIMIT:?}");
+        if since.is_none() && checkpoint.exists() {
+            since = Some(Instant::now());
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let _ = child.kill(); // SIGKILL
+    let _ = child.wait().unwrap();
+    true
+}
+
 /// kill -9 `study` at pseudo-random points (`delays_ms`), each following run with `--resume`, until
 /// it finishes by itself (or a last `--resume` after the delays run out); no Parquet file may ever
 /// be truncated. Returns how many runs started with a checkpoint to continue from.
@@ -388,7 +415,7 @@ fn doe_ctrl_c_before_and_after_the_last_design_starts_resumes_to_the_same_bytes(
 #[test]
 fn doe_killed_at_random_points_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let study = write_study(dir.path(), "doe.toml", &doe27(600, 16));
+    let study = write_study(dir.path(), "doe.toml", &doe27(1000, 16));
     let reference = dir.path().join("straight");
     let t = straight(&study, &reference);
     let out = dir.path().join("killed");
@@ -403,6 +430,14 @@ fn doe_killed_at_random_points_resumes_to_the_same_bytes() {
         !out.join("checkpoint.json").exists()
     });
     assert!(early.is_some(), "every early kill left a checkpoint");
+    // Then once just after a checkpoint (the resumed run starts afresh, as there is none yet) ...
+    let _ = std::fs::remove_dir_all(&out);
+    let resume = ["--quiet", "--no-plots", "--resume"];
+    assert!(
+        kill_after_checkpoint(&study, &out, Duration::from_millis(37), &resume),
+        "the run ({t:?} uninterrupted) finished before its first checkpoint"
+    );
+    // ... and at pseudo-random points from there on.
     let span = t.as_millis() as u64;
     let continued = kill_repeatedly(&study, &out, &delays(7, 8, span / 4, span * 3 / 5));
     assert!(continued >= 1, "no kill landed after a checkpoint (run of {t:?})");
@@ -440,8 +475,12 @@ fn sensitivity_killed_at_random_points_resumes_to_the_same_bytes() {
     let t = straight(&study, &reference);
     let out = dir.path().join("killed");
     let span = t.as_millis() as u64;
-    // The first run starts fresh (no --resume), so that this test is about kill -9 alone.
-    assert!(kill_after(&study, &out, Duration::from_millis(span / 3), QUIET).is_none());
+    // The first run starts fresh (no --resume), so that this test is about kill -9 alone; it is
+    // killed after its first checkpoint, whatever the host's speed.
+    assert!(
+        kill_after_checkpoint(&study, &out, Duration::from_millis(span / 10), QUIET),
+        "the run ({t:?} uninterrupted) finished before its first checkpoint"
+    );
     let continued = kill_repeatedly(&study, &out, &delays(5, 6, span / 4, span * 3 / 5));
     assert!(continued >= 1, "no kill landed after a checkpoint (run of {t:?})");
     assert_same_bytes(&reference, &out, SOBOL_FILES, "resumed after kill -9");
