@@ -7,6 +7,7 @@
 //! - [`foam`]: the foam's static curve and fractional Zener modulus G(ω) (Eqs. 2–7);
 //! - [`seat`]: the coupled occupant–cushion–plate apparent mass M(ω) and transmissibility T(ω)
 //!   (Eq. 13), with peak metrics;
+//! - [`signal`]: floor acceleration time histories (measured records, multisines, shock trains);
 //! - [`algo`]: generic algorithms that know nothing of seats (NSGA-II, hypervolume, Sobol'/Saltelli,
 //!   streaming statistics, distributions);
 //! - [`study`]: study files and their evaluation;
@@ -27,4 +28,5 @@ pub mod identify;
 pub mod iso2631;
 pub mod output;
 pub mod seat;
+pub mod signal;
 pub mod study;

@@ -248,6 +248,14 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
                 ..Finished::default()
             })
         })?,
+        StudyKind::Simulate(spec) => short_run(&study, &dir, options, observer, "summary.parquet", |dir| {
+            let result = crate::study::simulate::run(&study, spec)?;
+            Ok(Finished {
+                written: output::simulate::write(&study, spec, &result, dir)?,
+                summary: output::simulate::summary_text(spec, &result),
+                ..Finished::default()
+            })
+        })?,
         StudyKind::Identify(spec) => short_run(&study, &dir, options, observer, "curves.parquet", |dir| {
             identify(&study, spec, dir)
         })?,

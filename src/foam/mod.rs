@@ -11,13 +11,19 @@
 //!   seat load;
 //! - [`zener`]: the fractional Zener law and its thermodynamic admissibility rules;
 //! - [`table`]: the constants tabulated over (pre-strain, strain amplitude) and their interpolation;
+//! - [`smooth_curve`]: the static curve as a C¹ monotone cubic, for the nonlinear cushion in time;
+//! - [`modes`]: the fractional Zener law in time, as a spring plus Maxwell modes (memory-free);
 //! - [`Foam`] (here): a named foam of a reference density, with density scaling of all moduli by
 //!   (ρ/ρref)^n (Gibson–Ashby: n = 2 for open-cell foams), α and b kept.
 
+pub mod modes;
+pub mod smooth_curve;
 pub mod static_curve;
 pub mod table;
 pub mod zener;
 
+pub use modes::{ModeBand, ModeSeries, ModeStepper};
+pub use smooth_curve::SmoothCurve;
 pub use static_curve::StaticCurve;
 pub use table::{Clamped, OperatingPoint, OperatingTable, OutsideTable, TableRow};
 pub use zener::FractionalZener;

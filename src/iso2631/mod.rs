@@ -65,6 +65,7 @@
 pub mod metrics;
 mod scaling;
 pub mod spectrum;
+pub mod time;
 pub mod weighting;
 
 pub use metrics::{

@@ -19,6 +19,7 @@ pub fn check_text(study: &Study) -> Result<String, StudyError> {
         StudyKind::Pareto(spec) => pareto(study, spec),
         StudyKind::Sensitivity(spec) => sensitivity(study, spec),
         StudyKind::Identify(spec) => format!("{}{spec:?}\n", header(study)),
+        StudyKind::Simulate(spec) => super::simulate::check_text(study, spec)?,
     })
 }
 

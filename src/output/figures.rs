@@ -188,6 +188,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         StudyKind::Pareto(spec) => pareto(&study, spec, dir, &fig, &mut report, &mut figures)?,
         StudyKind::Sensitivity(spec) => sensitivity(spec, dir, &fig, &mut report, &mut figures)?,
         StudyKind::Identify(spec) => identify(spec, dir, &fig, &mut report, &mut figures)?,
+        StudyKind::Simulate(_) => simulate(&study, dir, &fig, &mut report, &mut figures)?,
     }
     let mut written = Vec::new();
     for (heading, paths) in &figures {
@@ -936,4 +937,215 @@ fn identify(
         );
     }
     Ok(())
+}
+
+/// Thin a time history to at most about `max_points` for drawing, keeping each bucket's minimum
+/// and maximum in time order (so shocks and peaks survive).
+fn envelope(t: &[f64], y: &[f64], max_points: usize) -> (Vec<f64>, Vec<f64>) {
+    let bucket = (t.len() / (max_points / 2).max(1)).max(1);
+    if bucket <= 2 {
+        return (t.to_vec(), y.to_vec());
+    }
+    let (mut tx, mut ty) = (Vec::new(), Vec::new());
+    for start in (0..t.len()).step_by(bucket) {
+        let end = (start + bucket).min(t.len());
+        let (mut lo, mut hi) = (start, start);
+        for i in start..end {
+            if y[i] < y[lo] {
+                lo = i;
+            }
+            if y[i] > y[hi] {
+                hi = i;
+            }
+        }
+        for i in if lo <= hi { [lo, hi] } else { [hi, lo] } {
+            tx.push(t[i]);
+            ty.push(y[i]);
+        }
+    }
+    (tx, ty)
+}
+
+fn simulate(
+    study: &Study,
+    dir: &Path,
+    fig: &Path,
+    report: &mut Report,
+    figures: &mut Figures,
+) -> Result<(), OutputError> {
+    let signals = read(&dir.join("signals.parquet"))?;
+    let summary = read(&dir.join("summary.parquet"))?;
+    let plot_err = |e: plot::PlotError| err(fig, e);
+    let cases = strs(&summary, "case");
+    let case_col = strs(&signals, "case");
+    let t = f64s(&signals, "time_s");
+    let columns = [
+        "floor_acceleration_m_s2",
+        "seat_acceleration_m_s2",
+        "floor_weighted_m_s2",
+        "seat_weighted_m_s2",
+        "seat_running_rms_ms2",
+        "cushion_strain",
+    ];
+    let data: Vec<Vec<f64>> = columns.iter().map(|c| f64s(&signals, c)).collect();
+    let rows_of = |name: &str| -> Vec<usize> { (0..case_col.len()).filter(|&i| case_col[i] == name).collect() };
+    let pick = |idx: &[usize], v: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        (idx.iter().map(|&i| t[i]).collect(), idx.iter().map(|&i| v[i]).collect())
+    };
+    let chart = |title: String, y_label: &str| LineChart {
+        title,
+        x_label: "time (s)".into(),
+        y_label: y_label.into(),
+        ..Default::default()
+    };
+    // The worst second: around the largest weighted seat acceleration of any case.
+    let seat_w = &data[3];
+    let worst = (0..seat_w.len())
+        .filter(|&i| seat_w[i].is_finite())
+        .max_by(|&a, &b| seat_w[a].abs().total_cmp(&seat_w[b].abs()));
+    let centre = worst.map_or(0.0, |i| t[i]);
+    let (z0, z1) = ((centre - 0.5).max(0.0), (centre - 0.5).max(0.0) + 1.0);
+    let mut full = chart(
+        format!("Floor and seat acceleration — {}", study.name),
+        "acceleration (m/s²)",
+    );
+    let mut zoom = chart(
+        format!("The worst second ({z0:.2}–{z1:.2} s, around the largest weighted seat acceleration)"),
+        "acceleration (m/s²)",
+    );
+    let mut running = chart(
+        format!(
+            "Running r.m.s. of the weighted seat acceleration (linear, τ = 1 s) — {}",
+            study.name
+        ),
+        "a_w running r.m.s. (m/s²)",
+    );
+    let mut strain = chart(format!("Cushion strain ε0 + ε — {}", study.name), "strain");
+    let cushion = bools(&summary, "cushion");
+    // The rigid seat's acceleration is the floor's: one series stands for both.
+    let floor_name = if cushion.iter().any(|c| !c) {
+        "floor (= rigid seat)"
+    } else {
+        "floor"
+    };
+    let first = cases.first().map(|c| rows_of(c)).unwrap_or_default();
+    let (x, y) = pick(&first, &data[0]);
+    let (ex, ey) = envelope(&x, &y, 4000);
+    full.series.push(Series {
+        name: floor_name.into(),
+        x: ex,
+        y: ey,
+    });
+    let in_zoom = |idx: &[usize]| -> Vec<usize> { idx.iter().copied().filter(|&i| t[i] >= z0 && t[i] <= z1).collect() };
+    let (x, y) = pick(&in_zoom(&first), &data[0]);
+    zoom.series.push(Series {
+        name: floor_name.into(),
+        x,
+        y,
+    });
+    for (k, c) in cases.iter().enumerate() {
+        let idx = rows_of(c);
+        if cushion.get(k).copied().unwrap_or(false) {
+            let (x, y) = pick(&idx, &data[1]);
+            let (ex, ey) = envelope(&x, &y, 4000);
+            full.series.push(Series {
+                name: c.clone(),
+                x: ex,
+                y: ey,
+            });
+            let (x, y) = pick(&in_zoom(&idx), &data[1]);
+            zoom.series.push(Series { name: c.clone(), x, y });
+        }
+        let (x, y) = pick(&idx, &data[4]);
+        let (ex, ey) = envelope(&x, &y, 4000);
+        running.series.push(Series {
+            name: c.clone(),
+            x: ex,
+            y: ey,
+        });
+        if cushion.get(k).copied().unwrap_or(false) {
+            let (x, y) = pick(&idx, &data[5]);
+            let (ex, ey) = envelope(&x, &y, 4000);
+            strain.series.push(Series {
+                name: c.clone(),
+                x: ex,
+                y: ey,
+            });
+        }
+    }
+    figures.push((
+        "Floor and seat acceleration".into(),
+        plot::line_chart(&fig.join("time_history"), &full).map_err(plot_err)?,
+    ));
+    figures.push((
+        "The worst second".into(),
+        plot::line_chart(&fig.join("worst_second"), &zoom).map_err(plot_err)?,
+    ));
+    figures.push((
+        "Running r.m.s. (MTVV is its maximum)".into(),
+        plot::line_chart(&fig.join("running_rms"), &running).map_err(plot_err)?,
+    ));
+    if !strain.series.is_empty() {
+        figures.push((
+            "Cushion strain (bottoming at the static curve's last point)".into(),
+            plot::line_chart(&fig.join("cushion_strain"), &strain).map_err(plot_err)?,
+        ));
+    }
+    let get = |name: &str| f64s(&summary, name);
+    let cols = [
+        ("seat a_w (m/s²)", get("seat_weighted_rms_ms2")),
+        ("SEAT", get("seat_value")),
+        ("frequency-domain SEAT", get("frequency_domain_seat_value")),
+        ("seat VDV (m/s^1.75)", get("seat_vdv_m_s1_75")),
+        ("VDV-SEAT", get("vdv_seat_value")),
+        ("seat MTVV (m/s²)", get("seat_mtvv_ms2")),
+        ("crest factor", get("seat_crest_factor")),
+        ("MTVV/a_w", get("mtvv_ratio")),
+        ("VDV/(a_w T^¼)", get("vdv_ratio")),
+        ("max strain", get("max_cushion_strain")),
+        ("lift-off (s)", get("lift_off_s")),
+        ("bottoming (s)", get("bottoming_s")),
+    ];
+    let models = strs(&summary, "foam_model");
+    let flags = bools(&summary, "additional_methods_required");
+    let mut headers = vec!["case", "cushion law"];
+    headers.extend(cols.iter().map(|(h, _)| *h));
+    headers.push("§6.3.3 additional methods");
+    let rows: Vec<Vec<String>> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mut row = vec![
+                c.clone(),
+                if models[i].is_empty() {
+                    "rigid".into()
+                } else {
+                    models[i].clone()
+                },
+            ];
+            row.extend(cols.iter().map(|(_, v)| fmt(v[i])));
+            row.push(
+                if flags.get(i).copied().unwrap_or(false) {
+                    "required"
+                } else {
+                    "–"
+                }
+                .into(),
+            );
+            row
+        })
+        .collect();
+    report.table("ISO 2631-1 metrics from the time histories", &headers, &rows);
+    let notes = strs(&summary, "signal_notes");
+    if let Some(n) = notes.first() {
+        report.paragraph(format!("Signal: {}. {}", strs(&summary, "signal")[0], n));
+    }
+    Ok(())
+}
+
+fn bools(df: &DataFrame, name: &str) -> Vec<bool> {
+    df.column(name)
+        .ok()
+        .and_then(|c| c.bool().ok().map(|a| a.iter().map(|v| v.unwrap_or(false)).collect()))
+        .unwrap_or_default()
 }

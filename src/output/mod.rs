@@ -22,6 +22,7 @@ pub mod parquet;
 pub mod plot;
 pub mod report;
 pub mod sensitivity;
+pub mod simulate;
 pub mod tables;
 
 pub use parquet::{OutputError, write_parquet_atomic};

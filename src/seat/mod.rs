@@ -27,6 +27,9 @@
 //!   side of it ([`GridFraction`], filled by
 //!   [`BodyModel::apparent_mass_on_grid`](crate::body::BodyModel::apparent_mass_on_grid)); its
 //!   passes and their SIMD variants;
+//! - `transient.rs`: the same system in time — a floor acceleration in, seat acceleration, cushion
+//!   strain and contact out; linear (Eq. 13 in time) or nonlinear cushion, Newmark integration
+//!   ([`Simulator`], [`TransientCushion`], [`FoamModel`], [`run_signal`], [`ContactSummary`]);
 //! - `peak.rs`: peaks beyond the grid — the grid maximum brackets the peak, Brent's method
 //!   ([`crate::algo::brent`]) on the scalar |M(ω)|² refines it to [`PEAK_TOLERANCE_HZ`]
 //!   ([`Response`], [`Peak`], [`refine_peak`]).
@@ -38,12 +41,14 @@ mod kernel;
 mod operating_point;
 mod peak;
 mod system;
+mod transient;
 
 pub use grid::{FrequencyGrid, Spacing};
 pub use kernel::{Curve, CurveKernel, FractionalPowers, GridFraction};
 pub use operating_point::{CushionInputs, CushionOperatingPoint, resolve_operating_point};
 pub use peak::{PEAK_TOLERANCE_HZ, Peak, Response, refine_peak};
 pub use system::{Cushion, STANDARD_GRAVITY_M_PER_S2, SeatError, SeatSystem};
+pub use transient::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
 
 /// The body and cushion the unit tests share: model.md §4's representative occupant and the foam
 /// at (ε0 0.5, amplitude 0.1).

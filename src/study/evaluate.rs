@@ -52,7 +52,7 @@ pub fn resolve(study: &Study, spec: &EvaluateSpec) -> Result<Vec<ResolvedCase>, 
     spec.cases.iter().map(|case| resolve_case(study, case)).collect()
 }
 
-fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, StudyError> {
+pub(crate) fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, StudyError> {
     let occupant = study
         .occupant
         .as_ref()

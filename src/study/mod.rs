@@ -12,7 +12,9 @@
 //! - `monte-carlo` ([`montecarlo`]): designs (a DOE, a list or the seat) × a population;
 //! - `pareto` ([`pareto`]): the robust Pareto front by NSGA-II;
 //! - `sensitivity` ([`sensitivity`]): Sobol' indices of design variables and occupant traits;
-//! - `identify-body` / `identify-foam` ([`identify`]): fits to lab data.
+//! - `identify-body` / `identify-foam` ([`identify`]): fits to lab data;
+//! - `simulate` ([`simulate`]): each case in time under a floor signal (record, multisine, shocks),
+//!   with the ISO 2631-1 time-domain metrics (VDV, MTVV, crest factor, SEAT).
 //!
 //! The three population kinds share a [`sample::PopulationSetup`] and evaluate every (design,
 //! occupant) pair with [`sample`]; [`objectives`] names what they measure and the statistics they
@@ -31,6 +33,7 @@ pub mod pareto;
 pub mod population;
 pub mod sample;
 pub mod sensitivity;
+pub mod simulate;
 pub mod spec;
 
 pub use error::{KeyPath, RunError, StudyError};
@@ -60,12 +63,14 @@ pub enum KindName {
     Sensitivity,
     IdentifyBody,
     IdentifyFoam,
+    Simulate,
 }
 
 impl KindName {
     /// Every kind, in the order messages list them.
-    pub const ALL: [KindName; 6] = [
+    pub const ALL: [KindName; 7] = [
         KindName::Evaluate,
+        KindName::Simulate,
         KindName::MonteCarlo,
         KindName::Pareto,
         KindName::Sensitivity,
@@ -82,6 +87,7 @@ impl KindName {
             KindName::Sensitivity => "sensitivity",
             KindName::IdentifyBody => "identify-body",
             KindName::IdentifyFoam => "identify-foam",
+            KindName::Simulate => "simulate",
         }
     }
 
@@ -115,6 +121,8 @@ pub enum StudyKind {
     /// Fit a body model to measured apparent mass, or fractional Zener constants to measured
     /// dynamic stiffness.
     Identify(identify::IdentifySpec),
+    /// Each case in time under a floor signal, with ISO 2631-1 time-domain metrics.
+    Simulate(simulate::SimulateSpec),
 }
 
 impl StudyKind {
@@ -127,6 +135,7 @@ impl StudyKind {
             StudyKind::Sensitivity(_) => KindName::Sensitivity,
             StudyKind::Identify(identify::IdentifySpec::Body { .. }) => KindName::IdentifyBody,
             StudyKind::Identify(identify::IdentifySpec::Foam { .. }) => KindName::IdentifyFoam,
+            StudyKind::Simulate(_) => KindName::Simulate,
         }
     }
 
@@ -141,7 +150,7 @@ impl StudyKind {
             StudyKind::MonteCarlo(s) => Some(&s.setup),
             StudyKind::Pareto(s) => Some(&s.setup),
             StudyKind::Sensitivity(s) => Some(&s.setup),
-            StudyKind::Evaluate(_) | StudyKind::Identify(_) => None,
+            StudyKind::Evaluate(_) | StudyKind::Identify(_) | StudyKind::Simulate(_) => None,
         }
     }
 }
@@ -384,7 +393,25 @@ impl Checker<'_> {
             KindName::Evaluate => {
                 let seated = self.seated(&raw, kind)?;
                 let cases = self.cases(&raw, seated.foam.as_ref(), seated.excitation.as_ref())?;
+                for (i, c) in raw.case.iter().enumerate() {
+                    if c.foam_model.is_some() {
+                        return Err(self.error(
+                            &root.key("case").index(i).key("foam_model"),
+                            "has no meaning in a study of kind \"evaluate\" (the frequency domain is linear)",
+                        ));
+                    }
+                }
                 (seated, StudyKind::Evaluate(evaluate::EvaluateSpec { cases }))
+            }
+            KindName::Simulate => {
+                let seated = self.seated(&raw, kind)?;
+                let (signal, spectrum) = self.signal(&raw, seed)?;
+                // A case's "auto" amplitude and the frequency-domain SEAT use the signal's spectrum
+                // when the study has no [excitation] of its own.
+                let excitation = seated.excitation.clone().or_else(|| spectrum.clone());
+                let cases = self.cases(&raw, seated.foam.as_ref(), excitation.as_ref())?;
+                let spec = self.simulate(&raw, cases, spectrum, signal)?;
+                (seated, StudyKind::Simulate(spec))
             }
             KindName::MonteCarlo => {
                 let seated = self.seated(&raw, kind)?;
@@ -463,7 +490,7 @@ impl Checker<'_> {
         let root = KeyPath::root();
         let occupant = match (&raw.occupant, kind) {
             (Some(o), _) => self.occupant(o, &root.key("occupant"))?,
-            (None, KindName::Evaluate) => {
+            (None, KindName::Evaluate | KindName::Simulate) => {
                 return Err(self.error(&root.key("occupant"), "this study kind needs an [occupant] table"));
             }
             (None, _) => match &raw.population {
@@ -481,7 +508,7 @@ impl Checker<'_> {
             .as_ref()
             .map(|e| self.excitation(e, &root.key("excitation")))
             .transpose()?;
-        let population_kind = kind != KindName::Evaluate;
+        let population_kind = !matches!(kind, KindName::Evaluate | KindName::Simulate);
         for (table, present, wanted) in [
             ("population", raw.population.is_some(), population_kind),
             ("design", raw.design.is_some(), population_kind),
@@ -490,7 +517,13 @@ impl Checker<'_> {
             ("objective", !raw.objective.is_empty(), kind == KindName::Pareto),
             ("pareto", raw.pareto.is_some(), kind == KindName::Pareto),
             ("sensitivity", raw.sensitivity.is_some(), kind == KindName::Sensitivity),
-            ("case", !raw.case.is_empty(), kind == KindName::Evaluate),
+            (
+                "case",
+                !raw.case.is_empty(),
+                matches!(kind, KindName::Evaluate | KindName::Simulate),
+            ),
+            ("signal", raw.signal.is_some(), kind == KindName::Simulate),
+            ("simulation", raw.simulation.is_some(), kind == KindName::Simulate),
         ] {
             if present && !wanted {
                 return Err(self.error(
@@ -610,7 +643,7 @@ impl Checker<'_> {
     ) -> Result<Vec<Case>, StudyError> {
         let root = KeyPath::root();
         let Some(seat) = &raw.seat else {
-            return Err(self.error(&root.key("seat"), "an evaluate study needs a [seat] table"));
+            return Err(self.error(&root.key("seat"), "an evaluate or simulate study needs a [seat] table"));
         };
         let seat_at = root.key("seat");
         let single;
@@ -625,6 +658,7 @@ impl Checker<'_> {
                 strain_amplitude: None,
                 density_kg_per_m3: None,
                 excitation: None,
+                foam_model: None,
             };
             vec![(seat_at.clone(), &single)]
         } else {

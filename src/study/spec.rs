@@ -28,6 +28,8 @@ pub struct RawStudy {
     pub pareto: Option<RawPareto>,
     pub sensitivity: Option<RawSensitivity>,
     pub identify: Option<RawIdentify>,
+    pub signal: Option<RawSignal>,
+    pub simulation: Option<RawSimulation>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -181,6 +183,8 @@ pub struct RawCase {
     pub density_kg_per_m3: Option<f64>,
     /// Replaces the study's `[excitation]` for this case.
     pub excitation: Option<RawExcitation>,
+    /// Replaces `[simulation] foam_model` for this case (simulate studies).
+    pub foam_model: Option<String>,
 }
 
 fn yes() -> bool {
@@ -483,4 +487,58 @@ pub struct RawIdentify {
     pub fix: Option<String>,
     pub c1_pa: Option<f64>,
     pub static_curve: Option<RawStaticCurve>,
+}
+
+/// `[signal]`: the floor acceleration of a simulate study (see [`super::simulate`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSignal {
+    /// "csv" | "spectrum" | "half-sine".
+    pub source: String,
+    /// A label for tables (default: derived from the source).
+    pub name: Option<String>,
+    /// csv: the record, relative to the study file; spectrum = "csv": the PSD table.
+    pub path: Option<String>,
+    pub time_column: Option<String>,
+    pub acceleration_column: Option<String>,
+    /// Record length of a synthetic signal, s.
+    pub duration_s: Option<f64>,
+    pub sample_rate_hz: Option<f64>,
+    // source = "spectrum": the keys of [excitation].
+    pub spectrum: Option<String>,
+    pub min_hz: Option<f64>,
+    pub max_hz: Option<f64>,
+    pub psd_m2_s4_per_hz: Option<f64>,
+    pub road_class: Option<String>,
+    pub speed_m_per_s: Option<f64>,
+    pub rms_ms2: Option<f64>,
+    pub rms_kind: Option<RawRmsKind>,
+    pub band_min_hz: Option<f64>,
+    pub band_max_hz: Option<f64>,
+    pub panels_per_decade: Option<i64>,
+    // source = "half-sine".
+    pub peak_ms2: Option<f64>,
+    pub pulse_s: Option<f64>,
+    pub period_s: Option<f64>,
+    /// A spectrum the shocks are added to (the keys of [excitation]).
+    pub base: Option<RawExcitation>,
+}
+
+/// `[simulation]`: how a simulate study integrates in time.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSimulation {
+    /// "linear" | "nonlinear" (default).
+    pub foam_model: Option<String>,
+    /// Frequency weighting of the metrics (default "Wk").
+    pub weighting: Option<String>,
+    /// Pre-roll over a periodic signal's own tail, s, or "auto" (10 s for synthetic signals; records
+    /// always start from rest).
+    pub preroll_s: Option<AutoOr>,
+    /// Largest integration step, s (default 0.0005): each sample interval is split into equal
+    /// substeps no longer than this.
+    pub max_step_s: Option<f64>,
+    /// The band over which the foam's mode series matches its fractional law (default 0.5–80 Hz).
+    pub modes_min_hz: Option<f64>,
+    pub modes_max_hz: Option<f64>,
 }

@@ -1,0 +1,273 @@
+//! A measured floor record from a CSV file.
+//!
+//! The file has a header line naming its columns (by default `time_s` and `acceleration_m_s2`;
+//! other columns are ignored, lines starting with `#` are comments) and one sample per line.
+//! Checks, each an error naming the file's line: every value finite, time strictly increasing and
+//! uniformly sampled (every step within 1 % of the mean step, so times printed to a few decimals
+//! pass), at least 16 samples, a rate of at least [`MIN_SAMPLE_RATE_HZ`] (the ISO 2631-1 comfort
+//! band reaches 80 Hz; a slower record is refused, not upsampled: the content above its Nyquist
+//! frequency is not in it).
+//!
+//! Conditioning (stated in the signal's notes): the mean and the least-squares linear trend are
+//! removed, then the drift below the weighting's band is removed by a zero-phase high pass,
+//! |H(f)|² = (f/fc)⁴ / (1 + (f/fc)⁴) squared (a second-order Butterworth run forward and backward),
+//! applied by FFT with the record padded by its own length of zeros, so that nothing wraps around;
+//! fc is half the weighting's band-limiting corner (0.2 Hz for Wk, whose corner is 0.4 Hz).
+
+use super::{Signal, SignalError};
+use num_complex::Complex64;
+use rustfft::FftPlanner;
+use std::path::Path;
+
+/// The lowest record rate accepted, Hz: its Nyquist frequency is the top of the comfort band.
+pub const MIN_SAMPLE_RATE_HZ: f64 = 160.0;
+
+/// Relative tolerance of each time step against the mean step.
+pub const STEP_TOLERANCE: f64 = 0.01;
+
+/// Which columns hold what.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordColumns {
+    pub time: String,
+    pub acceleration: String,
+}
+
+impl Default for RecordColumns {
+    fn default() -> Self {
+        RecordColumns {
+            time: "time_s".to_owned(),
+            acceleration: "acceleration_m_s2".to_owned(),
+        }
+    }
+}
+
+/// Read, check and condition a record; `drift_cutoff_hz` is fc of the drift filter (0: none).
+pub fn from_csv_file(path: &Path, columns: &RecordColumns, drift_cutoff_hz: f64) -> Result<Signal, SignalError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SignalError::Record(format!("cannot read the record {}: {e}", path.display())))?;
+    let name = path
+        .file_name()
+        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    from_csv_str(&text, &name, columns, drift_cutoff_hz)
+        .map_err(|e| SignalError::Record(format!("{}: {e}", path.display())))
+}
+
+/// As [`from_csv_file`], from text; `label` names the signal.
+pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cutoff_hz: f64) -> Result<Signal, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let Some((header_line, header)) = lines.next() else {
+        return Err("the file is empty: it needs a header line naming its columns, then one sample per line".into());
+    };
+    let names: Vec<&str> = header.split(',').map(|c| c.trim().trim_matches('"')).collect();
+    let find = |want: &str| names.iter().position(|n| *n == want);
+    let (Some(ti), Some(ai)) = (find(&columns.time), find(&columns.acceleration)) else {
+        return Err(format!(
+            "line {header_line}: the header names the columns {names:?}, but a record needs \"{}\" and \"{}\" \
+             (time_column / acceleration_column to use others)",
+            columns.time, columns.acceleration
+        ));
+    };
+    let (mut time, mut acc) = (Vec::new(), Vec::new());
+    for (line, l) in lines {
+        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+        let cell = |i: usize, what: &str| -> Result<f64, String> {
+            let c = cells
+                .get(i)
+                .ok_or_else(|| format!("line {line}: has {} values, no {what} column", cells.len()))?;
+            let v: f64 = c
+                .parse()
+                .map_err(|_| format!("line {line}: {what} \"{c}\" is not a number"))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(format!("line {line}: {what} is {v}; every value must be finite"))
+            }
+        };
+        let t = cell(ti, &columns.time)?;
+        let a = cell(ai, &columns.acceleration)?;
+        if let Some(&last) = time.last()
+            && t <= last
+        {
+            return Err(format!(
+                "line {line}: time {t} s is not after the previous sample's {last} s; time must increase"
+            ));
+        }
+        time.push(t);
+        acc.push(a);
+    }
+    if time.len() < 16 {
+        return Err(format!("has {} samples; a record needs at least 16", time.len()));
+    }
+    let n = time.len();
+    let dt = (time[n - 1] - time[0]) / (n - 1) as f64;
+    // Line numbers of the samples, for messages (comments and blank lines skipped).
+    let sample_lines: Vec<usize> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim().starts_with('#'))
+        .map(|(i, _)| i + 1)
+        .skip(1)
+        .collect();
+    if let Some(i) = (1..n).find(|&i| ((time[i] - time[i - 1]) - dt).abs() > STEP_TOLERANCE * dt) {
+        return Err(format!(
+            "line {}: the step from {} s to {} s is {} s, but the record's mean step is {dt} s; a record must be \
+             uniformly sampled (each step within {} % of the mean); resample it first",
+            sample_lines[i],
+            time[i - 1],
+            time[i],
+            time[i] - time[i - 1],
+            STEP_TOLERANCE * 100.0
+        ));
+    }
+    let rate = 1.0 / dt;
+    if rate < MIN_SAMPLE_RATE_HZ {
+        return Err(format!(
+            "is sampled at {rate:.6} Hz; the ISO 2631-1 weighting needs content up to 80 Hz, so a record must be \
+             sampled at {MIN_SAMPLE_RATE_HZ} Hz or more (seatopt does not upsample: what lies above this record's \
+             Nyquist frequency of {:.6} Hz was never measured)",
+            rate / 2.0
+        ));
+    }
+    let mut notes = Vec::new();
+    let (mean, slope) = detrend(&mut acc, dt);
+    notes.push(format!(
+        "record of {n} samples at {rate:.6} Hz; mean {mean:.6} m/s2 and linear trend {slope:.6} m/s3 removed"
+    ));
+    if drift_cutoff_hz > 0.0 {
+        high_pass_zero_phase(&mut acc, rate, drift_cutoff_hz);
+        notes.push(format!(
+            "drift below the weighting's band removed: zero-phase 4th-order high pass at {drift_cutoff_hz} Hz"
+        ));
+    }
+    notes.push("simulated from rest (zero state), no pre-roll".to_owned());
+    Ok(Signal {
+        label: label.to_owned(),
+        sample_rate_hz: rate,
+        acceleration_m_s2: acc,
+        periodic: false,
+        notes,
+    })
+}
+
+/// Remove the least-squares line a + b·t; returns (mean, slope).
+fn detrend(x: &mut [f64], dt: f64) -> (f64, f64) {
+    let n = x.len() as f64;
+    let t_mean = (n - 1.0) / 2.0 * dt;
+    let mean = x.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let t = i as f64 * dt - t_mean;
+        sxy += t * (v - mean);
+        sxx += t * t;
+    }
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    for (i, v) in x.iter_mut().enumerate() {
+        *v -= mean + slope * (i as f64 * dt - t_mean);
+    }
+    (mean, slope)
+}
+
+/// Zero-phase high pass by FFT, |H|² = ((f/fc)⁴/(1 + (f/fc)⁴))², with as many zeros padded as there
+/// are samples.
+fn high_pass_zero_phase(x: &mut [f64], rate_hz: f64, cutoff_hz: f64) {
+    let n = x.len();
+    let m = 2 * n;
+    let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    buf.resize(m, Complex64::new(0.0, 0.0));
+    let mut planner = FftPlanner::<f64>::new();
+    planner.plan_fft_forward(m).process(&mut buf);
+    for (k, b) in buf.iter_mut().enumerate() {
+        let f = k.min(m - k) as f64 * rate_hz / m as f64;
+        let r4 = (f / cutoff_hz).powi(4);
+        *b *= r4 / (1.0 + r4) / m as f64;
+    }
+    planner.plan_fft_inverse(m).process(&mut buf);
+    for (v, b) in x.iter_mut().zip(&buf) {
+        *v = b.re;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn csv(rate: f64, n: usize, f: impl Fn(f64) -> f64) -> String {
+        let mut s = String::from("time_s,acceleration_m_s2\n");
+        for i in 0..n {
+            let t = i as f64 / rate;
+            s.push_str(&format!("{t:.6},{}\n", f(t)));
+        }
+        s
+    }
+
+    fn read(text: &str) -> Result<Signal, String> {
+        from_csv_str(text, "test.csv", &RecordColumns::default(), 0.2)
+    }
+
+    #[test]
+    fn a_sine_record_keeps_its_amplitude_and_loses_its_offset_and_drift() {
+        let text = csv(1000.0, 20_000, |t| {
+            0.3 + 0.05 * t + (2.0 * std::f64::consts::PI * 5.0 * t).sin()
+        });
+        let s = read(&text).unwrap();
+        assert_relative_eq!(s.sample_rate_hz, 1000.0, max_relative = 1e-9);
+        assert!(!s.periodic);
+        // A 5 Hz sine of amplitude 1 keeps its r.m.s. 1/√2 (5 Hz is far above the 0.2 Hz drift filter).
+        assert_relative_eq!(s.rms_m_s2(), std::f64::consts::FRAC_1_SQRT_2, max_relative = 2e-3);
+        assert!(s.acceleration_m_s2.iter().sum::<f64>().abs() / 20_000.0 < 1e-3);
+        assert!(s.notes.iter().any(|n| n.contains("drift")));
+    }
+
+    #[test]
+    fn other_column_names_and_comments() {
+        let text = "# exported by a logger\nt,az,ay\n".to_owned()
+            + &(0..100)
+                .map(|i| format!("{},{},0\n", i as f64 * 0.002, (i as f64).sin()))
+                .collect::<String>();
+        let columns = RecordColumns {
+            time: "t".into(),
+            acceleration: "az".into(),
+        };
+        let s = from_csv_str(&text, "x", &columns, 0.0).unwrap();
+        assert_eq!(s.acceleration_m_s2.len(), 100);
+        assert_relative_eq!(s.sample_rate_hz, 500.0, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn bad_records_are_clear_errors_naming_the_line() {
+        let cases: Vec<(String, &str)> = vec![
+            (String::new(), "empty"),
+            (
+                "time_s\n0\n0.001\n".into(),
+                "needs \"time_s\" and \"acceleration_m_s2\"",
+            ),
+            (csv(1000.0, 5, |_| 0.0), "at least 16"),
+            (
+                csv(1000.0, 100, |t| if t > 0.05 && t < 0.052 { f64::NAN } else { 0.0 }),
+                "line 53: acceleration_m_s2 is NaN",
+            ),
+            (
+                csv(1000.0, 100, |_| 0.0).replace("0.050000,", "0.050500,"),
+                "line 52: the step",
+            ),
+            (
+                csv(1000.0, 100, |_| 0.0).replace("0.050000,", "0.048500,"),
+                "line 52: time 0.0485 s is not after",
+            ),
+            (csv(50.0, 100, |_| 0.0), "160 Hz or more"),
+            (
+                csv(1000.0, 100, |_| 0.0).replace("0.050000,0", "0.050000,x"),
+                "line 52: acceleration_m_s2 \"x\" is not a number",
+            ),
+        ];
+        for (text, want) in cases {
+            let e = read(&text).unwrap_err();
+            assert!(e.contains(want), "wanted {want:?} in: {e}");
+        }
+    }
+}
