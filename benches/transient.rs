@@ -9,7 +9,7 @@
 //!   `Instant` and printed): 2 000 slightly different occupants × a 60 s EM6 multisine at 1 kHz,
 //!   2 substeps (Δt = 0.5 ms, 240 M steps), nonlinear cushion, rayon over occupants; each
 //!   simulation keeps only its max |seat acceleration| and sum of squares (flat memory). Target:
-//!   under 15 s on 2 cores. `SEATOPT_POPULATION_RUNS` sets the number of timed runs (default 2).
+//!   under 15 s on 2 cores. `SEATOPT_POPULATION_RUNS` sets the number of timed runs (default 1).
 //!
 //! Before timing, the exact inputs and the Rust output of the nonlinear EM6 case are written to
 //! `target/transient_peer_input.json` (+ `transient_peer_floor.bin`, `transient_peer_seat.bin`,
@@ -228,7 +228,8 @@ fn write_peer_input(floor: &[f64]) {
 fn em6_group(c: &mut Criterion, floor: &[f64]) {
     let body = paper_body();
     let mut group = c.benchmark_group("transient_em6_300s_2khz");
-    group.throughput(Throughput::Elements((floor.len() * EM6_SUBSTEPS) as u64));
+    // The first sample is the state at rest (no step): n samples are (n − 1) · substeps steps.
+    group.throughput(Throughput::Elements(((floor.len() - 1) * EM6_SUBSTEPS) as u64));
     group.sample_size(20);
     group.measurement_time(std::time::Duration::from_secs(8));
     for model in [FoamModel::Nonlinear, FoamModel::Linear] {
@@ -270,10 +271,10 @@ fn population_run() {
     let runs: usize = std::env::var("SEATOPT_POPULATION_RUNS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(2);
+        .unwrap_or(1);
     let floor = em6(POPULATION_SECONDS, POPULATION_RATE_HZ);
     let occupants = population();
-    let steps = (POPULATION * floor.len() * POPULATION_SUBSTEPS) as f64;
+    let steps = (POPULATION * (floor.len() - 1) * POPULATION_SUBSTEPS) as f64;
     let threads = rayon::current_num_threads();
     for run in 1..=runs {
         let start = Instant::now();

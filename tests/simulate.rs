@@ -328,3 +328,116 @@ fn check_describes_the_signal_and_the_cases() {
         assert!(text.contains(w), "wanted {w:?} in: {text}");
     }
 }
+
+/// A shock train every population sample is simulated under (appended to a shrunk study).
+const POTHOLE_SIGNAL: &str = r#"
+[signal]
+source = "half-sine"
+peak_ms2 = 50.0
+pulse_s = 0.040
+period_s = 2.0
+duration_s = 6.0
+sample_rate_hz = 400.0
+base = { spectrum = "road", road_class = "C", speed_m_per_s = 20.0, band_max_hz = 20.0, rms_ms2 = 0.8 }
+
+[simulation]
+preroll_s = 2.0
+max_step_s = 0.0025
+"#;
+
+/// A monte-carlo study with a `[signal]`: every sample has its time-domain objectives (finite for
+/// the feasible ones), designs.parquet their statistics, and 1 and 2 threads write the same bytes;
+/// without a `[signal]` the columns are not written at all.
+#[test]
+fn monte_carlo_samples_are_simulated_in_time_under_a_signal() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = study_text("population.toml", &[("size = 2000", "size = 40")]) + POTHOLE_SIGNAL;
+    let study = write_study(dir.path(), "population_pothole.toml", &text);
+    let (a, b) = (dir.path().join("one"), dir.path().join("two"));
+    assert_exit(
+        &run_env(&study, &a, QUIET, &[("RAYON_NUM_THREADS", "1")]),
+        0,
+        "1 thread",
+    );
+    assert_exit(
+        &run_env(&study, &b, QUIET, &[("RAYON_NUM_THREADS", "2")]),
+        0,
+        "2 threads",
+    );
+    assert_same_bytes(&a, &b, &["samples.parquet", "designs.parquet"], "1 vs 2 threads");
+    let samples = frame(&a.join("samples.parquet"));
+    let status = samples.column("status").unwrap().str().unwrap();
+    for c in [
+        "seat_vdv_m_s1_75",
+        "seat_mtvv_ms2",
+        "seat_crest_factor",
+        "max_cushion_strain",
+        "lift_off_s",
+    ] {
+        let v = samples.column(c).unwrap().f64().unwrap();
+        let ok: Vec<f64> = (0..v.len())
+            .filter(|&i| status.get(i) == Some("ok"))
+            .map(|i| v.get(i).unwrap())
+            .collect();
+        assert!(!ok.is_empty() && ok.iter().all(|x| x.is_finite()), "{c}: {ok:?}");
+    }
+    let vdv = samples.column("seat_vdv_m_s1_75").unwrap().f64().unwrap();
+    assert!(
+        (0..vdv.len()).filter_map(|i| vdv.get(i)).all(|x| x > 0.1),
+        "implausible VDV"
+    );
+    let designs = frame(&a.join("designs.parquet"));
+    for c in ["seat_vdv_m_s1_75_p95", "lift_off_s_mean", "max_cushion_strain_max"] {
+        assert!(designs.column(c).is_ok(), "designs.parquet lacks {c}");
+    }
+    // The same study without the signal has no time-domain columns.
+    let plain = write_study(
+        dir.path(),
+        "population.toml",
+        &study_text("population.toml", &[("size = 2000", "size = 40")]),
+    );
+    let c = dir.path().join("plain");
+    assert_exit(&run(&plain, &c, QUIET), 0, "without a signal");
+    assert!(frame(&c.join("samples.parquet")).column("seat_vdv_m_s1_75").is_err());
+    assert!(
+        frame(&c.join("designs.parquet"))
+            .column("seat_vdv_m_s1_75_p95")
+            .is_err()
+    );
+}
+
+/// A pareto search on a time-domain objective (p95 seat VDV, the shipped pareto_pothole study
+/// shrunk) finds a front whose objective is finite; a time-domain objective without a `[signal]`
+/// is refused at load.
+#[test]
+fn pareto_minimises_a_time_domain_objective() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = study_text(
+        "pareto_pothole.toml",
+        &[
+            ("size = 48", "size = 12"),
+            ("population = 20\ngenerations = 10", "population = 8\ngenerations = 2"),
+            ("duration_s = 20.0", "duration_s = 10.0"),
+        ],
+    );
+    let study = write_study(dir.path(), "pp.toml", &text);
+    let out = dir.path().join("out");
+    assert_exit(&run(&study, &out, QUIET), 0, "pareto on VDV");
+    let front = frame(&out.join("front.parquet"));
+    let v = front.column("seat_vdv_m_s1_75_p95").unwrap().f64().unwrap();
+    assert!(v.len() > 0 && (0..v.len()).all(|i| v.get(i).is_some_and(|x| x.is_finite() && x > 0.0)));
+    let start = text.find("[signal]").unwrap();
+    let end = text[start..].find("\n# ").map_or(text.len(), |e| start + e);
+    let no_signal = text[..start].to_owned() + &text[end..];
+    let no_signal = no_signal
+        .replace("[simulation]\nfoam_model = \"nonlinear\"", "")
+        .replace("preroll_s = 5.0\n", "");
+    let study = write_study(dir.path(), "no_signal.toml", &no_signal);
+    let o = run(&study, &dir.path().join("refused"), QUIET);
+    assert_exit(&o, 1, "a VDV objective without a signal");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("objective[0].quantity"),
+        "{}",
+        shown(&o)
+    );
+}

@@ -1,7 +1,7 @@
 //! The checkpoint of a long run: one envelope for every kind.
 //!
 //! ```text
-//! { "schema_version": 2, "kind": "monte-carlo", "study_sha256": "…", "shard": null | {index, count},
+//! { "schema_version": 3, "kind": "monte-carlo", "study_sha256": "…", "shard": null | {index, count},
 //!   "next_unit": 17, "state": { …the kind's own state… } }
 //! ```
 //!
@@ -20,8 +20,9 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Version of the envelope and of every kind's state; a checkpoint of another version is refused
-/// (the run starts again without `--resume`).
-pub const SCHEMA_VERSION: u32 = 2;
+/// (the run starts again without `--resume`). Version 3: twelve objectives per sample (the five
+/// time-domain ones added).
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// What a checkpoint file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

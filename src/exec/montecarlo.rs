@@ -161,13 +161,17 @@ impl Job for MonteCarloJob<'_> {
             return Ok(None);
         }
         let branches = self.spec.setup.population.branches.len();
-        let part =
-            encode_part(&self.spec.designs[block.design], &rows, branches, &self.metadata).map_err(|reason| {
-                OutputError::Table {
-                    path: self.samples_path.clone(),
-                    reason: format!("block {}: {reason}", block.index),
-                }
-            })?;
+        let part = encode_part(
+            &self.spec.designs[block.design],
+            &rows,
+            branches,
+            self.spec.setup.time_domain.is_some(),
+            &self.metadata,
+        )
+        .map_err(|reason| OutputError::Table {
+            path: self.samples_path.clone(),
+            reason: format!("block {}: {reason}", block.index),
+        })?;
         state.sample_parts.push(part.bytes.len() as u64);
         Ok(Some(part))
     }

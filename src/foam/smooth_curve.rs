@@ -73,6 +73,13 @@ impl SmoothCurve {
 
     /// Stress σ(ε), Pa, and its slope dσ/dε, Pa, at `strain` (linear beyond the end points).
     pub fn stress_and_slope_pa(&self, strain: f64) -> (f64, f64) {
+        self.stress_and_slope_near(strain, &std::cell::Cell::new(usize::MAX))
+    }
+
+    /// As [`SmoothCurve::stress_and_slope_pa`], looking first in the segment `hint` holds (and
+    /// leaving there the segment used): a time integration moves along the curve a little per
+    /// step, so the search is nearly always skipped. The value does not depend on the hint.
+    pub fn stress_and_slope_near(&self, strain: f64, hint: &std::cell::Cell<usize>) -> (f64, f64) {
         let n = self.strain.len();
         if strain <= self.strain[0] {
             return (
@@ -86,7 +93,14 @@ impl SmoothCurve {
                 self.slope_pa[n - 1],
             );
         }
-        let i = self.strain.partition_point(|&e| e <= strain) - 1;
+        let h = hint.get();
+        let i = if h < n - 1 && self.strain[h] <= strain && strain < self.strain[h + 1] {
+            h
+        } else {
+            let i = self.strain.partition_point(|&e| e <= strain) - 1;
+            hint.set(i);
+            i
+        };
         let h = self.strain[i + 1] - self.strain[i];
         let t = (strain - self.strain[i]) / h;
         let (y0, y1) = (self.stress_pa[i], self.stress_pa[i + 1]);

@@ -403,6 +403,115 @@ pub fn weight_periodic(samples_m_s2: &[f64], sample_rate_hz: f64, weighting: Wei
     Ok(buf.iter().map(|c| c.re * scale).collect())
 }
 
+/// The weighting of many records of one length and rate, prepared once: FFT plans and the
+/// response at every bin (a population study weights every sample's seat acceleration). The
+/// results are those of [`weight_periodic`] (`periodic`) or [`weight`], bit for bit.
+pub struct PreparedWeighting {
+    n: usize,
+    periodic: bool,
+    /// FFT length (n when periodic; the padded even length M otherwise).
+    m: usize,
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+    /// H at bins 0..=m/2 (periodic) or 0..=M/2 (zero state).
+    response: Vec<Complex64>,
+}
+
+impl std::fmt::Debug for PreparedWeighting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "PreparedWeighting {{ n: {}, periodic: {}, m: {} }}",
+            self.n, self.periodic, self.m
+        )
+    }
+}
+
+impl PreparedWeighting {
+    /// Prepare `weighting` for records of `n` samples at `sample_rate_hz`.
+    pub fn new(n: usize, sample_rate_hz: f64, weighting: Weighting, periodic: bool) -> TimeResult<Self> {
+        if n == 0 {
+            return Err(TimeError::EmptySignal);
+        }
+        check_weighting_rate(sample_rate_hz)?;
+        let mut planner = FftPlanner::<f64>::new();
+        if periodic {
+            let response = (0..=n / 2)
+                .map(|k| weighting.response(k as f64 * sample_rate_hz / n as f64))
+                .collect();
+            return Ok(PreparedWeighting {
+                n,
+                periodic,
+                m: n,
+                forward: planner.plan_fft_forward(n),
+                inverse: planner.plan_fft_inverse(n),
+                response,
+            });
+        }
+        let padded = n.saturating_add(padding_samples(sample_rate_hz, weighting));
+        if padded > MAX_PADDED_SAMPLES {
+            return Err(TimeError::TooLong {
+                padded_samples: padded,
+                maximum: MAX_PADDED_SAMPLES,
+            });
+        }
+        let m = next_fast_even_size(padded);
+        let response = (0..=m / 2)
+            .map(|k| weighting.response(k as f64 * sample_rate_hz / m as f64))
+            .collect();
+        Ok(PreparedWeighting {
+            n,
+            periodic,
+            m,
+            forward: planner.plan_fft_forward(m / 2),
+            inverse: planner.plan_fft_inverse(m / 2),
+            response,
+        })
+    }
+
+    /// Weight `samples_m_s2` (exactly n of them) into `out`, using `buffer` as workspace.
+    pub fn apply(&self, samples_m_s2: &[f64], buffer: &mut Vec<Complex64>, out: &mut Vec<f64>) -> TimeResult<()> {
+        check_samples(samples_m_s2)?;
+        assert_eq!(samples_m_s2.len(), self.n, "prepared for {} samples", self.n);
+        out.clear();
+        buffer.clear();
+        if self.periodic {
+            let n = self.n;
+            buffer.extend(samples_m_s2.iter().map(|&x| Complex64::new(x, 0.0)));
+            self.forward.process(buffer);
+            buffer[0] = Complex64::new(0.0, 0.0);
+            for k in 1..=n / 2 {
+                let h = self.response[k];
+                if 2 * k == n {
+                    buffer[k] *= h.re;
+                } else {
+                    buffer[k] *= h;
+                    buffer[n - k] *= h.conj();
+                }
+            }
+            self.inverse.process(buffer);
+            let scale = 1.0 / n as f64;
+            out.extend(buffer.iter().map(|c| c.re * scale));
+            return Ok(());
+        }
+        let k_half = self.m / 2;
+        buffer.resize(k_half, Complex64::new(0.0, 0.0));
+        for (j, pair) in samples_m_s2.chunks(2).enumerate() {
+            buffer[j] = Complex64::new(pair[0], pair.get(1).copied().unwrap_or(0.0));
+        }
+        self.forward.process(buffer);
+        filter_packed_spectrum(buffer, self.m, |k| self.response[k]);
+        self.inverse.process(buffer);
+        let scale = 1.0 / k_half as f64;
+        for c in buffer.iter().take(self.n.div_ceil(2)) {
+            out.push(c.re * scale);
+            out.push(c.im * scale);
+        }
+        out.truncate(self.n);
+        Ok(())
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Metrics
 // ---------------------------------------------------------------------------------------------

@@ -14,7 +14,12 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// The samples table of one block (see the README for the columns).
-pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> PolarsResult<DataFrame> {
+pub fn samples_frame(
+    design: &Design,
+    rows: &[SampleRow],
+    branches: usize,
+    time_domain: bool,
+) -> PolarsResult<DataFrame> {
     let n = rows.len();
     let col =
         |name: &str, f: &dyn Fn(&SampleRow) -> f64| Column::new(name.into(), rows.iter().map(f).collect::<Vec<_>>());
@@ -55,7 +60,7 @@ pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> Po
     cols.push(col("b_s_alpha", &|r| r.operating_point.b_s_alpha));
     cols.push(col("c1_pa", &|r| r.operating_point.c1_pa));
     cols.push(col("c2_pa_s_alpha", &|r| r.operating_point.c2_pa_s_alpha));
-    for objective in Objective::ALL {
+    for objective in Objective::measured(time_domain) {
         if objective == Objective::StaticDeflection {
             continue; // written once, below, beside the operating point
         }
@@ -76,7 +81,7 @@ pub fn samples_frame(design: &Design, rows: &[SampleRow], branches: usize) -> Po
 }
 
 /// The designs table: one row per design.
-pub fn designs_frame(result: &MonteCarloResult) -> PolarsResult<DataFrame> {
+pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResult<DataFrame> {
     let d = &result.designs;
     let n = d.len();
     let mut cols = vec![
@@ -108,7 +113,7 @@ pub fn designs_frame(result: &MonteCarloResult) -> PolarsResult<DataFrame> {
         "feasible_share".into(),
         d.iter().map(DesignSummary::feasible_share).collect::<Vec<_>>(),
     ));
-    for objective in Objective::ALL {
+    for objective in Objective::measured(time_domain) {
         for statistic in Statistic::DESIGN_COLUMNS {
             cols.push(Column::new(
                 format!("{}_{statistic}", objective.column()).into(),
@@ -135,7 +140,8 @@ pub fn metadata(study: &Study) -> Vec<(String, String)> {
 /// Write `designs.parquet`.
 pub fn write_designs(study: &Study, result: &MonteCarloResult, dir: &Path) -> Result<PathBuf, OutputError> {
     let path = dir.join("designs.parquet");
-    let mut df = designs_frame(result).map_err(|e| OutputError::Table {
+    let time_domain = study.kind.population().is_some_and(|p| p.time_domain.is_some());
+    let mut df = designs_frame(result, time_domain).map_err(|e| OutputError::Table {
         path: path.clone(),
         reason: e.to_string(),
     })?;
@@ -216,9 +222,10 @@ pub fn encode_part(
     design: &Design,
     rows: &[SampleRow],
     branches: usize,
+    time_domain: bool,
     meta: &[(String, String)],
 ) -> PolarsResult<EncodedPart> {
-    let df = samples_frame(design, rows, branches)?;
+    let df = samples_frame(design, rows, branches, time_domain)?;
     let (bytes, footer) = super::parquet::encode_parquet_with_footer(&df, meta, samples_compression(), true)?;
     Ok(EncodedPart { bytes, footer })
 }
@@ -450,9 +457,18 @@ pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Resul
         let ids = df.column("design_id").map_err(bad)?.u64().map_err(bad)?.clone();
         let status = df.column("status").map_err(bad)?.str().map_err(bad)?.clone();
         let reason = df.column("reason").map_err(bad)?.str().map_err(bad)?.clone();
+        // Columns of objectives the study does not measure (time domain without a [signal]) are
+        // not in the file: NaN.
+        let time_domain = spec.setup.time_domain.is_some();
         let objectives: Vec<Float64Chunked> = Objective::ALL
             .iter()
-            .map(|o| df.column(o.column()).and_then(|c| c.f64().cloned()))
+            .map(|o| {
+                if time_domain || !o.is_time_domain() {
+                    df.column(o.column()).and_then(|c| c.f64().cloned())
+                } else {
+                    Ok(Float64Chunked::full(o.column().into(), f64::NAN, df.height()))
+                }
+            })
             .collect::<PolarsResult<_>>()
             .map_err(bad)?;
         for i in 0..df.height() {

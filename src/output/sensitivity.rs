@@ -34,7 +34,8 @@ fn index_columns(rows: &[&Indices], cols: &mut Vec<Column>) {
 pub fn sobol_frame(spec: &SensitivitySpec, r: &SensitivityResult) -> PolarsResult<DataFrame> {
     let names = &spec.names;
     let (mut input, mut output, mut missing, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for objective in Objective::ALL {
+    // A sensitivity study has no [signal]: the time-domain objectives are not measured.
+    for objective in Objective::measured(false) {
         for (k, name) in names.iter().enumerate() {
             input.push(name.clone());
             output.push(objective.column().to_owned());

@@ -107,8 +107,10 @@ impl TransientCushion {
 #[derive(Debug, Clone, Copy)]
 struct BranchState {
     m: f64,
-    k: f64,
     c: f64,
+    /// κ = k + c·B and 1/(m·A + κ), fixed by the step (A = 4/Δt², B = 2/Δt).
+    kappa: f64,
+    inv_d: f64,
     u: f64,
     v: f64,
     a: f64,
@@ -152,6 +154,8 @@ struct CushionState {
     curve_at_rest: (f64, f64),
     strain: f64,
     in_contact: bool,
+    /// The static curve's segment of the last evaluation (a search hint).
+    segment: std::cell::Cell<usize>,
 }
 
 impl Simulator {
@@ -171,6 +175,7 @@ impl Simulator {
                 curve_at_rest,
                 strain: 0.0,
                 in_contact: true,
+                segment: std::cell::Cell::new(usize::MAX),
                 spec,
             }
         });
@@ -181,13 +186,18 @@ impl Simulator {
             branches: body
                 .branches()
                 .iter()
-                .map(|b| BranchState {
-                    m: b.mass_kg(),
-                    k: b.stiffness_n_per_m(),
-                    c: b.damping_n_s_per_m(),
-                    u: 0.0,
-                    v: 0.0,
-                    a: 0.0,
+                .map(|b| {
+                    let (m, k, c) = (b.mass_kg(), b.stiffness_n_per_m(), b.damping_n_s_per_m());
+                    let kappa = k + c * 2.0 / dt_s;
+                    BranchState {
+                        m,
+                        c,
+                        kappa,
+                        inv_d: 1.0 / (m * 4.0 / (dt_s * dt_s) + kappa),
+                        u: 0.0,
+                        v: 0.0,
+                        a: 0.0,
+                    }
                 })
                 .collect(),
             u0: 0.0,
@@ -259,13 +269,11 @@ impl Simulator {
         for b in &self.branches {
             let hat_a = -big_a * (b.u + dt * b.v) - b.a;
             let hat_v = -big_b * b.u - b.v;
-            let kappa = b.k + b.c * big_b;
-            let d = b.m * big_a + kappa;
-            let alpha = kappa / d;
-            let beta = (-b.m * (hat_a + a_s) - b.c * (hat_v - hat_v0)) / d;
+            let alpha = b.kappa * b.inv_d;
+            let beta = (-b.m * (hat_a + a_s) - b.c * (hat_v - hat_v0)) * b.inv_d;
             // R gets −f_p.
-            lin -= kappa * (alpha - 1.0);
-            constant -= kappa * beta + b.c * (hat_v - hat_v0);
+            lin -= b.kappa * (alpha - 1.0);
+            constant -= b.kappa * beta + b.c * (hat_v - hat_v0);
         }
         // R(u0) = lin·u0 + constant − S (σ(ε) − σ0),  ε = −u0/h.
         let s = cushion.spec.contact_area_m2;
@@ -284,8 +292,9 @@ impl Simulator {
                 let (c_rest, slope_rest) = cushion.curve_at_rest;
                 let e0 = cushion.spec.pre_strain;
                 // Total stress and its derivative in ε (before the contact clip).
+                let segment = &cushion.segment;
                 let total = |eps: f64| {
-                    let (c, slope) = curve.stress_and_slope_pa(e0 + eps);
+                    let (c, slope) = curve.stress_and_slope_near(e0 + eps, segment);
                     (
                         sigma0 + (c - c_rest - slope_rest * eps) + k_inst * eps + history,
                         slope - slope_rest + k_inst,
@@ -299,7 +308,10 @@ impl Simulator {
                         (lin * u + constant + s * sigma0, lin, false)
                     }
                 };
-                let (u, contact, iterations) = solve_monotone(residual, self.u0, h);
+                // Start from the Taylor extrapolation of the last step: Newton then needs a
+                // correction of the order of Δt³, usually one step.
+                let guess = self.u0 + dt * self.v0 + 0.5 * dt * dt * self.a0;
+                let (u, contact, iterations) = solve_monotone(residual, guess, h);
                 self.newton_iterations += iterations;
                 cushion.in_contact = contact;
                 u
@@ -309,9 +321,7 @@ impl Simulator {
         for b in &mut self.branches {
             let hat_a = -big_a * (b.u + dt * b.v) - b.a;
             let hat_v = -big_b * b.u - b.v;
-            let kappa = b.k + b.c * big_b;
-            let d = b.m * big_a + kappa;
-            let u = (kappa * u0 - b.m * (hat_a + a_s) - b.c * (hat_v - hat_v0)) / d;
+            let u = (b.kappa * u0 - b.m * (hat_a + a_s) - b.c * (hat_v - hat_v0)) * b.inv_d;
             b.a = big_a * u + hat_a;
             b.v = big_b * u + hat_v;
             b.u = u;
@@ -326,9 +336,9 @@ impl Simulator {
 
 /// Root of an increasing, piecewise smooth R (value, derivative, contact) near `guess`: Newton,
 /// kept inside a bracket that is widened until it holds the root and shrunk by each iterate;
-/// bisection when Newton would leave it. `scale_m` sets the tolerance (1e-13 of it).
+/// bisection when Newton would leave it. `scale_m` sets the tolerance (a step below 1e-12 of it).
 fn solve_monotone(residual: impl Fn(f64) -> (f64, f64, bool), guess: f64, scale_m: f64) -> (f64, bool, u64) {
-    let tolerance = 1e-13 * scale_m;
+    let tolerance = 1e-12 * scale_m;
     let (mut x, mut iterations) = (guess, 0u64);
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     loop {
@@ -342,7 +352,13 @@ fn solve_monotone(residual: impl Fn(f64) -> (f64, f64, bool), guess: f64, scale_
         } else {
             lo = x;
         }
-        let mut next = x - r / dr;
+        let step = r / dr;
+        if step.abs() <= tolerance {
+            // Converged: the Newton step is below the tolerance (it may round to x itself, which
+            // the bracket test below would take for a step outside the bracket).
+            return (x - step, contact, iterations);
+        }
+        let mut next = x - step;
         if !(next > lo && next < hi) || !next.is_finite() {
             next = match (lo.is_finite(), hi.is_finite()) {
                 (true, true) => 0.5 * (lo + hi),
@@ -351,8 +367,7 @@ fn solve_monotone(residual: impl Fn(f64) -> (f64, f64, bool), guess: f64, scale_
                 (false, false) => unreachable!("x lies on one side of the root"),
             };
         }
-        if (next - x).abs() <= tolerance || iterations >= 200 {
-            let (_, _, contact) = residual(next);
+        if iterations >= 200 {
             return (next, contact, iterations);
         }
         x = next;

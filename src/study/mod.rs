@@ -416,7 +416,8 @@ impl Checker<'_> {
             KindName::MonteCarlo => {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
-                let (setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
+                setup.time_domain = self.time_domain(&raw, seed)?;
                 let designs = self.designs(raw.design.as_ref(), &base, seed, excitation.is_some())?;
                 let write_samples = raw.monte_carlo.as_ref().and_then(|m| m.write_samples).unwrap_or(true);
                 let spec = montecarlo::MonteCarloSpec {
@@ -442,7 +443,8 @@ impl Checker<'_> {
             KindName::Pareto => {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
-                let (setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
+                setup.time_domain = self.time_domain(&raw, seed)?;
                 let spec = self.pareto(
                     raw.design.as_ref(),
                     &raw.objective,
@@ -522,8 +524,16 @@ impl Checker<'_> {
                 !raw.case.is_empty(),
                 matches!(kind, KindName::Evaluate | KindName::Simulate),
             ),
-            ("signal", raw.signal.is_some(), kind == KindName::Simulate),
-            ("simulation", raw.simulation.is_some(), kind == KindName::Simulate),
+            (
+                "signal",
+                raw.signal.is_some(),
+                matches!(kind, KindName::Simulate | KindName::MonteCarlo | KindName::Pareto),
+            ),
+            (
+                "simulation",
+                raw.simulation.is_some(),
+                matches!(kind, KindName::Simulate | KindName::MonteCarlo | KindName::Pareto),
+            ),
         ] {
             if present && !wanted {
                 return Err(self.error(

@@ -66,7 +66,7 @@ macro_rules! objectives {
 }
 
 /// How many objectives a sample has.
-pub const OBJECTIVE_COUNT: usize = 7;
+pub const OBJECTIVE_COUNT: usize = 12;
 
 objectives! {
     /// Peak of |M(ω)| over the grid, refined by Brent's method, kg.
@@ -83,9 +83,41 @@ objectives! {
     seat_value => SeatValue,
     /// Static deflection ε0·h of the cushion under the occupant, m.
     static_deflection_m => StaticDeflection,
+    /// ISO 2631-1 vibration dose value of the weighted seat acceleration under the study's
+    /// `[signal]`, m/s^1.75 (time domain).
+    seat_vdv_m_s1_75 => SeatVdv,
+    /// Maximum transient vibration value (linear running r.m.s., τ = 1 s) on the seat, m/s²
+    /// (time domain).
+    seat_mtvv_ms2 => SeatMtvv,
+    /// Crest factor of the weighted seat acceleration (time domain).
+    seat_crest_factor => SeatCrestFactor,
+    /// Largest cushion strain ε0 + ε under the signal (time domain).
+    max_cushion_strain => MaxCushionStrain,
+    /// Time the occupant spends lifted off the cushion, s (time domain).
+    lift_off_s => LiftOff,
 }
 
 impl Objective {
+    /// Whether the objective comes from a simulation in time (needs a `[signal]`).
+    pub fn is_time_domain(self) -> bool {
+        matches!(
+            self,
+            Objective::SeatVdv
+                | Objective::SeatMtvv
+                | Objective::SeatCrestFactor
+                | Objective::MaxCushionStrain
+                | Objective::LiftOff
+        )
+    }
+
+    /// The objectives a study measures: all but the time-domain ones when it has no `[signal]`
+    /// (their columns are then left out of the tables rather than written as NaN).
+    pub fn measured(time_domain: bool) -> impl Iterator<Item = Objective> {
+        Objective::ALL
+            .into_iter()
+            .filter(move |o| time_domain || !o.is_time_domain())
+    }
+
     /// The objective whose column is `name`.
     pub fn from_column(name: &str) -> Option<Objective> {
         Objective::ALL.into_iter().find(|o| o.column() == name)

@@ -376,6 +376,15 @@ impl Checker<'_> {
                 None
             } else {
                 match Objective::from_column(&o.quantity) {
+                    Some(objective) if objective.is_time_domain() && setup.time_domain.is_none() => {
+                        return Err(self.error(
+                            &k.key("quantity"),
+                            format!(
+                                "\"{}\" is measured in time under a [signal], and the study has none",
+                                o.quantity
+                            ),
+                        ));
+                    }
                     Some(objective) => Some(objective),
                     None => {
                         return Err(self.error(

@@ -11,7 +11,12 @@
 //! 3. M(ω) and T(ω) on the study's (coarse) frequency grid by the batch kernel, peaks refined by
 //!    Brent's method on the exact Eq. 13 to 1e-5 Hz, so a 256-point grid suffices;
 //! 4. under an excitation: a_wS and SEAT on the excitation's own quadrature grid (with amplitude
-//!    `"auto"`, from the amplitude iteration's last pass over its nodes).
+//!    `"auto"`, from the amplitude iteration's last pass over its nodes);
+//! 5. under a `[signal]` (monte-carlo and pareto studies): the sample simulated in time with the
+//!    cushion law of `[simulation]` ([`crate::seat::Simulator`], the same code as a simulate study),
+//!    its seat acceleration weighted and measured: VDV, MTVV, crest factor, the largest cushion
+//!    strain and the time lifted off. Each worker keeps one record's buffers (memory is flat in
+//!    the population size), and nothing of the history is written, only these metrics.
 //!
 //! The objectives of a sample are [`Objectives`]. Constraints (`[constraints]`) mark a sample
 //! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
@@ -51,6 +56,8 @@ pub struct PopulationSetup {
     pub strain_amplitude: Amplitude,
     /// Samples per block (the unit of parallel work, of statistics and of checkpoints).
     pub block_size: u64,
+    /// The `[signal]` every sample is also simulated under, if any.
+    pub time_domain: Option<super::simulate::TimeDomainSetup>,
 }
 
 /// Outcome class of a sample.
@@ -256,6 +263,17 @@ pub struct Scratch {
     pub curve: Curve,
     keep_curve: bool,
     nodes: Option<AmplitudeScratch>,
+    /// Buffers of the simulation in time, when the study has a `[signal]`.
+    time: Option<TimeScratch>,
+}
+
+/// One worker's buffers for simulating a sample in time.
+struct TimeScratch {
+    weighting: crate::iso2631::time::PreparedWeighting,
+    states: Vec<crate::seat::SampleState>,
+    seat: Vec<f64>,
+    weighted: Vec<f64>,
+    spectrum: Vec<num_complex::Complex64>,
 }
 
 impl Scratch {
@@ -266,6 +284,24 @@ impl Scratch {
             curve: Curve::default(),
             keep_curve: true,
             nodes: ctx.excitation.as_ref().map(AmplitudeScratch::new),
+            time: ctx.setup.time_domain.as_ref().and_then(|td| {
+                let s = &td.signal;
+                // Checked at load: a signal has samples and a rate the weighting accepts.
+                crate::iso2631::time::PreparedWeighting::new(
+                    s.acceleration_m_s2.len(),
+                    s.sample_rate_hz,
+                    td.settings.weighting,
+                    s.periodic,
+                )
+                .ok()
+                .map(|weighting| TimeScratch {
+                    weighting,
+                    states: Vec::with_capacity(s.acceleration_m_s2.len()),
+                    seat: Vec::with_capacity(s.acceleration_m_s2.len()),
+                    weighted: Vec::new(),
+                    spectrum: Vec::new(),
+                })
+            }),
         }
     }
 
@@ -410,6 +446,7 @@ pub fn evaluate_occupant(
         seat_weighted_rms_ms2: f64::NAN,
         seat_value: f64::NAN,
         static_deflection_m: cop.static_deflection_m,
+        ..Objectives::NAN
     };
     if let (Some(ex), Some(nodes)) = (&ctx.excitation, &mut scratch.nodes) {
         // The amplitude iteration's last pass over the nodes was this very cushion's.
@@ -420,6 +457,12 @@ pub fn evaluate_occupant(
         };
         obj.seat_weighted_rms_ms2 = seat;
         obj.seat_value = seat / ex.floor_weighted_rms_m_per_s2();
+    }
+    if let (Some(td), Some(ts), Some(cushion)) = (&ctx.setup.time_domain, &mut scratch.time, system.cushion()) {
+        if let Err(why) = simulate_in_time(ctx, td, ts, system.body(), cushion, &cop, &mut obj) {
+            row.objectives = obj;
+            return fail(row, Status::Failed, format!("time domain: {why}"));
+        }
     }
     row.objectives = obj;
     let response_finite = [
@@ -458,6 +501,46 @@ pub fn evaluate_occupant(
         row.reason = Some(format!("clamped: {why}"));
     }
     row
+}
+
+/// Simulate one sample in time under the study's signal and set its time-domain objectives.
+fn simulate_in_time(
+    ctx: &DesignContext,
+    td: &super::simulate::TimeDomainSetup,
+    ts: &mut TimeScratch,
+    body: &crate::body::ParallelBody,
+    cushion: &Cushion,
+    op: &crate::seat::CushionOperatingPoint,
+    obj: &mut Objectives,
+) -> Result<(), String> {
+    use crate::seat::{ContactSummary, Simulator, TransientCushion, run_signal};
+    let signal = &td.signal;
+    let rate = signal.sample_rate_hz;
+    let factor = ctx
+        .foam
+        .density_factor(op.density_kg_per_m3)
+        .map_err(|e| e.to_string())?;
+    let curve = crate::foam::SmoothCurve::new(ctx.foam.static_curve(), factor);
+    let transient = TransientCushion::new(cushion, op, td.settings.foam_model, curve, td.settings.mode_band);
+    let end_strain = transient.end_strain;
+    let mut sim = Simulator::new(body, Some(transient), rate, td.settings.substeps(rate));
+    ts.states.clear();
+    run_signal(&mut sim, &signal.acceleration_m_s2, td.preroll_samples(), |s| {
+        ts.states.push(s)
+    });
+    ts.seat.clear();
+    ts.seat.extend(ts.states.iter().map(|s| s.seat_acceleration_m_s2));
+    ts.weighting
+        .apply(&ts.seat, &mut ts.spectrum, &mut ts.weighted)
+        .map_err(|e| e.to_string())?;
+    let m = crate::iso2631::time::metrics(&ts.weighted, rate).map_err(|e| e.to_string())?;
+    let contact = ContactSummary::of(ts.states.iter().copied(), 1.0 / rate, end_strain);
+    obj.seat_vdv_m_s1_75 = m.vdv_m_s1_75;
+    obj.seat_mtvv_ms2 = m.mtvv_ms2;
+    obj.seat_crest_factor = m.crest_factor;
+    obj.max_cushion_strain = contact.max_cushion_strain;
+    obj.lift_off_s = contact.lift_off_s;
+    Ok(())
 }
 
 /// Evaluate samples `range` of one design in parallel, in index order.
@@ -600,6 +683,7 @@ impl super::Checker<'_> {
             pre_strain,
             strain_amplitude,
             block_size: block_size as u64,
+            time_domain: None,
         };
         Ok((setup, base))
     }

@@ -56,6 +56,42 @@ pub struct SimulateSpec {
     pub mode_band: ModeBand,
 }
 
+/// How a study simulates in time (`[simulation]`, checked).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeSettings {
+    pub foam_model: FoamModel,
+    pub weighting: Weighting,
+    /// Pre-roll of a periodic signal, s (0 for records).
+    pub preroll_s: f64,
+    pub max_step_s: f64,
+    pub mode_band: ModeBand,
+}
+
+impl TimeSettings {
+    /// Integration substeps per sample interval at `sample_rate_hz`.
+    pub fn substeps(&self, sample_rate_hz: f64) -> usize {
+        ((1.0 / sample_rate_hz) / self.max_step_s).ceil().max(1.0) as usize
+    }
+}
+
+/// A signal every sample of a population study is simulated under.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeDomainSetup {
+    pub signal: Signal,
+    pub settings: TimeSettings,
+}
+
+impl TimeDomainSetup {
+    /// Pre-roll samples (periodic signals only).
+    pub fn preroll_samples(&self) -> usize {
+        if self.signal.periodic {
+            (self.settings.preroll_s * self.signal.sample_rate_hz).round() as usize
+        } else {
+            0
+        }
+    }
+}
+
 /// A case and the cushion law it is simulated with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateCase {
@@ -113,11 +149,39 @@ impl Checker<'_> {
         spectrum: Option<Excitation>,
         signal: Signal,
     ) -> Result<SimulateSpec, StudyError> {
+        let settings = self.time_settings(raw, signal.periodic)?;
+        let mut out = Vec::with_capacity(cases.len());
+        for (case, raw_case) in cases.into_iter().zip(raw_cases(raw)) {
+            let foam_model = match raw_case.and_then(|c| c.foam_model.as_deref()) {
+                Some(name) => {
+                    let key = case.key.key("foam_model");
+                    if case.cushion.is_none() {
+                        return Err(self.error(&key, "has no meaning with cushion = false (the rigid seat)"));
+                    }
+                    self.foam_model(Some(name), &key)?
+                }
+                None => settings.foam_model,
+            };
+            out.push(SimulateCase { case, foam_model });
+        }
+        Ok(SimulateSpec {
+            cases: out,
+            signal,
+            spectrum,
+            weighting: settings.weighting,
+            preroll_s: settings.preroll_s,
+            max_step_s: settings.max_step_s,
+            mode_band: settings.mode_band,
+        })
+    }
+
+    /// `[simulation]`, checked for a signal that is `periodic` (synthetic) or not (a record).
+    pub(crate) fn time_settings(&self, raw: &RawStudy, periodic: bool) -> Result<TimeSettings, StudyError> {
         let at = KeyPath::root().key("simulation");
         let sim = raw.simulation.clone().unwrap_or_default();
-        let default_model = self.foam_model(sim.foam_model.as_deref(), &at.key("foam_model"))?;
+        let foam_model = self.foam_model(sim.foam_model.as_deref(), &at.key("foam_model"))?;
         let weighting = self.simulation_weighting(&sim)?;
-        let preroll_s = match (sim.preroll_s, signal.periodic) {
+        let preroll_s = match (sim.preroll_s, periodic) {
             (None | Some(AutoOr::Auto), true) => DEFAULT_PREROLL_S,
             (None | Some(AutoOr::Auto), false) => 0.0,
             (Some(AutoOr::Value(v)), true) => self.non_negative(&at.key("preroll_s"), v)?,
@@ -142,29 +206,30 @@ impl Checker<'_> {
                 format!("must be above modes_min_hz ({min_hz}), got {max_hz}"),
             ));
         }
-        let mut out = Vec::with_capacity(cases.len());
-        for (case, raw_case) in cases.into_iter().zip(raw_cases(raw)) {
-            let foam_model = match raw_case.and_then(|c| c.foam_model.as_deref()) {
-                Some(name) => {
-                    let key = case.key.key("foam_model");
-                    if case.cushion.is_none() {
-                        return Err(self.error(&key, "has no meaning with cushion = false (the rigid seat)"));
-                    }
-                    self.foam_model(Some(name), &key)?
-                }
-                None => default_model,
-            };
-            out.push(SimulateCase { case, foam_model });
-        }
-        Ok(SimulateSpec {
-            cases: out,
-            signal,
-            spectrum,
+        Ok(TimeSettings {
+            foam_model,
             weighting,
             preroll_s,
             max_step_s,
             mode_band: ModeBand { min_hz, max_hz },
         })
+    }
+
+    /// The `[signal]` of a population study (monte-carlo, pareto), if it has one: every sample is
+    /// then also simulated in time.
+    pub(crate) fn time_domain(&self, raw: &RawStudy, seed: u64) -> Result<Option<TimeDomainSetup>, StudyError> {
+        if raw.signal.is_none() {
+            if raw.simulation.is_some() {
+                return Err(self.error(
+                    &KeyPath::root().key("simulation"),
+                    "sets up simulations in time, so the study needs a [signal]",
+                ));
+            }
+            return Ok(None);
+        }
+        let (signal, _) = self.signal(raw, seed)?;
+        let settings = self.time_settings(raw, signal.periodic)?;
+        Ok(Some(TimeDomainSetup { signal, settings }))
     }
 
     fn foam_model(&self, name: Option<&str>, key: &KeyPath) -> Result<FoamModel, StudyError> {
@@ -416,7 +481,14 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
     let resolved = resolve_case(study, &case.case)?;
     let signal = &spec.signal;
     let rate = signal.sample_rate_hz;
-    let substeps = ((1.0 / rate) / spec.max_step_s).ceil().max(1.0) as usize;
+    let substeps = (TimeSettings {
+        foam_model: case.foam_model,
+        weighting: spec.weighting,
+        preroll_s: spec.preroll_s,
+        max_step_s: spec.max_step_s,
+        mode_band: spec.mode_band,
+    })
+    .substeps(rate);
     let transient = match (resolved.system.cushion(), &resolved.operating_point) {
         (Some(cushion), Some(op)) => {
             let foam = study.foam.as_ref().expect("checked at load: a cushion case has a foam");
