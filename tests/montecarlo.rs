@@ -4,7 +4,7 @@
 use polars::prelude::*;
 use seatopt::algo::stats::RELATIVE_ACCURACY;
 use seatopt::exec::{RunOptions, Silent, run_study};
-use seatopt::study::objectives::{OBJECTIVE_COLUMNS as OBJECTIVES, Objective, Objectives};
+use seatopt::study::objectives::{Objective, Objectives};
 use seatopt::study::population::OccupantSample;
 use seatopt::study::{Study, StudyKind};
 use std::path::{Path, PathBuf};
@@ -80,7 +80,22 @@ fn run_with_threads(text: &str, threads: usize) -> Tables {
         .count();
     let col = |n: &str| f64s(&samples, n);
     let (mass, load, factor) = (col("body_mass_kg"), col("seat_load_fraction"), col("frequency_factor"));
-    let objectives: Vec<Vec<f64>> = OBJECTIVES.iter().map(|o| col(o)).collect();
+    // These studies have no [signal]: the time-domain columns are not written (NaN here).
+    let objectives: Vec<Vec<f64>> = Objective::ALL
+        .iter()
+        .map(|o| {
+            if o.is_time_domain() {
+                assert!(
+                    samples.column(o.column()).is_err(),
+                    "{} written without a signal",
+                    o.column()
+                );
+                vec![f64::NAN; samples.height()]
+            } else {
+                col(o.column())
+            }
+        })
+        .collect();
     let branch: Vec<[Vec<f64>; 3]> = (1..=branches)
         .map(|b| {
             [
@@ -230,7 +245,7 @@ fn samples_parquet_is_identical_for_one_and_two_threads_and_statistics_match_it(
     assert!(designs.equals_missing(&frames[1].1));
 
     // Recompute every statistic of designs.parquet from samples.parquet.
-    for name in OBJECTIVES {
+    for name in Objective::measured(false).map(Objective::column) {
         let mut v: Vec<f64> = samples
             .column(name)
             .unwrap()
@@ -408,9 +423,8 @@ fn density_exponent_zero_makes_density_irrelevant() {
         .replace("density_exponent = 2.0", "density_exponent = 0.0");
     // Every statistic column of designs.parquet, per design.
     let stats_of = |designs: &DataFrame| -> Vec<Vec<u64>> {
-        let columns: Vec<Vec<f64>> = Objective::ALL
-            .iter()
-            .flat_map(|o| ["mean", "sd", "p5", "p50", "p95", "max"].map(|s| design_stat(designs, *o, s)))
+        let columns: Vec<Vec<f64>> = Objective::measured(false)
+            .flat_map(|o| ["mean", "sd", "p5", "p50", "p95", "max"].map(|s| design_stat(designs, o, s)))
             .collect();
         (0..designs.height())
             .map(|i| columns.iter().map(|c| c[i].to_bits()).collect())

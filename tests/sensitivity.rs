@@ -3,7 +3,7 @@
 
 use polars::prelude::*;
 use seatopt::exec::sensitivity::CHUNK_ROWS;
-use seatopt::study::objectives::{OBJECTIVE_COLUMNS as OBJECTIVES, Objective};
+use seatopt::study::objectives::Objective;
 use seatopt::study::sensitivity::{analyse, evaluate_rows};
 use seatopt::study::{Study, StudyKind};
 use std::path::PathBuf;
@@ -78,7 +78,8 @@ fn cli_writes_the_sobol_tables() {
     for c in ["input", "output", "s1", "s1_conf", "st", "st_conf"] {
         assert!(sobol.column(c).is_ok(), "sobol.parquet lacks {c}");
     }
-    assert_eq!(sobol.height(), 12 * OBJECTIVES.len());
+    // A sensitivity study has no [signal]: the time-domain objectives are not outputs.
+    assert_eq!(sobol.height(), 12 * Objective::measured(false).count());
     let spectrum = read("sobol_spectrum.parquet");
     assert_eq!(spectrum.height(), 12 * 256);
 }

@@ -425,7 +425,7 @@ fn pareto_minimises_a_time_domain_objective() {
     assert_exit(&run(&study, &out, QUIET), 0, "pareto on VDV");
     let front = frame(&out.join("front.parquet"));
     let v = front.column("seat_vdv_m_s1_75_p95").unwrap().f64().unwrap();
-    assert!(v.len() > 0 && (0..v.len()).all(|i| v.get(i).is_some_and(|x| x.is_finite() && x > 0.0)));
+    assert!(!v.is_empty() && (0..v.len()).all(|i| v.get(i).is_some_and(|x| x.is_finite() && x > 0.0)));
     let start = text.find("[signal]").unwrap();
     let end = text[start..].find("\n# ").map_or(text.len(), |e| start + e);
     let no_signal = text[..start].to_owned() + &text[end..];

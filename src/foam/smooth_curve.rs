@@ -27,6 +27,8 @@ pub struct SmoothCurve {
     strain: Vec<f64>,
     stress_pa: Vec<f64>,
     slope_pa: Vec<f64>,
+    /// 1/(εi+1 − εi) of each segment (the evaluation runs in every Newton step of a simulation).
+    inv_width: Vec<f64>,
 }
 
 impl SmoothCurve {
@@ -59,10 +61,12 @@ impl SmoothCurve {
                 secant[n - 3],
             );
         }
+        let inv_width = strain.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
         SmoothCurve {
             strain,
             stress_pa,
             slope_pa,
+            inv_width,
         }
     }
 
@@ -102,7 +106,8 @@ impl SmoothCurve {
             i
         };
         let h = self.strain[i + 1] - self.strain[i];
-        let t = (strain - self.strain[i]) / h;
+        let inv_h = self.inv_width[i];
+        let t = (strain - self.strain[i]) * inv_h;
         let (y0, y1) = (self.stress_pa[i], self.stress_pa[i + 1]);
         let (m0, m1) = (self.slope_pa[i] * h, self.slope_pa[i + 1] * h);
         // Cubic Hermite basis on t ∈ [0, 1].
@@ -114,7 +119,7 @@ impl SmoothCurve {
             + (3.0 * t2 - 4.0 * t + 1.0) * m0
             + (-6.0 * t2 + 6.0 * t) * y1
             + (3.0 * t2 - 2.0 * t) * m1)
-            / h;
+            * inv_h;
         (value, derivative)
     }
 }

@@ -64,6 +64,22 @@ fn population(study: &Study, setup: &PopulationSetup, s: &mut String) {
             e.floor_weighted_rms_m_per_s2()
         );
     }
+    if let Some(td) = &setup.time_domain {
+        let sig = &td.signal;
+        let _ = writeln!(
+            s,
+            "every sample simulated in time: signal {} ({:.1} s at {} Hz, {}), {} cushion, pre-roll {} s, {} \
+             substeps per sample, weighting {}",
+            sig.label,
+            sig.duration_s(),
+            sig.sample_rate_hz,
+            if sig.periodic { "periodic" } else { "a record" },
+            td.settings.foam_model.as_str(),
+            td.preroll_samples() as f64 / sig.sample_rate_hz,
+            td.settings.substeps(sig.sample_rate_hz),
+            td.settings.weighting
+        );
+    }
 }
 
 fn monte_carlo(study: &Study, spec: &MonteCarloSpec) -> String {

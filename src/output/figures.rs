@@ -1095,7 +1095,10 @@ fn simulate(
     let cols = [
         ("seat a_w (m/s²)", get("seat_weighted_rms_ms2")),
         ("SEAT", get("seat_value")),
-        ("frequency-domain SEAT", get("frequency_domain_seat_value")),
+        (
+            "frequency-domain SEAT (the spectrum alone)",
+            get("frequency_domain_seat_value"),
+        ),
         ("seat VDV (m/s^1.75)", get("seat_vdv_m_s1_75")),
         ("VDV-SEAT", get("vdv_seat_value")),
         ("seat MTVV (m/s²)", get("seat_mtvv_ms2")),

@@ -111,6 +111,9 @@ struct BranchState {
     /// κ = k + c·B and 1/(m·A + κ), fixed by the step (A = 4/Δt², B = 2/Δt).
     kappa: f64,
     inv_d: f64,
+    /// This step's predictors â and v̂ (set by the condensation, used by the update).
+    hat_a: f64,
+    hat_v: f64,
     u: f64,
     v: f64,
     a: f64,
@@ -133,6 +136,8 @@ pub struct Simulator {
     dt_s: f64,
     substeps: usize,
     m0: f64,
+    /// dR/du0 of the condensed step without the cushion: m0·A + Σ κ_p (1 − κ_p/D_p).
+    lin: f64,
     branches: Vec<BranchState>,
     /// Frame DOF (u0, v0, a0).
     u0: f64,
@@ -156,6 +161,11 @@ struct CushionState {
     in_contact: bool,
     /// The static curve's segment of the last evaluation (a search hint).
     segment: std::cell::Cell<usize>,
+    /// 1/h, S/h and, for the linear model, 1/(dR/du0) (fixed by the step: the time step is a
+    /// serial chain, so its divisions are taken out of it).
+    inv_h: f64,
+    s_over_h: f64,
+    inv_linear_slope: f64,
 }
 
 impl Simulator {
@@ -164,8 +174,20 @@ impl Simulator {
     pub fn new(body: &ParallelBody, cushion: Option<TransientCushion>, sample_rate_hz: f64, substeps: usize) -> Self {
         let substeps = substeps.max(1);
         let dt_s = 1.0 / (sample_rate_hz * substeps as f64);
+        let branch_slope: f64 = body
+            .branches()
+            .iter()
+            .map(|b| {
+                let (m, k, c) = (b.mass_kg(), b.stiffness_n_per_m(), b.damping_n_s_per_m());
+                let kappa = k + c * 2.0 / dt_s;
+                kappa * (1.0 - kappa / (m * 4.0 / (dt_s * dt_s) + kappa))
+            })
+            .sum();
+        let lin = body.frame_mass_kg() * 4.0 / (dt_s * dt_s) + branch_slope;
         let cushion = cushion.map(|spec| {
             let stepper = spec.series.stepper(dt_s);
+            let (inv_h, s_over_h) = (1.0 / spec.thickness_m, spec.contact_area_m2 / spec.thickness_m);
+            let inv_linear_slope = 1.0 / (lin + s_over_h * stepper.instant_stiffness_pa());
             let curve_at_rest = spec
                 .curve
                 .as_ref()
@@ -176,30 +198,38 @@ impl Simulator {
                 strain: 0.0,
                 in_contact: true,
                 segment: std::cell::Cell::new(usize::MAX),
+                inv_h,
+                s_over_h,
+                inv_linear_slope,
                 spec,
             }
         });
+        let branches: Vec<BranchState> = body
+            .branches()
+            .iter()
+            .map(|b| {
+                let (m, k, c) = (b.mass_kg(), b.stiffness_n_per_m(), b.damping_n_s_per_m());
+                let kappa = k + c * 2.0 / dt_s;
+                BranchState {
+                    m,
+                    c,
+                    kappa,
+                    inv_d: 1.0 / (m * 4.0 / (dt_s * dt_s) + kappa),
+                    hat_a: 0.0,
+                    hat_v: 0.0,
+                    u: 0.0,
+                    v: 0.0,
+                    a: 0.0,
+                }
+            })
+            .collect();
+        let m0 = body.frame_mass_kg();
         Simulator {
             dt_s,
             substeps,
-            m0: body.frame_mass_kg(),
-            branches: body
-                .branches()
-                .iter()
-                .map(|b| {
-                    let (m, k, c) = (b.mass_kg(), b.stiffness_n_per_m(), b.damping_n_s_per_m());
-                    let kappa = k + c * 2.0 / dt_s;
-                    BranchState {
-                        m,
-                        c,
-                        kappa,
-                        inv_d: 1.0 / (m * 4.0 / (dt_s * dt_s) + kappa),
-                        u: 0.0,
-                        v: 0.0,
-                        a: 0.0,
-                    }
-                })
-                .collect(),
+            m0,
+            lin,
+            branches,
             u0: 0.0,
             v0: 0.0,
             a0: 0.0,
@@ -265,27 +295,28 @@ impl Simulator {
         let hat_v0 = -big_b * self.u0 - self.v0;
         // Condense each branch onto u0: u_p = α_p u0 + β_p; its force on the frame is
         // f_p = κ_p (u_p − u0) + c_p (v̂_p − v̂0) = slope_p u0 + offset_p.
-        let (mut lin, mut constant) = (self.m0 * big_a, self.m0 * (hat_a0 + a_s));
-        for b in &self.branches {
-            let hat_a = -big_a * (b.u + dt * b.v) - b.a;
-            let hat_v = -big_b * b.u - b.v;
-            let alpha = b.kappa * b.inv_d;
-            let beta = (-b.m * (hat_a + a_s) - b.c * (hat_v - hat_v0)) * b.inv_d;
+        // The slope of R in u0 is fixed by the step: m0·A + Σ κ_p (1 − α_p), α_p = κ_p / D_p.
+        let lin = self.lin;
+        let mut constant = self.m0 * (hat_a0 + a_s);
+        for b in &mut self.branches {
+            b.hat_a = -big_a * (b.u + dt * b.v) - b.a;
+            b.hat_v = -big_b * b.u - b.v;
+            let beta = (-b.m * (b.hat_a + a_s) - b.c * (b.hat_v - hat_v0)) * b.inv_d;
             // R gets −f_p.
-            lin -= b.kappa * (alpha - 1.0);
-            constant -= b.kappa * beta + b.c * (hat_v - hat_v0);
+            constant -= b.kappa * beta + b.c * (b.hat_v - hat_v0);
         }
         // R(u0) = lin·u0 + constant − S (σ(ε) − σ0),  ε = −u0/h.
         let s = cushion.spec.contact_area_m2;
         let h = cushion.spec.thickness_m;
+        let (inv_h, s_over_h) = (cushion.inv_h, cushion.s_over_h);
         let k_inst = cushion.stepper.instant_stiffness_pa();
         let history = cushion.stepper.history_pa();
         let sigma0 = cushion.spec.seat_stress_pa;
         let u0 = match &cushion.spec.curve {
             None => {
                 // σ − σ0 = K_inst ε + history: linear in u0.
-                let u0 = -(constant - s * history) / (lin + s * k_inst / h);
-                cushion.in_contact = sigma0 + k_inst * (-u0 / h) + history >= 0.0;
+                let u0 = -(constant - s * history) * cushion.inv_linear_slope;
+                cushion.in_contact = sigma0 - k_inst * u0 * inv_h + history >= 0.0;
                 u0
             }
             Some(curve) => {
@@ -301,9 +332,13 @@ impl Simulator {
                     )
                 };
                 let residual = |u: f64| {
-                    let (sigma, d_sigma) = total(-u / h);
+                    let (sigma, d_sigma) = total(-u * inv_h);
                     if sigma > 0.0 {
-                        (lin * u + constant - s * (sigma - sigma0), lin + s * d_sigma / h, true)
+                        (
+                            lin * u + constant - s * (sigma - sigma0),
+                            lin + s_over_h * d_sigma,
+                            true,
+                        )
                     } else {
                         (lin * u + constant + s * sigma0, lin, false)
                     }
@@ -319,17 +354,15 @@ impl Simulator {
         };
         // Update every DOF from the condensed solution.
         for b in &mut self.branches {
-            let hat_a = -big_a * (b.u + dt * b.v) - b.a;
-            let hat_v = -big_b * b.u - b.v;
-            let u = (b.kappa * u0 - b.m * (hat_a + a_s) - b.c * (hat_v - hat_v0)) * b.inv_d;
-            b.a = big_a * u + hat_a;
-            b.v = big_b * u + hat_v;
+            let u = (b.kappa * u0 - b.m * (b.hat_a + a_s) - b.c * (b.hat_v - hat_v0)) * b.inv_d;
+            b.a = big_a * u + b.hat_a;
+            b.v = big_b * u + b.hat_v;
             b.u = u;
         }
         self.a0 = big_a * u0 + hat_a0;
         self.v0 = big_b * u0 + hat_v0;
         self.u0 = u0;
-        cushion.strain = -u0 / h;
+        cushion.strain = -u0 * inv_h;
         cushion.stepper.commit(cushion.strain);
     }
 }
@@ -353,13 +386,17 @@ fn solve_monotone(residual: impl Fn(f64) -> (f64, f64, bool), guess: f64, scale_
             lo = x;
         }
         let step = r / dr;
-        if step.abs() <= tolerance {
+        // One Newton correction below 1e-7 of the scale leaves an error of about (R''/2R')·step²,
+        // far below the tolerance here: R' holds m0·4/Δt², orders of magnitude above the
+        // cushion's curvature term (and a contact kink crossed by such a step moves the root by
+        // less than the step times the cushion's share of R', ~1e-3). So it is taken as is.
+        if step.abs() <= tolerance || (iterations == 1 && step.abs() <= 1e-7 * scale_m) {
             // Converged: the Newton step is below the tolerance (it may round to x itself, which
             // the bracket test below would take for a step outside the bracket).
             return (x - step, contact, iterations);
         }
         let mut next = x - step;
-        if !(next > lo && next < hi) || !next.is_finite() {
+        if !(next > lo && next < hi && next.is_finite()) {
             next = match (lo.is_finite(), hi.is_finite()) {
                 (true, true) => 0.5 * (lo + hi),
                 (true, false) => lo + scale_m.max((x - lo).abs() * 2.0),

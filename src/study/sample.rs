@@ -458,11 +458,11 @@ pub fn evaluate_occupant(
         obj.seat_weighted_rms_ms2 = seat;
         obj.seat_value = seat / ex.floor_weighted_rms_m_per_s2();
     }
-    if let (Some(td), Some(ts), Some(cushion)) = (&ctx.setup.time_domain, &mut scratch.time, system.cushion()) {
-        if let Err(why) = simulate_in_time(ctx, td, ts, system.body(), cushion, &cop, &mut obj) {
-            row.objectives = obj;
-            return fail(row, Status::Failed, format!("time domain: {why}"));
-        }
+    if let (Some(td), Some(ts), Some(cushion)) = (&ctx.setup.time_domain, &mut scratch.time, system.cushion())
+        && let Err(why) = simulate_in_time(ctx, td, ts, system.body(), cushion, &cop, &mut obj)
+    {
+        row.objectives = obj;
+        return fail(row, Status::Failed, format!("time domain: {why}"));
     }
     row.objectives = obj;
     let response_finite = [

@@ -185,7 +185,7 @@ impl Checker<'_> {
             (None | Some(AutoOr::Auto), true) => DEFAULT_PREROLL_S,
             (None | Some(AutoOr::Auto), false) => 0.0,
             (Some(AutoOr::Value(v)), true) => self.non_negative(&at.key("preroll_s"), v)?,
-            (Some(AutoOr::Value(v)), false) if v == 0.0 => 0.0,
+            (Some(AutoOr::Value(0.0)), false) => 0.0,
             (Some(AutoOr::Value(v)), false) => {
                 return Err(self.error(
                     &at.key("preroll_s"),

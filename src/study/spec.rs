@@ -520,7 +520,7 @@ pub struct RawSignal {
     pub peak_ms2: Option<f64>,
     pub pulse_s: Option<f64>,
     pub period_s: Option<f64>,
-    /// A spectrum the shocks are added to (the keys of [excitation]).
+    /// A spectrum the shocks are added to (the keys of `[excitation]`).
     pub base: Option<RawExcitation>,
 }
 
