@@ -300,41 +300,12 @@ fn next_fast_even_size(target: usize) -> usize {
 /// Errors: empty signal, non-finite sample (first bad index), sample rate not finite or < 160 Hz.
 pub fn weight(samples_m_s2: &[f64], sample_rate_hz: f64, weighting: Weighting) -> TimeResult<Vec<f64>> {
     check_samples(samples_m_s2)?;
-    check_weighting_rate(sample_rate_hz)?;
-    let n = samples_m_s2.len();
-    let padding = padding_samples(sample_rate_hz, weighting);
-    let padded = n.saturating_add(padding);
-    if padded > MAX_PADDED_SAMPLES {
-        return Err(TimeError::TooLong {
-            padded_samples: padded,
-            maximum: MAX_PADDED_SAMPLES,
-        });
-    }
-    let m = next_fast_even_size(padded);
-    let k_half = m / 2;
-
-    let mut planner = FftPlanner::<f64>::new();
-    let forward = planner.plan_fft_forward(k_half);
-    let inverse = planner.plan_fft_inverse(k_half);
-    let mut scratch =
-        vec![Complex64::new(0.0, 0.0); forward.get_inplace_scratch_len().max(inverse.get_inplace_scratch_len())];
-
-    // Pack x[2j] + i x[2j+1]; the zero padding is the tail of the buffer.
-    let mut z = vec![Complex64::new(0.0, 0.0); k_half];
-    for (j, pair) in samples_m_s2.chunks(2).enumerate() {
-        z[j] = Complex64::new(pair[0], pair.get(1).copied().unwrap_or(0.0));
-    }
-    forward.process_with_scratch(&mut z, &mut scratch);
-    filter_packed_spectrum(&mut z, m, |k| weighting.response(k as f64 * sample_rate_hz / m as f64));
-    inverse.process_with_scratch(&mut z, &mut scratch);
-
-    let scale = 1.0 / k_half as f64;
-    let mut out = Vec::with_capacity(n);
-    for c in z.iter().take(n.div_ceil(2)) {
-        out.push(c.re * scale);
-        out.push(c.im * scale);
-    }
-    out.truncate(n);
+    let mut out = Vec::with_capacity(samples_m_s2.len());
+    PreparedWeighting::new(samples_m_s2.len(), sample_rate_hz, weighting, false)?.apply(
+        samples_m_s2,
+        &mut Vec::new(),
+        &mut out,
+    )?;
     Ok(out)
 }
 
@@ -381,31 +352,18 @@ fn filter_packed_spectrum(z: &mut [Complex64], m: usize, response: impl Fn(usize
 /// Errors: as [`weight`].
 pub fn weight_periodic(samples_m_s2: &[f64], sample_rate_hz: f64, weighting: Weighting) -> TimeResult<Vec<f64>> {
     check_samples(samples_m_s2)?;
-    check_weighting_rate(sample_rate_hz)?;
-    let n = samples_m_s2.len();
-    let mut planner = FftPlanner::<f64>::new();
-    let forward: Arc<dyn Fft<f64>> = planner.plan_fft_forward(n);
-    let inverse: Arc<dyn Fft<f64>> = planner.plan_fft_inverse(n);
-    let mut buf: Vec<Complex64> = samples_m_s2.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-    forward.process(&mut buf);
-    buf[0] = Complex64::new(0.0, 0.0);
-    for k in 1..=n / 2 {
-        let h = weighting.response(k as f64 * sample_rate_hz / n as f64);
-        if 2 * k == n {
-            buf[k] *= h.re;
-        } else {
-            buf[k] *= h;
-            buf[n - k] *= h.conj();
-        }
-    }
-    inverse.process(&mut buf);
-    let scale = 1.0 / n as f64;
-    Ok(buf.iter().map(|c| c.re * scale).collect())
+    let mut out = Vec::with_capacity(samples_m_s2.len());
+    PreparedWeighting::new(samples_m_s2.len(), sample_rate_hz, weighting, true)?.apply(
+        samples_m_s2,
+        &mut Vec::new(),
+        &mut out,
+    )?;
+    Ok(out)
 }
 
 /// The weighting of many records of one length and rate, prepared once: FFT plans and the
-/// response at every bin (a population study weights every sample's seat acceleration). The
-/// results are those of [`weight_periodic`] (`periodic`) or [`weight`], bit for bit.
+/// response at every bin (a population study weights every sample's seat acceleration).
+/// [`weight`] and [`weight_periodic`] are this, prepared for one record.
 pub struct PreparedWeighting {
     n: usize,
     periodic: bool,
