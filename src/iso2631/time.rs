@@ -1203,37 +1203,4 @@ mod tests {
         let m = metrics(&[2.0], 1000.0).unwrap();
         assert!(m.weighted_rms_ms2 == 2.0 && m.crest_factor == 1.0);
     }
-
-    #[test]
-    #[ignore = "timing only: cargo test --release -- --ignored --nocapture"]
-    fn timing_weight_600k() {
-        let mut g = Gauss::new(5);
-        let x: Vec<f64> = (0..600_000).map(|_| g.next()).collect();
-        let _ = weight(&x, 1000.0, Weighting::Wk).unwrap();
-        let reps = 10;
-        let t0 = std::time::Instant::now();
-        for _ in 0..reps {
-            std::hint::black_box(weight(std::hint::black_box(&x), 1000.0, Weighting::Wk).unwrap());
-        }
-        let per = t0.elapsed().as_secs_f64() / reps as f64;
-        let t1 = std::time::Instant::now();
-        for _ in 0..reps {
-            std::hint::black_box(metrics(std::hint::black_box(&x), 1000.0).unwrap());
-        }
-        let per_m = t1.elapsed().as_secs_f64() / reps as f64;
-        let m = next_fast_even_size(600_000 + padding_samples(1000.0, Weighting::Wk));
-        let t2 = std::time::Instant::now();
-        let mut acc = Complex64::new(0.0, 0.0);
-        for k in 1..=m / 2 {
-            acc += Weighting::Wk.response(k as f64 * 1000.0 / m as f64);
-        }
-        std::hint::black_box(acc);
-        let per_h = t2.elapsed().as_secs_f64();
-        println!(
-            "weight 600k Wk @1kHz: {:.1} ms (M = {m}); of which H at M/2 bins ≈ {:.1} ms; metrics: {:.1} ms",
-            per * 1e3,
-            per_h * 1e3,
-            per_m * 1e3
-        );
-    }
 }
