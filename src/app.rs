@@ -72,9 +72,9 @@ fn print_report(report: &Report, quiet: bool, observer: &mut dyn Observer) {
         if report.outcome == exec::Outcome::Finished && report.seconds > 0.0 {
             if report.units_done > 0 {
                 println!(
-                    "done in {:.2} s ({:.0} {}/s on {} threads)",
+                    "done in {:.2} s ({} {}/s on {} threads)",
                     report.seconds,
-                    report.units_done as f64 / report.seconds,
+                    exec::progress::rounded_rate(report.units_done as f64 / report.seconds),
                     report.unit,
                     rayon::current_num_threads()
                 );

@@ -1,5 +1,7 @@
 //! CLI tests: the real `seatopt` binary on the shipped study files and on broken copies of them.
 
+mod common;
+
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -17,7 +19,7 @@ fn repo() -> PathBuf {
 }
 
 fn paper_text() -> String {
-    std::fs::read_to_string(repo().join("studies/paper.toml")).unwrap()
+    common::inlined_study("paper.toml")
 }
 
 fn read(path: &Path) -> DataFrame {
@@ -173,12 +175,21 @@ fn assert_refused(name: &str, text: &str, expect: &[&str]) {
 
 #[test]
 fn unknown_key_is_refused() {
-    let t = paper_text().replace("plate_mass_kg = 8.1", "plate_mass_kg = 8.1\nplate_mass_lb = 17.9");
-    assert_refused(
-        "unknown_key",
-        &t,
-        &["unknown field `plate_mass_lb`", "seat.plate_mass_lb", ":130"],
-    );
+    // Both as one file and as shipped (foam and occupant from the library): the study is then
+    // read merged with its includes, and the error still points at the study's own line.
+    for t in [paper_text(), common::shipped_study("paper.toml")] {
+        let t = t.replace("plate_mass_kg = 8.1", "plate_mass_kg = 8.1\nplate_mass_lb = 17.9");
+        let line = t.lines().position(|l| l == "plate_mass_lb = 17.9").unwrap() + 1;
+        assert_refused(
+            "unknown_key",
+            &t,
+            &[
+                "unknown field `plate_mass_lb`",
+                "seat.plate_mass_lb",
+                &format!("unknown_key.toml:{line}:"),
+            ],
+        );
+    }
 }
 
 #[test]

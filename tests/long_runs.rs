@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_no_truncated_parquet, bin, delays, frame, root};
+use common::{assert_no_truncated_parquet, bin, delays, frame, shipped_study};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -12,8 +12,7 @@ use std::time::{Duration, Instant};
 
 /// studies/population.toml with `size` occupants in blocks of `block`.
 fn population(size: u64, block: u64) -> String {
-    std::fs::read_to_string(root().join("studies/population.toml"))
-        .unwrap()
+    shipped_study("population.toml")
         .replace("size = 2000", &format!("size = {size}"))
         .replace(
             "[constraints]",
@@ -117,8 +116,7 @@ fn monte_carlo_killed_and_resumed_equals_an_uninterrupted_run() {
 fn pareto_killed_and_resumed_equals_an_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let study = dir.path().join("pareto.toml");
-    let text = std::fs::read_to_string(root().join("studies/pareto.toml"))
-        .unwrap()
+    let text = shipped_study("pareto.toml")
         .replace("size = 200", "size = 40")
         .replace("population = 40", "population = 12")
         .replace("generations = 25", "generations = 12");
@@ -184,8 +182,7 @@ fn ctrl_c_stops_at_a_checkpoint_and_resume_finishes_identically() {
 fn four_shards_in_four_processes_merge_into_the_single_process_result() {
     let dir = tempfile::tempdir().unwrap();
     let study = dir.path().join("doe.toml");
-    let text = std::fs::read_to_string(root().join("studies/doe.toml"))
-        .unwrap()
+    let text = shipped_study("doe.toml")
         .replace("size = 300", "size = 90")
         .replace("[constraints]", "[monte_carlo]\nblock_size = 32\n\n[constraints]");
     std::fs::write(&study, text).unwrap();
@@ -244,8 +241,7 @@ fn four_shards_in_four_processes_merge_into_the_single_process_result() {
 
 fn small_sensitivity(dir: &Path) -> PathBuf {
     let study = dir.join("sensitivity.toml");
-    let text = std::fs::read_to_string(root().join("studies/sensitivity.toml"))
-        .unwrap()
+    let text = shipped_study("sensitivity.toml")
         .replace("base_samples = 1024", "base_samples = 512")
         .replace("bootstrap = 200", "bootstrap = 40");
     std::fs::write(&study, text).unwrap();

@@ -1,6 +1,8 @@
 //! Monte-carlo studies: reproducibility (threads, seeds), statistics against a recomputation from
 //! samples.parquet, and agreement of single samples with evaluate runs.
 
+mod common;
+
 use polars::prelude::*;
 use seatopt::algo::stats::RELATIVE_ACCURACY;
 use seatopt::exec::{RunOptions, Silent, run_study};
@@ -15,7 +17,7 @@ fn root() -> PathBuf {
 }
 
 fn read(name: &str) -> String {
-    std::fs::read_to_string(root().join("studies").join(name)).unwrap()
+    common::inlined_study(name)
 }
 
 /// studies/population.toml cut to `size` occupants in blocks of 64 (several blocks, several threads).

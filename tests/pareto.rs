@@ -2,18 +2,15 @@
 //! the path users run); a checkpoint of another study version is refused; the archive's
 //! hypervolume never falls.
 
-use polars::prelude::*;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use polars::prelude::*;
+use std::path::Path;
+use std::process::Command;
 
 /// studies/pareto.toml made small: 24 occupants, 8 candidates per generation, 5 generations.
 fn small_text() -> String {
-    std::fs::read_to_string(root().join("studies/pareto.toml"))
-        .unwrap()
+    common::shipped_study("pareto.toml")
         .replace("size = 200", "size = 24")
         .replace("population = 40", "population = 8")
         .replace("generations = 25", "generations = 5")

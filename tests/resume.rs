@@ -37,10 +37,23 @@ const BRANCH2_FRACTION: &str =
 const BRANCH2_FRACTION_OVERFLOWING: &str =
     "mass_fraction = { distribution = \"normal\", mean = 0.20, sd = 0.06, min = 0.12, max = 0.40 }";
 
-/// A study's population with branch 2's mass fraction widened ([`BRANCH2_FRACTION_OVERFLOWING`]).
+/// A study's population with branch 2's mass fraction widened ([`BRANCH2_FRACTION_OVERFLOWING`]):
+/// the library's branches, widened, appended to the study (an array beside `from` replaces the
+/// library's whole array).
 fn overflowing(text: String) -> String {
-    assert!(text.contains(BRANCH2_FRACTION), "the shipped population changed");
-    text.replace(BRANCH2_FRACTION, BRANCH2_FRACTION_OVERFLOWING)
+    let library = ["adults.toml", "adults_independent.toml"]
+        .into_iter()
+        .find(|f| text.contains(&format!("/populations/{f}\"")))
+        .expect("a study with a shipped population");
+    let population = std::fs::read_to_string(root().join("studies/populations").join(library)).unwrap();
+    let start = population.find("[[population.branch]]").expect("branches");
+    let end = population.find("[population.correlation]").unwrap_or(population.len());
+    let branches = &population[start..end];
+    assert!(branches.contains(BRANCH2_FRACTION), "the shipped population changed");
+    format!(
+        "{text}\n# The library's branches, branch 2 widened (they replace the library's array):\n{}",
+        branches.replace(BRANCH2_FRACTION, BRANCH2_FRACTION_OVERFLOWING)
+    )
 }
 
 /// studies/doe.toml with `size` occupants in blocks of `block`, over all 27 designs (3 × 3 × 3).
@@ -110,6 +123,25 @@ fn straight(study: &Path, out: &Path) -> Duration {
     let o = run(study, out, QUIET);
     assert_exit(&o, 0, "uninterrupted run");
     t0.elapsed()
+}
+
+/// studies/sensitivity.toml sized for this host: base samples doubled from `base` until the
+/// uninterrupted run (written to `reference`) takes at least `at_least`, so that interruptions land
+/// while it evaluates rows (a signal during the indices that follow them no longer stops it)
+/// whatever the host's speed; at most 8 × `base`. Returns the study and that run's time.
+fn sensitivity_taking(dir: &Path, base: u64, at_least: Duration, reference: &Path) -> (PathBuf, Duration) {
+    let mut n = base;
+    loop {
+        let study = write_study(dir, "sensitivity.toml", &sensitivity(n));
+        if reference.exists() {
+            std::fs::remove_dir_all(reference).unwrap();
+        }
+        let t = straight(&study, reference);
+        if t >= at_least || n >= 8 * base {
+            return (study, t);
+        }
+        n *= 2;
+    }
 }
 
 /// Ctrl-C a run `pause` after its start, then `--resume` and Ctrl-C it again `pause` after that
@@ -450,9 +482,8 @@ fn doe_killed_at_random_points_resumes_to_the_same_bytes() {
 #[test]
 fn sensitivity_ctrl_c_then_resume_gives_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let study = write_study(dir.path(), "sensitivity.toml", &sensitivity(512));
     let reference = dir.path().join("straight");
-    let t = straight(&study, &reference);
+    let (study, t) = sensitivity_taking(dir.path(), 512, Duration::from_millis(1500), &reference);
     let out = dir.path().join("out");
     let interrupted = ctrl_c_chain(&study, &out, t.mul_f64(0.2), 12, &["--resume"], "sobol.parquet");
     assert!(
@@ -468,11 +499,10 @@ fn sensitivity_ctrl_c_then_resume_gives_the_same_bytes() {
 #[test]
 fn sensitivity_killed_at_random_points_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    // Long enough (about 3 s here) that kills land after the first checkpoint, which comes at most
+    // Long enough (3 s or more) that kills land after the first checkpoint, which comes at most
     // once a second.
-    let study = write_study(dir.path(), "sensitivity.toml", &sensitivity(2048));
     let reference = dir.path().join("straight");
-    let t = straight(&study, &reference);
+    let (study, t) = sensitivity_taking(dir.path(), 2048, Duration::from_secs(3), &reference);
     let out = dir.path().join("killed");
     let span = t.as_millis() as u64;
     // The first run starts fresh (no --resume), so that this test is about kill -9 alone; it is

@@ -1,6 +1,8 @@
 //! Sensitivity studies: structural zeros (an input an output cannot depend on gets ST = 0 exactly),
 //! the Parquet tables and their columns.
 
+mod common;
+
 use polars::prelude::*;
 use seatopt::exec::sensitivity::CHUNK_ROWS;
 use seatopt::study::objectives::Objective;
@@ -9,8 +11,7 @@ use seatopt::study::{Study, StudyKind};
 use std::path::PathBuf;
 
 fn small_text() -> String {
-    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("studies/sensitivity.toml"))
-        .unwrap()
+    common::shipped_study("sensitivity.toml")
         .replace("base_samples = 1024", "base_samples = 128")
         .replace("bootstrap = 200", "bootstrap = 50")
 }

@@ -21,6 +21,7 @@
 //! point and any sharding.
 
 use super::checkpoint::{self, Envelope};
+use super::progress::thousands;
 use super::{ExecError, Observer, Outcome, Report, Shard, interrupt};
 use crate::study::Study;
 use serde::Serialize;
@@ -107,6 +108,11 @@ pub trait Job: Sync {
         stream: Option<Self::Stream>,
         units: Range<u64>,
     ) -> Result<Finished, ExecError>;
+    /// A line for the person waiting while [`Job::finish`] works after the last unit, when that
+    /// takes long enough to look like a hang (the bar has gone by then).
+    fn finishing_note(&self, _units: &Range<u64>) -> Option<String> {
+        None
+    }
     /// Remove what only a resume would need, once the checkpoint is gone (a kill before that
     /// still finds what the checkpoint names).
     fn clean_up(&self) {}
@@ -200,8 +206,8 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
             run.observer.notice(&format!(
                 "resuming from {}: {} of {} {} done",
                 checkpoint_path.display(),
-                weight_of(range.start..e.next_unit),
-                total_weight,
+                thousands(weight_of(range.start..e.next_unit)),
+                thousands(total_weight),
                 job.unit_label()
             ));
             (e.state, e.next_unit)
@@ -329,8 +335,8 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         let text = if next_unit > first_unit_here || is_resumed {
             format!(
                 "interrupted: {} of {} {} done and checkpointed in {}; continue with --resume",
-                weight_of(range.start..next_unit),
-                total_weight,
+                thousands(weight_of(range.start..next_unit)),
+                thousands(total_weight),
                 job.unit_label(),
                 checkpoint_path.display()
             )
@@ -345,6 +351,9 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         return Ok(report);
     }
     observer.finish(true);
+    if let Some(note) = job.finishing_note(&range) {
+        observer.status(&note);
+    }
     let finished = job.finish(state, stream, range.clone())?;
     let _ = std::fs::remove_file(&checkpoint_path);
     job.clean_up();

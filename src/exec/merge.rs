@@ -76,7 +76,7 @@ fn complete_parts(folder: &Path, ext: &str) -> Result<Vec<PathBuf>, ExecError> {
 fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
     let parts = complete_parts(&dir.join("samples"), ".parquet")?;
     // The study travels in every part's metadata; all parts must agree.
-    let mut study_text: Option<(String, String, String)> = None;
+    let mut study_text: Option<(String, String, String, Option<String>)> = None;
     for p in &parts {
         let metadata = output::parquet::key_value_metadata(p)?;
         let get = |k: &str| metadata.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
@@ -85,13 +85,14 @@ fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
         };
         let path = get("seatopt.study_path").unwrap_or_else(|| "study.toml".to_owned());
         match &study_text {
-            None => study_text = Some((sha, text, path)),
-            Some((s, _, _)) if *s != sha => return Err(refuse(p, "written for another study (SHA-256 differs)")),
+            None => study_text = Some((sha, text, path, get("seatopt.study_includes"))),
+            Some((s, _, _, _)) if *s != sha => return Err(refuse(p, "written for another study (SHA-256 differs)")),
             Some(_) => {}
         }
     }
-    let (_, text, path) = study_text.expect("at least one part");
-    let study = Study::from_toml(Path::new(&path), &text)?;
+    let (_, text, path, includes) = study_text.expect("at least one part");
+    let includes = crate::study::include::from_metadata(includes.as_deref()).map_err(|e| refuse(&parts[0], e))?;
+    let study = Study::from_stored(Path::new(&path), &text, &includes)?;
     let StudyKind::MonteCarlo(spec) = &study.kind else {
         return Err(refuse(
             &parts[0],
@@ -124,7 +125,7 @@ fn merge_sensitivity(dir: &Path) -> Result<Finished, ExecError> {
         ));
     }
     let first = &metas[0].0;
-    let study = Study::from_toml(Path::new(&first.study_path), &first.study_toml)?;
+    let study = Study::from_stored(Path::new(&first.study_path), &first.study_toml, &first.includes)?;
     let StudyKind::Sensitivity(spec) = &study.kind else {
         return Err(refuse(
             &metas[0].1,

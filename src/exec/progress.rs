@@ -11,8 +11,11 @@ pub trait Observer {
     fn advance(&mut self, n: u64);
     /// The loop ended, `completed` or stopped early.
     fn finish(&mut self, completed: bool);
-    /// A line for the person running it.
+    /// A line for the person running it (warnings, interruptions, resumes: shown even when
+    /// quiet).
     fn notice(&mut self, text: &str);
+    /// A line about what the run is doing, for someone watching (not shown when quiet).
+    fn status(&mut self, _text: &str) {}
 }
 
 /// Hears nothing (library callers that want only the report).
@@ -31,6 +34,7 @@ impl Observer for Silent {
 pub struct TerminalProgress {
     bar: indicatif::ProgressBar,
     show_bar: bool,
+    quiet: bool,
 }
 
 impl TerminalProgress {
@@ -38,6 +42,7 @@ impl TerminalProgress {
         TerminalProgress {
             bar: indicatif::ProgressBar::hidden(),
             show_bar: !quiet && std::io::stderr().is_terminal(),
+            quiet,
         }
     }
 }
@@ -48,12 +53,39 @@ impl Observer for TerminalProgress {
             return;
         }
         let bar = indicatif::ProgressBar::new(total);
+        // Rate and ETA from the work of this process only: after a resume the units done before
+        // are on the bar but took no time here.
+        let since_start = move |state: &indicatif::ProgressState| {
+            let work = state.pos().saturating_sub(done);
+            let seconds = state.elapsed().as_secs_f64();
+            (work > 0 && seconds > 0.0).then(|| work as f64 / seconds)
+        };
         let template = format!(
-            "{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{human_pos}}/{{human_len}} {unit}  {{per_sec}}  ETA {{eta}}"
+            "{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{human_pos}}/{{human_len}} {unit}  {{rate}}  ETA {{left}}"
         );
-        bar.set_style(indicatif::ProgressStyle::with_template(&template).expect("a valid template"));
+        let style = indicatif::ProgressStyle::with_template(&template)
+            .expect("a valid template")
+            .with_key(
+                "rate",
+                move |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let _ = match since_start(state) {
+                        Some(rate) => write!(w, "{}/s", rounded_rate(rate)),
+                        None => write!(w, "–/s"),
+                    };
+                },
+            )
+            .with_key(
+                "left",
+                move |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let left = state.len().unwrap_or(0).saturating_sub(state.pos());
+                    let _ = match since_start(state) {
+                        Some(rate) => write!(w, "{}", clock(left as f64 / rate)),
+                        None => write!(w, "–"),
+                    };
+                },
+            );
+        bar.set_style(style);
         bar.set_position(done);
-        bar.reset_eta();
         self.bar = bar;
     }
 
@@ -61,15 +93,82 @@ impl Observer for TerminalProgress {
         self.bar.inc(n);
     }
 
-    fn finish(&mut self, completed: bool) {
-        if completed {
-            self.bar.finish_and_clear();
-        } else {
-            self.bar.abandon();
-        }
+    fn finish(&mut self, _completed: bool) {
+        // Cleared either way, so that what follows (the interruption notice, the summary) starts
+        // on a line of its own; the notice says how far the run got.
+        self.bar.finish_and_clear();
     }
 
     fn notice(&mut self, text: &str) {
         self.bar.suspend(|| eprintln!("{text}"));
+    }
+
+    fn status(&mut self, text: &str) {
+        if !self.quiet {
+            self.notice(text);
+        }
+    }
+}
+
+/// A rate for people: whole units with thousands separators from 10/s up (`184,160`), two
+/// significant digits below (`2.4`, `0.37`).
+pub fn rounded_rate(rate: f64) -> String {
+    if !rate.is_finite() || rate < 0.0 {
+        return "–".to_owned();
+    }
+    if rate >= 10.0 {
+        with_separators(&format!("{rate:.0}"))
+    } else if rate >= 1.0 {
+        format!("{rate:.1}")
+    } else {
+        format!("{rate:.2}")
+    }
+}
+
+/// A count with thousands separators: `1,622,016`.
+pub fn thousands(n: u64) -> String {
+    with_separators(&n.to_string())
+}
+
+fn with_separators(digits: &str) -> String {
+    let mut out = String::with_capacity(digits.len() + digits.len() / 3);
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Seconds as `42s`, `3m 05s` or `2h 07m`.
+fn clock(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s}s"),
+        60..3600 => format!("{}m {:02}s", s / 60, s % 60),
+        _ => format!("{}h {:02}m", s / 3600, (s % 3600) / 60),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rates_are_rounded_for_people() {
+        assert_eq!(rounded_rate(184_160.011_1), "184,160");
+        assert_eq!(rounded_rate(9_411_216_811.576_2), "9,411,216,812");
+        assert_eq!(rounded_rate(999.6), "1,000");
+        assert_eq!(rounded_rate(12.4), "12");
+        assert_eq!(rounded_rate(2.44), "2.4");
+        assert_eq!(rounded_rate(0.374), "0.37");
+        assert_eq!(rounded_rate(f64::NAN), "–");
+        assert_eq!(thousands(1_622_016), "1,622,016");
+        assert_eq!(thousands(999), "999");
+        assert_eq!(thousands(0), "0");
+        assert_eq!(clock(0.4), "0s");
+        assert_eq!(clock(185.0), "3m 05s");
+        assert_eq!(clock(7620.0), "2h 07m");
     }
 }

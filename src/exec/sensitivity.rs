@@ -32,6 +32,9 @@ pub struct ShardRecord {
     pub study_sha256: String,
     pub study_path: String,
     pub study_toml: String,
+    /// The files the study included (absent in records written before includes existed).
+    #[serde(default)]
+    pub includes: Vec<crate::study::include::IncludedSource>,
     pub shard: (u64, u64),
     pub first_chunk: u64,
     pub end_chunk: u64,
@@ -193,6 +196,7 @@ impl Job for SensitivityJob<'_> {
                     study_sha256: self.study.source.sha256.clone(),
                     study_path: self.study.source.path.display().to_string(),
                     study_toml: self.study.source.text.clone(),
+                    includes: self.study.source.includes.clone(),
                     shard: (s.index, s.count),
                     first_chunk: units.start,
                     end_chunk: units.end,
@@ -219,6 +223,18 @@ impl Job for SensitivityJob<'_> {
             }
         }
         Ok(finished)
+    }
+
+    fn finishing_note(&self, _units: &Range<u64>) -> Option<String> {
+        // A shard only stores its rows; the indices come at `merge`.
+        self.shard.is_none().then(|| {
+            format!(
+                "rows done; Sobol' indices of {} inputs with {} bootstrap resamples for the {:.0} % intervals ...",
+                self.spec.inputs.len(),
+                self.spec.bootstrap,
+                100.0 * self.spec.confidence
+            )
+        })
     }
 
     fn clean_up(&self) {

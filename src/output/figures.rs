@@ -128,7 +128,9 @@ pub fn study_of(dir: &Path) -> Result<Study, OutputError> {
     };
     let text = get("seatopt.study_toml").ok_or_else(|| err(&first, "no seatopt study metadata"))?;
     let path = get("seatopt.study_path").unwrap_or_else(|| "study.toml".to_owned());
-    Study::from_toml(Path::new(&path), &text).map_err(|e| err(&first, e))
+    let includes =
+        crate::study::include::from_metadata(get("seatopt.study_includes").as_deref()).map_err(|e| err(&first, e))?;
+    Study::from_stored(Path::new(&path), &text, &includes).map_err(|e| err(&first, e))
 }
 
 fn fmt(v: f64) -> String {
@@ -153,33 +155,37 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
         .unwrap_or_default();
-    report.key_values(
-        "Provenance",
-        &[
-            ("study", study.name.clone()),
-            ("kind", study.kind.as_str().to_owned()),
-            ("study file", study.source.path.display().to_string()),
-            ("study SHA-256", study.source.sha256.clone()),
-            ("seatopt version", env!("CARGO_PKG_VERSION").to_owned()),
-            ("seed", study.seed.to_string()),
-            (
-                "finished",
-                if run.finished_utc.is_empty() {
-                    "–".to_owned()
-                } else {
-                    run.finished_utc.clone()
-                },
-            ),
-            (
-                "run time",
-                if run.run_seconds > 0.0 {
-                    format!("{:.2} s on {} threads", run.run_seconds, run.threads)
-                } else {
-                    "–".to_owned()
-                },
-            ),
-        ],
-    );
+    let mut provenance = vec![
+        ("study", study.name.clone()),
+        ("kind", study.kind.as_str().to_owned()),
+        ("study file", study.source.path.display().to_string()),
+        ("study SHA-256", study.source.sha256.clone()),
+        ("seatopt version", env!("CARGO_PKG_VERSION").to_owned()),
+        ("seed", study.seed.to_string()),
+        (
+            "finished",
+            if run.finished_utc.is_empty() {
+                "–".to_owned()
+            } else {
+                run.finished_utc.clone()
+            },
+        ),
+        (
+            "run time",
+            if run.run_seconds > 0.0 {
+                format!("{:.2} s on {} threads", run.run_seconds, run.threads)
+            } else {
+                "–".to_owned()
+            },
+        ),
+    ];
+    for inc in &study.source.includes {
+        provenance.push((
+            "included file",
+            format!("[{}] from {} (SHA-256 {})", inc.section, inc.from, &inc.sha256[..12]),
+        ));
+    }
+    report.key_values("Provenance", &provenance);
     let mut figures: Vec<(String, Vec<PathBuf>)> = Vec::new();
     let plot_err = |e: plot::PlotError| err(&fig, e);
     match &study.kind {
@@ -206,6 +212,17 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
             .map(|(i, l)| vec![(i + 1).to_string(), l.to_owned()])
             .collect::<Vec<_>>(),
     );
+    for inc in &study.source.includes {
+        report.table(
+            &format!("Included file {} ([{}])", inc.from, inc.section),
+            &["line", "text"],
+            &inc.text
+                .lines()
+                .enumerate()
+                .map(|(i, l)| vec![(i + 1).to_string(), l.to_owned()])
+                .collect::<Vec<_>>(),
+        );
+    }
     let files = report.write(dir, Path::new("figures")).map_err(|e| err(dir, e))?;
     written.push(files.html);
     written.push(files.markdown);

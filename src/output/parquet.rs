@@ -51,7 +51,8 @@ pub const ROW_GROUP_ROWS: usize = 512 * 512;
 /// numeric column, estimating its cardinality, which for sampled values (all distinct) is work
 /// thrown away; other columns keep polars' encodings (dictionaries for strings and integers).
 /// The Arrow schema is stored in the key-value metadata, as polars does, so readers get the same
-/// column types.
+/// column types; it is [`arrow_schema_key`]'s, with plain UTF-8 string columns and `metadata` as
+/// the schema's own metadata.
 ///
 /// With `raw_varying_floats`, a floating-point column chunk whose values are not all equal is
 /// stored uncompressed (the codec is chosen per column chunk). On sampled values zstd saves about
@@ -77,7 +78,7 @@ pub fn encode_parquet_with_footer(
 ) -> PolarsResult<(Vec<u8>, ThriftFileMetadata)> {
     use polars_parquet::write::{
         DynIter, DynStreamingIterator, Encoding, FileWriter, KeyValue, StatisticsOptions, Version, WriteOptions,
-        array_to_columns, get_dtype_encoding, schema_to_metadata_key, to_parquet_schema,
+        array_to_columns, get_dtype_encoding, to_parquet_schema,
     };
     let schema = df.schema().to_arrow(CompatLevel::newest());
     let parquet_schema = to_parquet_schema(&schema)?;
@@ -121,7 +122,7 @@ pub fn encode_parquet_with_footer(
         }
         groups.push((batch.len() as u64, columns));
     }
-    let mut key_value = vec![schema_to_metadata_key(&schema)];
+    let mut key_value = vec![arrow_schema_key(&schema, metadata)];
     key_value.extend(metadata.iter().map(|(k, v)| KeyValue {
         key: k.clone(),
         value: Some(v.clone()),
@@ -143,6 +144,60 @@ pub fn encode_parquet_with_footer(
     writer.end(Some(key_value))?;
     let footer = writer.into_inner_and_metadata().1;
     Ok((bytes, footer))
+}
+
+/// The `ARROW:schema` key-value entry: the Arrow IPC schema message, behind the legacy
+/// continuation marker and its length, in base64 (the layout Arrow's Parquet readers expect).
+///
+/// Two things differ from the schema of the frame's arrays:
+/// - string and binary columns are declared `string` / `binary` rather than polars'
+///   `string_view` / `binary_view`. The Parquet pages are the same (BYTE_ARRAY, UTF-8); only the
+///   type readers build differs, and pyarrow's compute kernels, pandas' pyarrow backend and
+///   dataset filters have no kernels for the view types;
+/// - `metadata` is also the schema's custom metadata, so `pyarrow.parquet.read_table(f).schema.metadata`
+///   shows the study beside the file's key-value metadata.
+pub fn arrow_schema_key(
+    schema: &polars_arrow::datatypes::ArrowSchema,
+    metadata: &[(String, String)],
+) -> polars_parquet::write::KeyValue {
+    use base64::Engine as _;
+    use polars_arrow::datatypes::{ArrowSchema, Field, Metadata};
+    use polars_arrow::io::ipc::write::{default_ipc_fields, schema_to_bytes};
+    fn plain(dtype: ArrowDataType) -> ArrowDataType {
+        match dtype {
+            ArrowDataType::Utf8View => ArrowDataType::Utf8,
+            ArrowDataType::BinaryView => ArrowDataType::Binary,
+            ArrowDataType::LargeList(f) => ArrowDataType::LargeList(Box::new(plain_field(*f))),
+            ArrowDataType::List(f) => ArrowDataType::List(Box::new(plain_field(*f))),
+            ArrowDataType::FixedSizeList(f, n) => ArrowDataType::FixedSizeList(Box::new(plain_field(*f)), n),
+            ArrowDataType::Struct(fields) => ArrowDataType::Struct(fields.into_iter().map(plain_field).collect()),
+            other => other,
+        }
+    }
+    fn plain_field(field: Field) -> Field {
+        Field {
+            dtype: plain(field.dtype),
+            ..field
+        }
+    }
+    let schema: ArrowSchema = schema
+        .iter_values()
+        .map(|f| plain_field(f.clone()))
+        .map(|f| (f.name.clone(), f))
+        .collect();
+    let custom: Metadata = metadata
+        .iter()
+        .map(|(k, v)| (k.as_str().into(), v.as_str().into()))
+        .collect();
+    let message = schema_to_bytes(&schema, &default_ipc_fields(schema.iter_values()), Some(&custom));
+    let mut framed = Vec::with_capacity(message.len() + 8);
+    framed.extend_from_slice(&[0xff; 4]);
+    framed.extend_from_slice(&(message.len() as u32).to_le_bytes());
+    framed.extend_from_slice(&message);
+    polars_parquet::write::KeyValue {
+        key: "ARROW:schema".to_string(),
+        value: Some(base64::engine::general_purpose::STANDARD.encode(&framed)),
+    }
 }
 
 /// A Float64 array whose values (nulls aside) are not all bitwise equal.
@@ -274,6 +329,39 @@ pub fn key_value_metadata(path: &Path) -> Result<Vec<(String, String)>, OutputEr
         .unwrap_or_default())
 }
 
+/// The Arrow schema a Parquet file stores under `ARROW:schema`: the column types Arrow readers
+/// build, and the schema's own metadata.
+#[derive(Debug, Clone)]
+pub struct StoredArrowSchema {
+    pub schema: polars_arrow::datatypes::ArrowSchema,
+    pub metadata: std::collections::BTreeMap<String, String>,
+}
+
+/// The file's [`StoredArrowSchema`]; `None` when it stores none.
+pub fn stored_arrow_schema(path: &Path) -> Result<Option<StoredArrowSchema>, OutputError> {
+    use base64::Engine as _;
+    let Some((_, encoded)) = key_value_metadata(path)?.into_iter().find(|(k, _)| k == "ARROW:schema") else {
+        return Ok(None);
+    };
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(encoded)
+        .map_err(|e| OutputError::io(path, format!("ARROW:schema is not base64: {e}")))?;
+    // The legacy framing: continuation marker and length before the IPC message.
+    let message = match bytes.as_slice() {
+        [0xff, 0xff, 0xff, 0xff, _, _, _, _, rest @ ..] => rest,
+        [_, _, _, _, rest @ ..] => rest,
+        _ => return Err(OutputError::io(path, "ARROW:schema is truncated")),
+    };
+    let (schema, _, custom) = polars_arrow::io::ipc::read::deserialize_schema(message)
+        .map_err(|e| OutputError::io(path, format!("ARROW:schema: {e}")))?;
+    let metadata = custom
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    Ok(Some(StoredArrowSchema { schema, metadata }))
+}
+
 /// The SHA-256 of the study a seatopt Parquet file was written for (`None`: no such file, or not
 /// one of seatopt's).
 pub fn study_sha256_of(path: &Path) -> Option<String> {
@@ -378,6 +466,13 @@ mod tests {
             .finish()
             .unwrap();
         assert!(back.equals(&df));
+        assert_eq!(back.column("b").unwrap().dtype(), &DataType::String);
+        // Arrow readers get a plain `string` column and the metadata in the schema too.
+        let stored = stored_arrow_schema(&path).unwrap().expect("an ARROW:schema entry");
+        let types: Vec<_> = stored.schema.iter_values().map(|f| f.dtype.clone()).collect();
+        assert_eq!(types, [ArrowDataType::Float64, ArrowDataType::Utf8]);
+        assert_eq!(stored.metadata.get("k").map(String::as_str), Some("v"));
+        assert!(key_value_metadata(&path).unwrap().contains(&("k".into(), "v".into())));
         let names: Vec<_> = std::fs::read_dir(path.parent().unwrap())
             .unwrap()
             .map(|e| e.unwrap().file_name())

@@ -208,7 +208,12 @@ mod tests {
         );
         // Keep only the study-wide [seat] case: drop the explicit cases.
         let text = text.split("[[case]]").next().unwrap().to_owned();
-        Study::from_toml(Path::new("paper-auto.toml"), &text).unwrap()
+        // Beside the shipped study, so that its `from` keys find the library.
+        Study::from_toml(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/paper-auto.toml"),
+            &text,
+        )
+        .unwrap()
     }
 
     #[test]

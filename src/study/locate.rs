@@ -63,6 +63,12 @@ pub fn key_at(text: &str, offset: usize) -> Option<String> {
     find_in_table(doc.get_ref(), offset, &KeyPath::root()).map(|p| p.to_string())
 }
 
+/// The key path of the innermost key or value whose span holds byte `offset`.
+pub fn key_path_at(text: &str, offset: usize) -> Option<KeyPath> {
+    let doc = DeTable::parse(text).ok()?;
+    find_in_table(doc.get_ref(), offset, &KeyPath::root())
+}
+
 fn holds(span: std::ops::Range<usize>, offset: usize) -> bool {
     span.start <= offset && offset < span.end.max(span.start + 1)
 }

@@ -26,6 +26,7 @@ pub mod error;
 pub mod evaluate;
 pub mod excitation;
 pub mod identify;
+pub mod include;
 pub mod locate;
 pub mod montecarlo;
 pub mod objectives;
@@ -42,16 +43,21 @@ pub use excitation::{Excitation, ExcitationMetrics};
 use crate::body::{Branch, ParallelBody};
 use crate::foam::{Foam, FractionalZener, OperatingTable, OutsideTable, StaticCurve, TableRow};
 use crate::seat::{FrequencyGrid, STANDARD_GRAVITY_M_PER_S2, Spacing};
-use sha2::{Digest, Sha256};
+use include::{IncludedSource, Library};
 use spec::{AutoOr, RawOccupant, RawStudy};
 use std::path::{Path, PathBuf};
 
-/// Where a study came from: its file, its text and the text's SHA-256 (for provenance).
+/// Where a study came from: its file, its text, the files it includes and the SHA-256 of them all
+/// (for provenance and resume).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudySource {
     pub path: PathBuf,
     pub text: String,
+    /// SHA-256 of the text alone when nothing is included; else of the text and every included
+    /// file's hash, so that a changed foam file is a changed study.
     pub sha256: String,
+    /// The files named by `from` keys ([`include`]), in section order.
+    pub includes: Vec<IncludedSource>,
 }
 
 /// The kind of a study, as `[study] kind` names it.
@@ -247,9 +253,20 @@ impl Study {
         Self::from_toml(path, &text)
     }
 
-    /// Check a study given as text; `path` is used in messages and provenance.
+    /// Check a study given as text; `path` is used in messages and provenance, and `from` keys
+    /// are read relative to it.
     pub fn from_toml(path: &Path, text: &str) -> Result<Self, StudyError> {
-        let raw: RawStudy = toml::from_str(text).map_err(|e| {
+        Self::from_toml_with(path, text, Library::Disk)
+    }
+
+    /// Rebuild a study stored with its results: its text and the copies of the files it
+    /// included (`seatopt.study_includes`), which stand in for the files on disk.
+    pub fn from_stored(path: &Path, text: &str, includes: &[IncludedSource]) -> Result<Self, StudyError> {
+        Self::from_toml_with(path, text, Library::Stored(includes))
+    }
+
+    fn from_toml_with(path: &Path, text: &str, library: Library<'_>) -> Result<Self, StudyError> {
+        let syntax = |path: &Path, text: &str, e: toml::de::Error| {
             let offset = e.span().map(|s| s.start);
             StudyError::Syntax {
                 path: path.to_owned(),
@@ -257,20 +274,59 @@ impl Study {
                 key: offset.and_then(|o| locate::key_at(text, o)),
                 message: e.message().trim().to_owned(),
             }
-        })?;
-        let sha256 = Sha256::digest(text.as_bytes())
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect();
-        let v = Checker { path, text };
-        v.check(
-            raw,
-            StudySource {
+        };
+        let mut doc: toml::Table = toml::from_str(text).map_err(|e| syntax(path, text, e))?;
+        let (raw, includes): (RawStudy, _) = if include::has_includes(&doc) {
+            let includes = include::resolve(path, text, &mut doc, library)?;
+            // The merged document is deserialised as text, so that an unknown key or a wrong
+            // type still has a position; it is mapped back to the file that holds the key.
+            let merged = toml::to_string(&doc).map_err(|e| StudyError::Syntax {
                 path: path.to_owned(),
-                text: text.to_owned(),
-                sha256,
-            },
-        )
+                line: None,
+                key: None,
+                message: format!("the study with its included files cannot be written as TOML: {e}"),
+            })?;
+            let raw = toml::from_str(&merged).map_err(|e| {
+                let message = e.message().trim().to_owned();
+                let key = e.span().and_then(|s| locate::key_path_at(&merged, s.start));
+                match key
+                    .as_ref()
+                    .and_then(|k| include::origin(&includes, text, k).map(|i| (k, i)))
+                {
+                    Some((key, inc)) => StudyError::Syntax {
+                        path: inc.path.clone(),
+                        line: locate::line_of_key(&inc.text, key),
+                        key: Some(key.to_string()),
+                        message,
+                    },
+                    None => StudyError::Syntax {
+                        path: path.to_owned(),
+                        line: key.as_ref().and_then(|k| locate::line_of_key(text, k)),
+                        key: key.map(|k| k.to_string()),
+                        message,
+                    },
+                }
+            })?;
+            (raw, includes)
+        } else {
+            (toml::from_str(text).map_err(|e| syntax(path, text, e))?, Vec::new())
+        };
+        let mut hashed = text.to_owned();
+        for inc in &includes {
+            hashed.push_str(&format!("\n\0{}\0{}\0{}", inc.section, inc.from, inc.sha256));
+        }
+        let v = Checker {
+            path,
+            text,
+            includes: &includes,
+        };
+        let source = StudySource {
+            path: path.to_owned(),
+            text: text.to_owned(),
+            sha256: include::sha256_hex(&hashed),
+            includes: includes.clone(),
+        };
+        v.check(raw, source)
     }
 }
 
@@ -280,6 +336,7 @@ impl Study {
         Checker {
             path: &self.source.path,
             text: &self.source.text,
+            includes: &self.source.includes,
         }
         .error(key, rule)
     }
@@ -299,13 +356,19 @@ struct Seated {
 pub(crate) struct Checker<'a> {
     pub path: &'a Path,
     pub text: &'a str,
+    /// The files `from` keys included: a key that came from one is reported there.
+    pub includes: &'a [IncludedSource],
 }
 
 impl Checker<'_> {
     pub fn error(&self, key: &KeyPath, rule: impl Into<String>) -> StudyError {
+        let (path, line) = match include::origin(self.includes, self.text, key) {
+            Some(inc) => (inc.path.as_path(), locate::line_of_key(&inc.text, key)),
+            None => (self.path, locate::line_of_key(self.text, key)),
+        };
         StudyError::Invalid {
-            path: self.path.to_owned(),
-            line: locate::line_of_key(self.text, key),
+            path: path.to_owned(),
+            line,
             key: key.to_string(),
             rule: rule.into(),
         }

@@ -15,7 +15,8 @@ bin="$PWD/target/release/seatopt"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 study="$work/doe.toml"
-sed -e 's/^size = 300/size = 120/' studies/doe.toml > "$study"
+# The copy lives elsewhere: its `from = "..."` (foam and population files) point back here.
+sed -e 's/^size = 300/size = 120/' -e "s#^from = \"#from = \"$PWD/studies/#" studies/doe.toml > "$study"
 
 "$bin" run "$study" --out "$work/single" --quiet >/dev/null
 

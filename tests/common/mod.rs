@@ -17,10 +17,56 @@ pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_seatopt"))
 }
 
-/// `studies/<name>` with every `(from, to)` replaced; each `from` must occur, so that a change to
-/// the shipped study cannot silently leave a test running the full-size study.
+/// `studies/<name>` as text, its `from = "..."` paths made absolute, so that a copy written
+/// anywhere still includes the shipped foam, occupant and population files.
+pub fn shipped_study(name: &str) -> String {
+    let studies = root().join("studies");
+    let text = std::fs::read_to_string(studies.join(name)).unwrap();
+    text.replace("from = \"", &format!("from = \"{}/", studies.display()))
+}
+
+/// `studies/<name>` with each `from = "..."` replaced by the text of the table it includes, laid
+/// out as one file (the section's own keys, the included keys, then the included sub-tables), for
+/// tests that edit a section's text.
+pub fn inlined_study(name: &str) -> String {
+    let studies = root().join("studies");
+    let text = std::fs::read_to_string(studies.join(name)).unwrap();
+    let is_header = |l: &str| l.starts_with('[');
+    let mut out: Vec<String> = Vec::new();
+    let mut pending: Vec<String> = Vec::new(); // included sub-tables, due before the next header
+    let mut section = String::new();
+    for line in text.lines() {
+        if is_header(line) {
+            out.append(&mut pending);
+            section = line.trim_matches(|c| c == '[' || c == ']').to_owned();
+        }
+        let Some(from) = line.strip_prefix("from = \"").and_then(|r| r.split('"').next()) else {
+            out.push(line.to_owned());
+            continue;
+        };
+        let included = std::fs::read_to_string(studies.join(from)).unwrap();
+        let header = format!("[{section}]");
+        let body = included
+            .split_once(&format!("\n{header}\n"))
+            .expect("the included table")
+            .1;
+        let (keys, tables) = match body.find("\n[") {
+            Some(i) => body.split_at(i + 1),
+            None => (body, ""),
+        };
+        out.extend(keys.lines().map(str::to_owned));
+        pending = std::iter::once(String::new())
+            .chain(tables.lines().map(str::to_owned))
+            .collect();
+    }
+    out.append(&mut pending);
+    out.join("\n") + "\n"
+}
+
+/// `studies/<name>` ([`shipped_study`]) with every `(from, to)` replaced; each `from` must occur,
+/// so that a change to the shipped study cannot silently leave a test running the full-size study.
 pub fn study_text(name: &str, replacements: &[(&str, &str)]) -> String {
-    let mut text = std::fs::read_to_string(root().join("studies").join(name)).unwrap();
+    let mut text = shipped_study(name);
     for (from, to) in replacements {
         assert!(text.contains(from), "studies/{name} no longer contains {from:?}");
         text = text.replace(from, to);

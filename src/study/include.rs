@@ -1,0 +1,299 @@
+//! Libraries of foams, occupants and populations: `from = "foams/pu40.toml"` in a study's
+//! `[foam]`, `[occupant]` or `[population]` table.
+//!
+//! The included file holds one table of the same name (`[foam]` in a foam file, with its
+//! `[[foam.dynamic]]` rows and `static_curve`); its path is relative to the study file. Keys given
+//! beside `from` override the file's: a value replaces the file's value, a table is merged key by
+//! key (so `[population.body_mass_kg] mean = 82.0` keeps the file's standard deviation), an array
+//! (the foam's `dynamic` rows, a population's branches) replaces the file's whole array.
+//!
+//! Every error names the file that holds the offending value: a key the study gives (or
+//! overrides) is reported at the study's line, a key that came from the included file at that
+//! file's line (the two documents share key paths, since the included file's table has the
+//! section's name). An included file cannot include another.
+//!
+//! The texts and SHA-256 of the included files travel with the study ([`IncludedSource`],
+//! written to every Parquet file as `seatopt.study_includes`), so that a results folder still
+//! rebuilds its study when the library has changed or is not at hand.
+
+use super::error::{KeyPath, StudyError};
+use super::locate;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// The study sections that may name a file to start from.
+pub const INCLUDABLE: [&str; 3] = ["foam", "occupant", "population"];
+
+/// One file a study includes, as it was read.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct IncludedSource {
+    /// The section that includes it: `foam`, `occupant` or `population`.
+    pub section: String,
+    /// `from` as the study writes it.
+    pub from: String,
+    /// The file read: `from` relative to the study file's folder.
+    pub path: PathBuf,
+    /// Its text and the text's SHA-256 (lower-case hex).
+    pub text: String,
+    pub sha256: String,
+}
+
+/// Where included files are read from.
+#[derive(Debug, Clone, Copy)]
+pub enum Library<'a> {
+    /// The files on disk, relative to the study file.
+    Disk,
+    /// Copies stored with results (a folder's metadata), found by section and `from`.
+    Stored(&'a [IncludedSource]),
+}
+
+/// Lower-case hex SHA-256 of `text`.
+pub fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The included files a results file stores under `seatopt.study_includes`; none when the key
+/// is absent (results written before studies could include files).
+pub fn from_metadata(json: Option<&str>) -> Result<Vec<IncludedSource>, String> {
+    json.map_or(Ok(Vec::new()), |j| {
+        serde_json::from_str(j).map_err(|e| format!("seatopt.study_includes is not a list of included files: {e}"))
+    })
+}
+
+/// Whether a parsed study document names any file to include.
+pub fn has_includes(doc: &toml::Table) -> bool {
+    INCLUDABLE.iter().any(|s| {
+        doc.get(*s)
+            .and_then(toml::Value::as_table)
+            .is_some_and(|t| t.contains_key("from"))
+    })
+}
+
+/// Replaces each `from` of `doc` by the included table merged with the keys beside it; returns
+/// the files read, in section order.
+pub fn resolve(
+    study_path: &Path,
+    study_text: &str,
+    doc: &mut toml::Table,
+    library: Library<'_>,
+) -> Result<Vec<IncludedSource>, StudyError> {
+    let mut included = Vec::new();
+    for section in INCLUDABLE {
+        let Some(table) = doc.get_mut(section).and_then(toml::Value::as_table_mut) else {
+            continue;
+        };
+        let Some(from) = table.remove("from") else {
+            continue;
+        };
+        let key = KeyPath::root().key(section).key("from");
+        let study_error = |rule: String| StudyError::Invalid {
+            path: study_path.to_owned(),
+            line: locate::line_of_key(study_text, &key),
+            key: key.to_string(),
+            rule,
+        };
+        let Some(from) = from.as_str().map(str::to_owned) else {
+            return Err(study_error(format!(
+                "must be the path (a string) of a TOML file holding a [{section}] table, relative to the study file"
+            )));
+        };
+        let path = study_path.parent().unwrap_or(Path::new(".")).join(&from);
+        let text = match library {
+            Library::Disk => std::fs::read_to_string(&path)
+                .map_err(|e| study_error(format!("cannot read {}: {e}", path.display())))?,
+            Library::Stored(stored) => stored
+                .iter()
+                .find(|s| s.section == section && s.from == from)
+                .map(|s| s.text.clone())
+                .ok_or_else(|| {
+                    study_error(format!(
+                        "the results' metadata holds no copy of {from} (seatopt.study_includes)"
+                    ))
+                })?,
+        };
+        let base = included_table(&path, &text, section)?;
+        let overrides = std::mem::take(table);
+        let mut merged = base;
+        merge(&mut merged, overrides);
+        *table = merged;
+        included.push(IncludedSource {
+            section: section.to_owned(),
+            from,
+            sha256: sha256_hex(&text),
+            path,
+            text,
+        });
+    }
+    Ok(included)
+}
+
+/// The `[section]` table of an included file, checked to be all the file holds.
+fn included_table(path: &Path, text: &str, section: &str) -> Result<toml::Table, StudyError> {
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| {
+        let offset = e.span().map(|s| s.start);
+        StudyError::Syntax {
+            path: path.to_owned(),
+            line: offset.map(|o| locate::line_of(text, o)),
+            key: offset.and_then(|o| locate::key_at(text, o)),
+            message: e.message().trim().to_owned(),
+        }
+    })?;
+    let invalid = |key: KeyPath, rule: String| StudyError::Invalid {
+        path: path.to_owned(),
+        line: locate::line_of_key(text, &key),
+        key: key.to_string(),
+        rule,
+    };
+    if let Some(other) = doc.keys().find(|k| k.as_str() != section) {
+        return Err(invalid(
+            KeyPath::root().key(other),
+            format!("an included {section} file holds one [{section}] table and nothing else"),
+        ));
+    }
+    let Some(toml::Value::Table(table)) = doc.remove(section) else {
+        return Err(StudyError::Invalid {
+            path: path.to_owned(),
+            line: None,
+            key: section.to_owned(),
+            rule: format!("an included {section} file must hold a [{section}] table"),
+        });
+    };
+    if table.contains_key("from") {
+        return Err(invalid(
+            KeyPath::root().key(section).key("from"),
+            "an included file cannot include another (give the keys here instead)".to_owned(),
+        ));
+    }
+    Ok(table)
+}
+
+/// `over` merged into `base`: tables key by key, anything else replaced.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// The included file that holds the value at `key`, if it came from one: the key lies in an
+/// included section and the study itself does not give it (nor a value that holds it).
+pub fn origin<'a>(includes: &'a [IncludedSource], study_text: &str, key: &KeyPath) -> Option<&'a IncludedSource> {
+    let mut segments = key.segments();
+    let Some(Ok(section)) = segments.next() else {
+        return None;
+    };
+    let include = includes.iter().find(|i| i.section == section)?;
+    let doc: toml::Table = toml::from_str(study_text).ok()?;
+    let mut table = doc.get(section)?.as_table()?;
+    for segment in segments {
+        let Ok(k) = segment else {
+            return None; // inside an array the study gave
+        };
+        match table.get(k) {
+            None => return Some(include),
+            Some(toml::Value::Table(t)) => table = t,
+            Some(_) => return None,
+        }
+    }
+    None // the section (or sub-table) itself: the study's
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn keys_beside_from_override_tables_merge_and_arrays_replace() {
+        let dir = tempfile::tempdir().unwrap();
+        write(
+            dir.path(),
+            "lib/p.toml",
+            "[population]\nsize = 10\nbody_mass_kg = { mean = 78.0, sd = 12.0 }\n[[population.branch]]\nmass_fraction = 0.5\n",
+        );
+        let study = "[population]\nfrom = \"lib/p.toml\"\nsize = 20\n[population.body_mass_kg]\nmean = 82.0\n";
+        let path = write(dir.path(), "s.toml", study);
+        let mut doc: toml::Table = toml::from_str(study).unwrap();
+        assert!(has_includes(&doc));
+        let inc = resolve(&path, study, &mut doc, Library::Disk).unwrap();
+        let p = doc["population"].as_table().unwrap();
+        assert!(!p.contains_key("from"));
+        assert_eq!(p["size"].as_integer(), Some(20));
+        assert_eq!(p["body_mass_kg"]["mean"].as_float(), Some(82.0));
+        assert_eq!(p["body_mass_kg"]["sd"].as_float(), Some(12.0));
+        assert_eq!(p["branch"].as_array().unwrap().len(), 1);
+        assert_eq!(inc.len(), 1);
+        assert_eq!(inc[0].from, "lib/p.toml");
+        assert_eq!(inc[0].sha256, sha256_hex(&inc[0].text));
+        // Where each key came from.
+        let at = |k: &[&str]| {
+            let mut key = KeyPath::root();
+            for s in k {
+                key = key.key(s);
+            }
+            origin(&inc, study, &key).map(|i| i.from.clone())
+        };
+        assert_eq!(at(&["population", "size"]), None);
+        assert_eq!(at(&["population", "body_mass_kg", "mean"]), None);
+        assert_eq!(at(&["population", "body_mass_kg", "sd"]).as_deref(), Some("lib/p.toml"));
+        assert_eq!(at(&["population", "branch"]).as_deref(), Some("lib/p.toml"));
+        assert_eq!(at(&["population"]), None);
+        // The stored copy resolves the same without the file.
+        std::fs::remove_file(dir.path().join("lib/p.toml")).unwrap();
+        let mut again: toml::Table = toml::from_str(study).unwrap();
+        let stored = resolve(&path, study, &mut again, Library::Stored(&inc)).unwrap();
+        assert_eq!(again, doc);
+        assert_eq!(stored, inc);
+        let mut missing: toml::Table = toml::from_str(study).unwrap();
+        let e = resolve(&path, study, &mut missing, Library::Disk)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("s.toml:2: key `population.from`: cannot read"), "{e}");
+    }
+
+    #[test]
+    fn bad_included_files_are_named_with_their_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let study = "[foam]\nfrom = \"f.toml\"\n";
+        let path = write(dir.path(), "s.toml", study);
+        for (text, expected) in [
+            (
+                "[foam]\nname = \"x\"\n[occupant]\nbody_mass_kg = 1.0\n",
+                "f.toml:3: key `occupant`: an included foam file holds one [foam] table",
+            ),
+            ("[foam]\nname = \n", "f.toml:2"),
+            (
+                "[foam]\nfrom = \"g.toml\"\n",
+                "f.toml:2: key `foam.from`: an included file cannot include another",
+            ),
+            (
+                "name = \"x\"\n",
+                "f.toml:1: key `name`: an included foam file holds one [foam] table",
+            ),
+            ("", "f.toml: key `foam`: an included foam file must hold a [foam] table"),
+        ] {
+            write(dir.path(), "f.toml", text);
+            let mut doc: toml::Table = toml::from_str(study).unwrap();
+            let e = resolve(&path, study, &mut doc, Library::Disk).unwrap_err().to_string();
+            assert!(e.contains(expected), "{text:?}: {e}");
+        }
+        let study = "[foam]\nfrom = 3\n";
+        let mut doc: toml::Table = toml::from_str(study).unwrap();
+        let e = resolve(&path, study, &mut doc, Library::Disk).unwrap_err().to_string();
+        assert!(e.contains("key `foam.from`: must be the path (a string)"), "{e}");
+    }
+}

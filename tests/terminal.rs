@@ -1,0 +1,152 @@
+//! What a person sees in a terminal: the progress bar on a pseudo-terminal (util-linux `script`),
+//! Ctrl-C as the terminal sends it (SIGINT to the foreground process), then `--resume`.
+//!
+//! Checked: rates are whole numbers with thousands separators (`433,114/s`, not
+//! `433,114.0111/s`); after a resume the rate counts this process's work only (not the units the
+//! checkpoint already held, which made it 10⁹/s with `ETA 0s`); the interruption notice starts on a
+//! line of its own (not glued to the bar, `ETA 0sinterrupted:`); `--quiet` shows no bar.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn has_script() -> bool {
+    Command::new("script")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// `seatopt ARGS` on a pseudo-terminal, its terminal output recorded in `log`.
+fn on_terminal(args: &str, log: &Path, cwd: &Path) -> Child {
+    Command::new("script")
+        .args([
+            "-qfec",
+            &format!("{} {args}", env!("CARGO_BIN_EXE_seatopt")),
+            log.to_str().unwrap(),
+        ])
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+/// The pid of the seatopt process under `script` (its only child).
+fn seatopt_under(script: &Child) -> Option<u32> {
+    let children = std::fs::read_to_string(format!("/proc/{}/task/{}/children", script.id(), script.id())).ok()?;
+    children.split_whitespace().next()?.parse().ok()
+}
+
+/// Runs until the log shows `samples` progress at least twice, then sends SIGINT to seatopt.
+fn interrupt_when_running(mut script: Child, log: &Path) -> String {
+    let t0 = Instant::now();
+    loop {
+        let text = std::fs::read_to_string(log).unwrap_or_default();
+        if text.matches("/s  ETA").count() >= 3 {
+            break;
+        }
+        assert!(
+            script.try_wait().unwrap().is_none(),
+            "the run ended before it was interrupted: {text}"
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no progress bar in 60 s: {text}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let pid = seatopt_under(&script).expect("seatopt runs under script");
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid.to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let t0 = Instant::now();
+    while script.try_wait().unwrap().is_none() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no exit within 60 s of Ctrl-C");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::fs::read_to_string(log).unwrap()
+}
+
+/// Every rate on the bar: the text before `/s  ETA`, back to the previous space.
+fn rates(text: &str) -> Vec<String> {
+    text.split("/s  ETA")
+        .filter_map(|before| before.rsplit(' ').next())
+        .filter(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit() || c == ',' || c == '.'))
+        .map(str::to_owned)
+        .collect()
+}
+
+fn rate_value(r: &str) -> f64 {
+    r.replace(',', "").parse().unwrap()
+}
+
+#[test]
+fn progress_rates_resume_and_ctrl_c_on_a_terminal() {
+    if !has_script() {
+        eprintln!("SKIPPED: util-linux `script` (a pseudo-terminal) is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // Big enough to be interrupted twice on a fast host (about 400 000 samples/s on 2 threads).
+    let study = write_study(
+        dir.path(),
+        "p.toml",
+        &study_text("population.toml", &[("size = 2000", "size = 20000000")]),
+    );
+    let args = format!("run {} --out out --no-plots", study.display());
+
+    let log = dir.path().join("first.log");
+    let first = interrupt_when_running(on_terminal(&args, &log, dir.path()), &log);
+    let shown = rates(&first);
+    assert!(!shown.is_empty(), "no rate on the bar: {first}");
+    for r in &shown {
+        assert!(!r.contains('.') || rate_value(r) < 10.0, "rate {r}/s is not rounded");
+    }
+    let at = first
+        .find("interrupted:")
+        .unwrap_or_else(|| panic!("no interruption notice: {first}"));
+    let before = &first[..at];
+    assert!(
+        before.ends_with('\n') || before.ends_with("\x1b[2K") || before.ends_with('\r'),
+        "the notice is glued to the bar: {:?}",
+        &before[before.len().saturating_sub(80)..]
+    );
+    assert!(dir.path().join("out/checkpoint.json").exists());
+    let first_rate = rate_value(shown.last().unwrap());
+
+    let log = dir.path().join("second.log");
+    let second = interrupt_when_running(on_terminal(&format!("{args} --resume"), &log, dir.path()), &log);
+    assert!(second.contains("resuming from"), "{second}");
+    let resumed = rates(&second);
+    let last = rate_value(resumed.last().expect("a rate after the resume"));
+    // The rate counts this process's samples: the same order as before the interruption, not the
+    // checkpoint's samples divided by a second of this run.
+    assert!(
+        last < 5.0 * first_rate && last > first_rate / 5.0,
+        "rate after resume {last}/s against {first_rate}/s before"
+    );
+    assert!(second.contains("interrupted:"), "{second}");
+
+    // --quiet: no bar at all, the notice still shown.
+    let log = dir.path().join("quiet.log");
+    let mut quiet = on_terminal(&format!("{args} --resume --quiet"), &log, dir.path());
+    std::thread::sleep(Duration::from_millis(1500));
+    let pid = seatopt_under(&quiet).expect("seatopt runs under script");
+    Command::new("kill").args(["-INT", &pid.to_string()]).status().unwrap();
+    quiet.wait().unwrap();
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(!text.contains("/s  ETA"), "a bar with --quiet: {text}");
+    assert!(
+        text.contains("interrupted:"),
+        "the notice is shown even when quiet: {text}"
+    );
+}
