@@ -26,6 +26,7 @@ pub mod exec;
 pub mod foam;
 pub mod identify;
 pub mod iso2631;
+pub mod number;
 pub mod output;
 pub mod seat;
 pub mod signal;

@@ -184,7 +184,7 @@ fn unknown_key_is_refused() {
             "unknown_key",
             &t,
             &[
-                "unknown field `plate_mass_lb`",
+                "unknown key `plate_mass_lb`; did you mean `plate_mass_kg`?",
                 "seat.plate_mass_lb",
                 &format!("unknown_key.toml:{line}:"),
             ],
@@ -252,4 +252,36 @@ fn clamp_policy_flags_the_case() {
     let summary = read(&dir.path().join("o/summary.parquet"));
     let flags = summary.column("operating_point_clamped").unwrap().str().unwrap();
     assert!(flags.get(0).is_none() && flags.get(1).unwrap().contains("clamped to table edge 0.5"));
+}
+
+#[test]
+fn misspelt_table_and_duplicate_key_are_named() {
+    let t = paper_text()
+        .replace("[occupant]\n", "[occupants]\n")
+        .replace("[[occupant.branch]]", "[[occupants.branch]]");
+    assert_refused(
+        "misspelt_table",
+        &t,
+        &["unknown table [occupants]; did you mean [occupant]?"],
+    );
+    let t = paper_text().replacen("plate_mass_kg = 8.1", "plate_mass_kg = 8.1\nplate_mass_kg = 9.0", 1);
+    assert_refused("duplicate_key", &t, &["duplicate key `plate_mass_kg`"]);
+}
+
+#[test]
+fn incomplete_raw_branch_says_what_is_missing() {
+    let t = paper_text().replacen(
+        "frequency_hz = 5.0\ndamping_ratio = 0.40",
+        "stiffness_n_per_m = 41452.3",
+        1,
+    );
+    assert_ne!(t, paper_text(), "the paper occupant's first branch changed");
+    assert_refused(
+        "raw_branch",
+        &t,
+        &[
+            "occupant.branch[0]",
+            "raw form: damping_n_s_per_m (N·s/m, ≥ 0) is missing",
+        ],
+    );
 }

@@ -126,19 +126,33 @@ fn straight(study: &Path, out: &Path) -> Duration {
 }
 
 /// studies/sensitivity.toml sized for this host: base samples doubled from `base` until the
-/// uninterrupted run (written to `reference`) takes at least `at_least`, so that interruptions land
-/// while it evaluates rows (a signal during the indices that follow them no longer stops it)
-/// whatever the host's speed; at most 8 × `base`. Returns the study and that run's time.
+/// uninterrupted run's rows (written to `reference`) take at least `at_least`, so that
+/// interruptions land while it evaluates rows whatever the host's speed (a signal during the
+/// indices that follow the rows no longer stops it, and the first checkpoint comes a second into
+/// them); at most 16 × `base`. The rows' time is when the run says "rows done" on stderr.
+/// Returns the study and that time.
 fn sensitivity_taking(dir: &Path, base: u64, at_least: Duration, reference: &Path) -> (PathBuf, Duration) {
+    use std::io::BufRead as _;
     let mut n = base;
     loop {
         let study = write_study(dir, "sensitivity.toml", &sensitivity(n));
         if reference.exists() {
             std::fs::remove_dir_all(reference).unwrap();
         }
-        let t = straight(&study, reference);
-        if t >= at_least || n >= 8 * base {
-            return (study, t);
+        let t0 = Instant::now();
+        let mut child = spawn(&study, reference, &["--no-plots"]);
+        let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+        let mut rows = None;
+        for line in stderr.lines() {
+            if line.unwrap().starts_with("rows done") {
+                rows = Some(t0.elapsed());
+            }
+        }
+        let o = wait_with_limit(child, LIMIT);
+        assert_exit(&o, 0, "uninterrupted run");
+        let rows = rows.expect("the run says when its rows are done");
+        if rows >= at_least || n >= 16 * base {
+            return (study, rows);
         }
         n *= 2;
     }
@@ -477,13 +491,13 @@ fn doe_killed_at_random_points_resumes_to_the_same_bytes() {
     assert!(!out.join("checkpoint.json").exists(), "checkpoint left behind");
 }
 
-/// Ctrl-C a sensitivity run every 20 % of its run time, resuming after each: every table it
+/// Ctrl-C a sensitivity run every 20 % of its rows' time, resuming after each: every table it
 /// writes is the uninterrupted run's bytes.
 #[test]
 fn sensitivity_ctrl_c_then_resume_gives_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("straight");
-    let (study, t) = sensitivity_taking(dir.path(), 512, Duration::from_millis(1500), &reference);
+    let (study, t) = sensitivity_taking(dir.path(), 512, Duration::from_secs(1), &reference);
     let out = dir.path().join("out");
     let interrupted = ctrl_c_chain(&study, &out, t.mul_f64(0.2), 12, &["--resume"], "sobol.parquet");
     assert!(
@@ -499,8 +513,8 @@ fn sensitivity_ctrl_c_then_resume_gives_the_same_bytes() {
 #[test]
 fn sensitivity_killed_at_random_points_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    // Long enough (3 s or more) that kills land after the first checkpoint, which comes at most
-    // once a second.
+    // Rows long enough (3 s or more) that kills land after the first checkpoint, which comes at
+    // most once a second.
     let reference = dir.path().join("straight");
     let (study, t) = sensitivity_taking(dir.path(), 2048, Duration::from_secs(3), &reference);
     let out = dir.path().join("killed");

@@ -238,6 +238,9 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
     if let Some(w) = output::evaluate::seated_mass_warning(&study) {
         observer.notice(&format!("warning: {w}"));
     }
+    for w in &study.warnings {
+        observer.notice(&format!("warning: {w}"));
+    }
     interrupt::install();
     let mut report = match &study.kind {
         StudyKind::Evaluate(spec) => short_run(&study, &dir, options, observer, "summary.parquet", |dir| {

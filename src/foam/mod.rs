@@ -92,14 +92,22 @@ pub enum FoamError {
     #[error("static curve: {0}")]
     StaticCurve(String),
     /// A stress outside the static curve's range.
-    #[error("stress {stress_pa} Pa is outside the static curve ({min_pa} .. {max_pa} Pa)")]
+    #[error(
+        "stress {} Pa is outside the static curve ({} .. {} Pa)",
+        crate::number::Short(*stress_pa),
+        crate::number::Short(*min_pa),
+        crate::number::Short(*max_pa)
+    )]
     StressOutsideCurve { stress_pa: f64, min_pa: f64, max_pa: f64 },
     /// The operating-point table is malformed.
     #[error("dynamic table: {0}")]
     Table(String),
     /// An operating point outside the table under the "error" policy.
     #[error(
-        "{quantity} {value} is outside the dynamic table ({min} .. {max}); set outside_table = \"clamp\" to clamp and flag"
+        "{quantity} {} is outside the dynamic table ({} .. {}); set outside_table = \"clamp\" to clamp and flag",
+        crate::number::Short(*value),
+        crate::number::Short(*min),
+        crate::number::Short(*max)
     )]
     OutsideTable {
         quantity: &'static str,

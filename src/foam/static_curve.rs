@@ -42,10 +42,11 @@ impl StaticCurve {
                 i % strain.len() + 1
             )));
         }
-        if strain[0] < 0.0 {
+        if strain[0] != 0.0 || stress_pa[0] != 0.0 {
             return Err(FoamError::StaticCurve(format!(
-                "strain must be >= 0, first point is {}",
-                strain[0]
+                "must start at the unloaded foam, strain 0 and stress_pa 0; the first point is ({}, {} Pa) \
+                 (the pre-strain of a light seat load is read between (0, 0) and the next point)",
+                strain[0], stress_pa[0]
             )));
         }
         for (name, v) in [("strain", &strain), ("stress_pa", &stress_pa)] {
@@ -171,6 +172,14 @@ mod tests {
         assert!(StaticCurve::new(vec![0.0], vec![0.0]).is_err());
         assert!(StaticCurve::new(vec![0.0, 0.1], vec![0.0]).is_err());
         assert!(StaticCurve::new(vec![-0.1, 0.1], vec![0.0, 1.0]).is_err());
+        // The unloaded foam is (0, 0): a curve starting elsewhere is refused by name.
+        let e = StaticCurve::new(vec![0.05, 0.1], vec![1500.0, 2300.0]).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("must start at the unloaded foam, strain 0 and stress_pa 0"),
+            "{e}"
+        );
+        assert!(StaticCurve::new(vec![0.0, 0.1], vec![100.0, 2300.0]).is_err());
     }
 
     proptest! {

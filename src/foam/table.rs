@@ -78,7 +78,12 @@ impl fmt::Display for Clamped {
             ("strain_amplitude", self.strain_amplitude),
         ] {
             if let Some((x, edge)) = axis {
-                write!(f, "{sep}{quantity} {x} clamped to table edge {edge}")?;
+                write!(
+                    f,
+                    "{sep}{quantity} {} clamped to table edge {}",
+                    crate::number::Short(x),
+                    crate::number::Short(edge)
+                )?;
                 sep = "; ";
             }
         }

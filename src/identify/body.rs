@@ -246,6 +246,9 @@ pub fn fit_body(data: &BodyData, options: &BodyFitOptions) -> Result<BodyFit, Id
         finished_by_levenberg_marquardt: count(Finisher::LevenbergMarquardt),
     };
     fit.warnings = warnings(&fit, &primary);
+    if let Some(hint) = phase_sign_hint(data.phase_deg()) {
+        fit.warnings.push(hint);
+    }
     fit.body().map_err(|e| IdentifyError::FitFailed {
         what: fit.source.clone(),
         reason: format!("the optimum is not a valid body: {e}"),
@@ -454,6 +457,22 @@ impl LeastSquares for BodyProblem {
         }
         j
     }
+}
+
+/// A hint when the measured phases look sign-flipped. seatopt's convention: H = F/a with
+/// e^{iωt} time dependence, so a damped body's apparent mass lags its acceleration and its phase
+/// is ≤ 0 (about −10° to −60° around and above the first resonance). Data mostly above +5° were
+/// probably written with the opposite sign (e^{−iωt}, or a/F instead of F/a).
+pub fn phase_sign_hint(phase_deg: &[f64]) -> Option<String> {
+    let meaningful: Vec<f64> = phase_deg.iter().copied().filter(|p| p.abs() > 5.0).collect();
+    let positive = meaningful.iter().filter(|p| **p > 0.0).count();
+    (meaningful.len() >= 3 && 2 * positive > meaningful.len()).then(|| {
+        format!(
+            "{positive} of {} phases beyond ±5° are positive: seatopt's phase_deg is the phase of H = F/a (e^{{iωt}}), \
+             which lags (≤ 0) for a damped body; if the data use the opposite sign, negate phase_deg",
+            meaningful.len()
+        )
+    })
 }
 
 fn warnings(fit: &BodyFit, primary: &[Quantity]) -> Vec<String> {
@@ -828,6 +847,9 @@ mod tests {
             ),
             "{e}"
         );
+        assert_eq!(phase_sign_hint(&[0.0, -3.0, -8.0, -20.0, -40.0]), None);
+        let hint = phase_sign_hint(&[0.0, 3.0, 8.0, 20.0, 40.0]).expect("sign-flipped phases are noticed");
+        assert!(hint.contains("negate phase_deg"), "{hint}");
         let text = "frequency_hz,magnitude_kg,phase_deg\n1,60,0\n2,61,-3\n3,64,-8\n";
         let data = BodyData::from_csv_str("few.csv", text).unwrap();
         let e = fit_body(&data, &BodyFitOptions::default()).unwrap_err().to_string();

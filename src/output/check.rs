@@ -10,6 +10,15 @@ use std::fmt::Write as _;
 
 /// The text of `seatopt check` for any kind of study.
 pub fn check_text(study: &Study) -> Result<String, StudyError> {
+    // A unit slip often causes an error itself: the warnings go with it.
+    let mut text = kind_text(study).map_err(|e| e.with_notes(&study.warnings))?;
+    for w in &study.warnings {
+        let _ = writeln!(text, "warning: {w}");
+    }
+    Ok(text)
+}
+
+fn kind_text(study: &Study) -> Result<String, StudyError> {
     Ok(match &study.kind {
         StudyKind::Evaluate(spec) => {
             let resolved = evaluate::resolve(study, spec)?;
@@ -124,7 +133,50 @@ fn monte_carlo(study: &Study, spec: &MonteCarloSpec) -> String {
             }
         }
     }
+    trial(study, setup, spec.designs.iter().take(10), &mut s);
     s
+}
+
+/// Occupants of the trial run of `seatopt check`.
+const TRIAL_SAMPLES: u64 = 200;
+
+/// The first [`TRIAL_SAMPLES`] occupants evaluated on each of `designs`: how many would be
+/// infeasible, fail or be clamped, and why, before a long run finds out.
+fn trial<'a>(
+    study: &Study,
+    setup: &PopulationSetup,
+    designs: impl Iterator<Item = &'a crate::study::design::Design>,
+    s: &mut String,
+) {
+    use crate::study::sample::{DesignSummary, accumulate, evaluate_block};
+    let n = TRIAL_SAMPLES.min(setup.population.size);
+    let _ = writeln!(s, "trial of the first {n} occupants (what a run would meet):");
+    for d in designs {
+        let ctx = match DesignContext::new(study, setup, d, false) {
+            Ok(ctx) => ctx,
+            Err(e) => {
+                let _ = writeln!(s, "  {}: {e}", d.name);
+                continue;
+            }
+        };
+        let rows = evaluate_block(&ctx, 0..n);
+        let mut summary = DesignSummary::new(d.clone());
+        accumulate(&mut summary, &rows, &mut Default::default());
+        let infeasible = summary.samples - summary.feasible - summary.failed;
+        let _ = write!(
+            s,
+            "  {}: {} feasible, {infeasible} infeasible, {} failed, {} clamped to the table's edge",
+            d.name, summary.feasible, summary.failed, summary.clamped
+        );
+        match &summary.top_reason {
+            Some((why, count)) => {
+                let _ = writeln!(s, "; most common problem: {why} ({count})");
+            }
+            None => {
+                let _ = writeln!(s);
+            }
+        }
+    }
 }
 
 fn pareto(study: &Study, spec: &ParetoSpec) -> String {
@@ -162,6 +214,7 @@ fn pareto(study: &Study, spec: &ParetoSpec) -> String {
         100.0 * spec.min_feasible_share
     );
     population(study, setup, &mut s);
+    trial(study, setup, std::iter::once(&spec.centre_design()), &mut s);
     s
 }
 

@@ -624,6 +624,7 @@ fn monte_carlo(
         "density".into(),
         "area (m²)".into(),
         "feasible %".into(),
+        "clamped %".into(),
     ];
     let reported = [
         Objective::PeakApparentMass,
@@ -642,6 +643,8 @@ fn monte_carlo(
         col("contact_area_m2"),
         col("feasible_share"),
     );
+    // Folders written before samples were flagged have no clamped_share: "–".
+    let clamped = col("clamped_share");
     let stats: Vec<Vec<f64>> = reported
         .iter()
         .flat_map(|o| [col(&format!("{o}_p50")), col(&format!("{o}_p95"))])
@@ -654,6 +657,7 @@ fn monte_carlo(
                 fmt(rho[i]),
                 fmt(area[i]),
                 fmt(100.0 * share[i]),
+                fmt(100.0 * clamped.get(i).copied().unwrap_or(f64::NAN)),
             ];
             r.extend(stats.iter().map(|s| fmt(s[i])));
             r

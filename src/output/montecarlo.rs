@@ -77,6 +77,16 @@ pub fn samples_frame(
         "reason".into(),
         rows.iter().map(|r| r.reason.clone()).collect::<Vec<Option<String>>>(),
     ));
+    cols.push(Column::new(
+        "reason_code".into(),
+        rows.iter()
+            .map(|r| r.reason_code.column_text())
+            .collect::<Vec<Option<String>>>(),
+    ));
+    cols.push(Column::new(
+        "clamped".into(),
+        rows.iter().map(|r| r.clamped).collect::<Vec<bool>>(),
+    ));
     DataFrame::new(n, cols)
 }
 
@@ -112,6 +122,14 @@ pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResu
     cols.push(Column::new(
         "feasible_share".into(),
         d.iter().map(DesignSummary::feasible_share).collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
+        "clamped".into(),
+        d.iter().map(|s| s.clamped).collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
+        "clamped_share".into(),
+        d.iter().map(DesignSummary::clamped_share).collect::<Vec<_>>(),
     ));
     for objective in Objective::measured(time_domain) {
         for statistic in Statistic::DESIGN_COLUMNS {
@@ -188,6 +206,16 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
         if let Some((why, n)) = &d.top_reason {
             let _ = writeln!(s, "{:<12} most common problem: {why} ({n} samples)", "");
         }
+        if d.clamped > 0 {
+            let _ = writeln!(
+                s,
+                "{:<12} clamped to the foam table's edge: {} of {} samples ({:.1} %), whose foam constants are the edge's, not their operating point's",
+                "",
+                d.clamped,
+                d.samples,
+                100.0 * d.clamped_share()
+            );
+        }
     }
     if result.designs.len() > shown {
         let _ = writeln!(
@@ -199,11 +227,16 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
     let total: u64 = result.designs.iter().map(|d| d.samples).sum();
     let failed: u64 = result.designs.iter().map(|d| d.failed).sum();
     let feasible: u64 = result.designs.iter().map(|d| d.feasible).sum();
-    let _ = writeln!(
+    let clamped: u64 = result.designs.iter().map(|d| d.clamped).sum();
+    let _ = write!(
         s,
         "{total} samples: {feasible} feasible, {} infeasible, {failed} failed",
         total - feasible - failed
     );
+    if clamped > 0 {
+        let _ = write!(s, "; {clamped} clamped to the foam table's edge");
+    }
+    let _ = writeln!(s);
     s
 }
 
@@ -457,6 +490,9 @@ pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Resul
         let ids = df.column("design_id").map_err(bad)?.u64().map_err(bad)?.clone();
         let status = df.column("status").map_err(bad)?.str().map_err(bad)?.clone();
         let reason = df.column("reason").map_err(bad)?.str().map_err(bad)?.clone();
+        // Parts written before these columns existed have neither: no codes, nothing clamped.
+        let reason_code = df.column("reason_code").ok().and_then(|c| c.str().ok().cloned());
+        let clamped = df.column("clamped").ok().and_then(|c| c.bool().ok().cloned());
         // Columns of objectives the study does not measure (time domain without a [signal]) are
         // not in the file: NaN.
         let time_domain = spec.setup.time_domain.is_some();
@@ -497,6 +533,12 @@ pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Resul
                 objectives: Objectives::from_array(std::array::from_fn(|j| objectives[j].get(i).unwrap_or(f64::NAN))),
                 status: st,
                 reason: reason.get(i).map(str::to_owned),
+                reason_code: reason_code
+                    .as_ref()
+                    .and_then(|c| c.get(i))
+                    .map(crate::study::sample::Reasons::parse)
+                    .unwrap_or_default(),
+                clamped: clamped.as_ref().and_then(|c| c.get(i)).unwrap_or(false),
             };
             crate::study::montecarlo::accumulate(summary, std::slice::from_ref(&row), &mut reasons[d]);
         }

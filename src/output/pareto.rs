@@ -83,6 +83,13 @@ fn members_frame(spec: &ParetoSpec, members: &[Member], with_crowding: bool) -> 
             .collect::<Vec<_>>(),
     ));
     cols.push(Column::new(
+        "clamped_share".into(),
+        members
+            .iter()
+            .map(|m| m.candidate.summary.clamped_share())
+            .collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
         "violation".into(),
         members
             .iter()

@@ -55,6 +55,25 @@ pub enum RunError {
 }
 
 impl StudyError {
+    /// The error with each of `warnings` as a `note:` line after its rule (a broken rule is
+    /// often the consequence of the unit slip a warning names).
+    pub fn with_notes(self, warnings: &[super::StudyWarning]) -> StudyError {
+        match self {
+            StudyError::Invalid {
+                path,
+                line,
+                key,
+                mut rule,
+            } => {
+                for w in warnings {
+                    rule.push_str(&format!("\nnote: {w}"));
+                }
+                StudyError::Invalid { path, line, key, rule }
+            }
+            other => other,
+        }
+    }
+
     /// The key path the error is about, when there is one.
     pub fn key(&self) -> Option<&str> {
         match self {

@@ -76,6 +76,7 @@ impl Checker<'_> {
             excitation: None,
             seed,
             kind: StudyKind::Identify(spec),
+            warnings: Vec::new(),
         })
     }
 

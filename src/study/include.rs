@@ -133,15 +133,7 @@ pub fn resolve(
 
 /// The `[section]` table of an included file, checked to be all the file holds.
 fn included_table(path: &Path, text: &str, section: &str) -> Result<toml::Table, StudyError> {
-    let mut doc: toml::Table = toml::from_str(text).map_err(|e| {
-        let offset = e.span().map(|s| s.start);
-        StudyError::Syntax {
-            path: path.to_owned(),
-            line: offset.map(|o| locate::line_of(text, o)),
-            key: offset.and_then(|o| locate::key_at(text, o)),
-            message: e.message().trim().to_owned(),
-        }
-    })?;
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| locate::syntax_error(path, text, &e))?;
     let invalid = |key: KeyPath, rule: String| StudyError::Invalid {
         path: path.to_owned(),
         line: locate::line_of_key(text, &key),

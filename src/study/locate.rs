@@ -63,6 +63,79 @@ pub fn key_at(text: &str, offset: usize) -> Option<String> {
     find_in_table(doc.get_ref(), offset, &KeyPath::root()).map(|p| p.to_string())
 }
 
+/// The error of a TOML parse or deserialisation of `text` (the file at `path`), with its line,
+/// key and an [`explain_syntax`]ed message.
+pub fn syntax_error(path: &std::path::Path, text: &str, e: &toml::de::Error) -> super::StudyError {
+    let offset = e.span().map(|s| s.start);
+    let line = offset.map(|o| line_of(text, o));
+    let key = offset.and_then(|o| key_at(text, o));
+    let line_text = line.and_then(|l| text.lines().nth(l - 1));
+    super::StudyError::Syntax {
+        path: path.to_owned(),
+        line,
+        message: explain_syntax(e.message().trim(), key.as_deref(), line_text),
+        key,
+    }
+}
+
+/// A parser message made more helpful: an unknown key or table gets "did you mean" the nearest
+/// allowed name, a duplicate key is named. `key` is the dotted path the error is at, `line_text`
+/// the line of the document it points to.
+pub fn explain_syntax(message: &str, key: Option<&str>, line_text: Option<&str>) -> String {
+    if let Some(rest) = message.strip_prefix("unknown field `")
+        && let Some((name, expected)) = rest.split_once("`, expected one of ")
+    {
+        let allowed: Vec<&str> = expected.split(", ").map(|a| a.trim_matches('`')).collect();
+        let top_level = key.is_some_and(|k| !k.contains('.') && !k.contains('['));
+        let nearest = nearest(name, &allowed);
+        return match (top_level, nearest) {
+            (true, Some(n)) => format!("unknown table [{name}]; did you mean [{n}]? (tables: {expected})"),
+            (true, None) => format!("unknown table [{name}] (tables: {expected})"),
+            (false, Some(n)) => format!("unknown key `{name}`; did you mean `{n}`? (keys here: {expected})"),
+            (false, None) => format!("unknown key `{name}` (keys here: {expected})"),
+        };
+    }
+    if message.starts_with("duplicate key")
+        && let Some(line) = line_text
+    {
+        let line = line.trim();
+        let name = if line.starts_with('[') {
+            format!("[{}]", line.trim_matches(|c| c == '[' || c == ']'))
+        } else {
+            format!("`{}`", line.split('=').next().unwrap_or(line).trim())
+        };
+        return format!("duplicate key {name}: it is given twice in the same table; keep one");
+    }
+    message.to_owned()
+}
+
+/// The allowed name nearest to `name`: an edit distance of at most a third of its length (at
+/// least 1, at most 3), or one being a prefix of the other (`min` for `min_hz`).
+fn nearest<'a>(name: &str, allowed: &[&'a str]) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).clamp(1, 3);
+    allowed
+        .iter()
+        .map(|a| (edit_distance(name, a), *a))
+        .filter(|(d, a)| *d <= limit || (name.len() >= 3 && (a.starts_with(name) || name.starts_with(a))))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, a)| a)
+}
+
+/// Levenshtein distance (insertions, deletions and substitutions of one character each).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut current = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let substitution = previous[j] + usize::from(ca != *cb);
+            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
+        }
+        previous = current;
+    }
+    previous[b.len()]
+}
+
 /// The key path of the innermost key or value whose span holds byte `offset`.
 pub fn key_path_at(text: &str, offset: usize) -> Option<KeyPath> {
     let doc = DeTable::parse(text).ok()?;

@@ -31,6 +31,7 @@ pub mod locate;
 pub mod montecarlo;
 pub mod objectives;
 pub mod pareto;
+pub mod plausible;
 pub mod population;
 pub mod sample;
 pub mod sensitivity;
@@ -240,6 +241,27 @@ pub struct Study {
     pub seed: u64,
     /// What the study does, with that kind's settings.
     pub kind: StudyKind,
+    /// Values that pass the rules but look like unit slips ([`plausible`]), located.
+    pub warnings: Vec<StudyWarning>,
+}
+
+/// A warning about a study's value: the file and line that hold it, its key, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyWarning {
+    pub path: PathBuf,
+    pub line: Option<usize>,
+    pub key: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for StudyWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.path.display())?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        write!(f, ": key `{}`: {}", self.key, self.message)
+    }
 }
 
 impl Study {
@@ -266,15 +288,7 @@ impl Study {
     }
 
     fn from_toml_with(path: &Path, text: &str, library: Library<'_>) -> Result<Self, StudyError> {
-        let syntax = |path: &Path, text: &str, e: toml::de::Error| {
-            let offset = e.span().map(|s| s.start);
-            StudyError::Syntax {
-                path: path.to_owned(),
-                line: offset.map(|o| locate::line_of(text, o)),
-                key: offset.and_then(|o| locate::key_at(text, o)),
-                message: e.message().trim().to_owned(),
-            }
-        };
+        let syntax = |path: &Path, text: &str, e: toml::de::Error| locate::syntax_error(path, text, &e);
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| syntax(path, text, e))?;
         let (raw, includes): (RawStudy, _) = if include::has_includes(&doc) {
             let includes = include::resolve(path, text, &mut doc, library)?;
@@ -287,24 +301,19 @@ impl Study {
                 message: format!("the study with its included files cannot be written as TOML: {e}"),
             })?;
             let raw = toml::from_str(&merged).map_err(|e| {
-                let message = e.message().trim().to_owned();
                 let key = e.span().and_then(|s| locate::key_path_at(&merged, s.start));
-                match key
-                    .as_ref()
-                    .and_then(|k| include::origin(&includes, text, k).map(|i| (k, i)))
-                {
-                    Some((key, inc)) => StudyError::Syntax {
-                        path: inc.path.clone(),
-                        line: locate::line_of_key(&inc.text, key),
-                        key: Some(key.to_string()),
-                        message,
-                    },
-                    None => StudyError::Syntax {
-                        path: path.to_owned(),
-                        line: key.as_ref().and_then(|k| locate::line_of_key(text, k)),
-                        key: key.map(|k| k.to_string()),
-                        message,
-                    },
+                let (path, text) = match key.as_ref().and_then(|k| include::origin(&includes, text, k)) {
+                    Some(inc) => (inc.path.as_path(), inc.text.as_str()),
+                    None => (path, text),
+                };
+                let line = key.as_ref().and_then(|k| locate::line_of_key(text, k));
+                let key = key.map(|k| k.to_string());
+                let line_text = line.and_then(|l| text.lines().nth(l - 1));
+                StudyError::Syntax {
+                    path: path.to_owned(),
+                    line,
+                    message: locate::explain_syntax(e.message().trim(), key.as_deref(), line_text),
+                    key,
                 }
             })?;
             (raw, includes)
@@ -326,7 +335,24 @@ impl Study {
             sha256: include::sha256_hex(&hashed),
             includes: includes.clone(),
         };
-        v.check(raw, source)
+        let mut warnings = Vec::new();
+        for found in plausible::implausible(&raw) {
+            match v.error(&found.key, found.message) {
+                e if found.refuse => return Err(e),
+                StudyError::Invalid { path, line, key, rule } => warnings.push(StudyWarning {
+                    path,
+                    line,
+                    key,
+                    message: rule,
+                }),
+                _ => unreachable!("Checker::error builds Invalid"),
+            }
+        }
+        // A unit slip often causes an error itself (stresses in kPa put the seat stress beyond
+        // the curve): the warnings go with it.
+        let mut study = v.check(raw, source).map_err(|e| e.with_notes(&warnings))?;
+        study.warnings = warnings;
+        Ok(study)
     }
 }
 
@@ -350,6 +376,35 @@ struct Seated {
     excitation: Option<Excitation>,
     /// `[constraints] min_feasible_share` (pareto studies only).
     min_share: Option<f64>,
+}
+
+/// What is wrong with a branch that gives neither form whole: which keys of which form are
+/// missing, or that the two forms are mixed.
+fn branch_form_problem(stiffness: bool, damping: bool, frequency: bool, ratio: bool) -> String {
+    let raw = stiffness || damping;
+    let modal = frequency || ratio;
+    let both = "a branch takes either stiffness_n_per_m and damping_n_s_per_m (raw form) or frequency_hz and \
+                damping_ratio (modal form)";
+    match (raw, modal) {
+        (true, true) => format!("{both}, not a mix of the two"),
+        (false, false) => format!("{both}: neither is given"),
+        (true, false) => {
+            let missing = if stiffness {
+                "damping_n_s_per_m (N·s/m, ≥ 0)"
+            } else {
+                "stiffness_n_per_m (N/m, > 0)"
+            };
+            format!("raw form: {missing} is missing ({both})")
+        }
+        (false, true) => {
+            let missing = if frequency {
+                "damping_ratio (≥ 0)"
+            } else {
+                "frequency_hz (> 0)"
+            };
+            format!("modal form: {missing} is missing ({both})")
+        }
+    }
 }
 
 /// Validation context: builds errors that carry file, key and line.
@@ -546,6 +601,7 @@ impl Checker<'_> {
             excitation,
             seed,
             kind,
+            warnings: Vec::new(),
         })
     }
 
@@ -651,11 +707,10 @@ impl Checker<'_> {
                     let z = self.non_negative(&bp.key("damping_ratio"), z)?;
                     Branch::modal(mass, fr, z)
                 }
-                _ => {
+                (k, c, fr, z) => {
                     return Err(self.error(
                         &bp,
-                        "give either stiffness_n_per_m and damping_n_s_per_m (raw form) or frequency_hz and \
-                         damping_ratio (modal form), not a mix",
+                        branch_form_problem(k.is_some(), c.is_some(), fr.is_some(), z.is_some()),
                     ));
                 }
             }

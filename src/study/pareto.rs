@@ -100,6 +100,23 @@ impl ParetoSpec {
         }
     }
 
+    /// The centre of the search space (each range's midpoint, each list's first value): what
+    /// `seatopt check` tries before a search.
+    pub fn centre_design(&self) -> Design {
+        let x: Vec<f64> = self
+            .variables
+            .iter()
+            .filter_map(|(_, v)| match v {
+                SearchVariable::Fixed(_) => None,
+                SearchVariable::Real { min, max } => Some(0.5 * (min + max)),
+                SearchVariable::Choice(_) => Some(0.0),
+            })
+            .collect();
+        let mut d = self.design(0, &x);
+        d.name = "centre of the search space".to_owned();
+        d
+    }
+
     /// The design coded by an NSGA-II vector.
     pub fn design(&self, id: u64, x: &[f64]) -> Design {
         let mut it = x.iter();

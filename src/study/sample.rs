@@ -20,8 +20,11 @@
 //!
 //! The objectives of a sample are [`Objectives`]. Constraints (`[constraints]`) mark a sample
 //! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
-//! it `failed`. Statistics per design ([`DesignSummary`]) run over every sample that has
-//! objectives (feasible or not), with the feasible share beside them.
+//! it `failed`. Each reason has a machine-readable code ([`ReasonCode`], the `reason_code` column)
+//! beside its text, and a sample whose operating point was clamped to the foam table's edge
+//! (`outside_table = "clamp"`) says so in `clamped`, whatever its status. Statistics per design
+//! ([`DesignSummary`]) run over every sample that has objectives (feasible or not), with the
+//! feasible and clamped shares beside them.
 //!
 //! [`PopulationSetup`] is what the three population kinds share: the population, the constraints,
 //! how pre-strain and amplitude are set, and the block size. Every draw depends only on (seed,
@@ -78,6 +81,147 @@ impl Status {
     }
 }
 
+/// Why a sample is not plainly feasible, for programs (the `reason_code` column; `reason` holds
+/// the text with the numbers). Several constraints may be broken at once: [`Reasons`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReasonCode {
+    /// The occupant's drawn traits make no valid body (e.g. mass fractions summing past 1).
+    BodyInvalid,
+    /// The seat stress lies outside the (density-scaled) static curve: the cushion bottoms out.
+    StressOutsideCurve,
+    /// The operating point lies outside the dynamic table and `outside_table = "error"`.
+    OutsideTable,
+    /// The foam data give no admissible constants at the operating point.
+    FoamInvalid,
+    /// The strain amplitude iteration (`strain_amplitude = "auto"`) did not converge.
+    AmplitudeNotConverged,
+    /// The cushion or the seat system could not be built from the resolved constants.
+    SystemInvalid,
+    /// The time-domain simulation of the sample failed.
+    TimeDomainFailed,
+    /// The frequency response has non-finite values.
+    NonFiniteResponse,
+    /// `[constraints] max_pre_strain` is exceeded.
+    PreStrainAboveMax,
+    /// `[constraints] max_static_deflection_m` is exceeded.
+    StaticDeflectionAboveMax,
+    /// `[constraints] max_strain_amplitude` is exceeded.
+    StrainAmplitudeAboveMax,
+}
+
+impl ReasonCode {
+    /// Every code, in the order [`Reasons`] lists them.
+    pub const ALL: [ReasonCode; 11] = [
+        ReasonCode::BodyInvalid,
+        ReasonCode::StressOutsideCurve,
+        ReasonCode::OutsideTable,
+        ReasonCode::FoamInvalid,
+        ReasonCode::AmplitudeNotConverged,
+        ReasonCode::SystemInvalid,
+        ReasonCode::TimeDomainFailed,
+        ReasonCode::NonFiniteResponse,
+        ReasonCode::PreStrainAboveMax,
+        ReasonCode::StaticDeflectionAboveMax,
+        ReasonCode::StrainAmplitudeAboveMax,
+    ];
+
+    /// The name written in `reason_code`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ReasonCode::BodyInvalid => "body_invalid",
+            ReasonCode::StressOutsideCurve => "stress_outside_curve",
+            ReasonCode::OutsideTable => "outside_table",
+            ReasonCode::FoamInvalid => "foam_invalid",
+            ReasonCode::AmplitudeNotConverged => "amplitude_not_converged",
+            ReasonCode::SystemInvalid => "system_invalid",
+            ReasonCode::TimeDomainFailed => "time_domain_failed",
+            ReasonCode::NonFiniteResponse => "non_finite_response",
+            ReasonCode::PreStrainAboveMax => "pre_strain_above_max",
+            ReasonCode::StaticDeflectionAboveMax => "static_deflection_above_max",
+            ReasonCode::StrainAmplitudeAboveMax => "strain_amplitude_above_max",
+        }
+    }
+
+    /// A short phrase for people (summaries' "most common problem").
+    pub fn phrase(self) -> &'static str {
+        match self {
+            ReasonCode::BodyInvalid => "invalid body (drawn traits)",
+            ReasonCode::StressOutsideCurve => "seat stress beyond the static curve",
+            ReasonCode::OutsideTable => "operating point outside the dynamic table",
+            ReasonCode::FoamInvalid => "no admissible foam constants",
+            ReasonCode::AmplitudeNotConverged => "strain amplitude did not converge",
+            ReasonCode::SystemInvalid => "invalid cushion or seat system",
+            ReasonCode::TimeDomainFailed => "time-domain simulation failed",
+            ReasonCode::NonFiniteResponse => "non-finite response",
+            ReasonCode::PreStrainAboveMax => "pre-strain above max_pre_strain",
+            ReasonCode::StaticDeflectionAboveMax => "static deflection above max_static_deflection_m",
+            ReasonCode::StrainAmplitudeAboveMax => "strain amplitude above max_strain_amplitude",
+        }
+    }
+
+    /// The code of a foam error met while resolving the operating point.
+    pub fn of_foam(e: &crate::foam::FoamError) -> Self {
+        use crate::foam::FoamError;
+        match e {
+            FoamError::StressOutsideCurve { .. } => ReasonCode::StressOutsideCurve,
+            FoamError::OutsideTable { .. } => ReasonCode::OutsideTable,
+            _ => ReasonCode::FoamInvalid,
+        }
+    }
+}
+
+/// The reason codes of one sample (none for a plain feasible one): a set, written as the names
+/// joined by `+` in [`ReasonCode::ALL`]'s order (`pre_strain_above_max+static_deflection_above_max`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Reasons(u16);
+
+impl Reasons {
+    pub fn of(code: ReasonCode) -> Self {
+        let mut r = Reasons::default();
+        r.insert(code);
+        r
+    }
+    pub fn insert(&mut self, code: ReasonCode) {
+        self.0 |= 1 << (code as u16);
+    }
+    pub fn contains(self, code: ReasonCode) -> bool {
+        self.0 & (1 << (code as u16)) != 0
+    }
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+    /// The `reason_code` text; `None` for no reason.
+    pub fn column_text(self) -> Option<String> {
+        (!self.is_empty()).then(|| {
+            ReasonCode::ALL
+                .iter()
+                .filter(|c| self.contains(**c))
+                .map(|c| c.as_str())
+                .collect::<Vec<_>>()
+                .join("+")
+        })
+    }
+    /// The codes' phrases joined by " and " (whole phrases, never cut).
+    pub fn phrase(self) -> String {
+        ReasonCode::ALL
+            .iter()
+            .filter(|c| self.contains(**c))
+            .map(|c| c.phrase())
+            .collect::<Vec<_>>()
+            .join(" and ")
+    }
+    /// Parses [`Reasons::column_text`] (unknown names are ignored).
+    pub fn parse(text: &str) -> Self {
+        let mut r = Reasons::default();
+        for name in text.split('+') {
+            if let Some(c) = ReasonCode::ALL.iter().find(|c| c.as_str() == name) {
+                r.insert(*c);
+            }
+        }
+        r
+    }
+}
+
 /// The derived operating point of a sample (NaN where it could not be derived).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleOperatingPoint {
@@ -121,6 +265,11 @@ pub struct SampleRow {
     pub objectives: Objectives,
     pub status: Status,
     pub reason: Option<String>,
+    /// Machine-readable codes of `reason` (empty for a plain feasible sample; a feasible clamped
+    /// one has none either: `clamped` says it).
+    pub reason_code: Reasons,
+    /// The operating point was clamped to the dynamic table's edge (`outside_table = "clamp"`).
+    pub clamped: bool,
 }
 
 /// Statistics of one design.
@@ -130,6 +279,10 @@ pub struct DesignSummary {
     pub samples: u64,
     pub feasible: u64,
     pub failed: u64,
+    /// Samples whose operating point was clamped to the table's edge (absent from checkpoints
+    /// written before it was counted).
+    #[serde(default)]
+    pub clamped: u64,
     /// Streaming statistics of every objective.
     pub stats: PerObjective<ObjectiveStats>,
     /// The most frequent reason of infeasible or failed samples, with its count.
@@ -143,6 +296,7 @@ impl DesignSummary {
             samples: 0,
             feasible: 0,
             failed: 0,
+            clamped: 0,
             stats: PerObjective::default(),
             top_reason: None,
         }
@@ -153,6 +307,16 @@ impl DesignSummary {
             f64::NAN
         } else {
             self.feasible as f64 / self.samples as f64
+        }
+    }
+
+    /// Share of samples whose operating point was clamped to the table's edge: their foam
+    /// constants are the edge's, not measured ones.
+    pub fn clamped_share(&self) -> f64 {
+        if self.samples == 0 {
+            f64::NAN
+        } else {
+            self.clamped as f64 / self.samples as f64
         }
     }
 }
@@ -344,15 +508,25 @@ pub fn evaluate_occupant(
         objectives: Objectives::NAN,
         status: Status::Ok,
         reason: None,
+        reason_code: Reasons::default(),
+        clamped: false,
     };
-    let fail = |mut row: SampleRow, status: Status, why: String| {
+    let fail = |mut row: SampleRow, status: Status, code: Reasons, why: String| {
         row.status = status;
         row.reason = Some(why);
+        row.reason_code = code;
         row
     };
     let body = match row.occupant.body(ctx.frequency_factor) {
         Ok(b) => b,
-        Err(why) => return fail(row, Status::Failed, format!("body: {why}")),
+        Err(why) => {
+            return fail(
+                row,
+                Status::Failed,
+                Reasons::of(ReasonCode::BodyInvalid),
+                format!("body: {why}"),
+            );
+        }
     };
     let d = &ctx.design;
     let load = row.occupant.seat_load_n();
@@ -382,25 +556,26 @@ pub fn evaluate_occupant(
                     )
                 })
                 .map_err(|e| match e {
-                    amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, f.to_string()),
-                    other => (Status::Failed, other.to_string()),
+                    amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, ReasonCode::of_foam(&f), f.to_string()),
+                    other => (Status::Failed, ReasonCode::AmplitudeNotConverged, other.to_string()),
                 })
         }
         _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
             .map(|o| (o, 0, None))
-            .map_err(|e| (Status::Infeasible, e.to_string())),
+            .map_err(|e| (Status::Infeasible, ReasonCode::of_foam(&e), e.to_string())),
     };
     let (cop, iterations, seat_from_amplitude) = match resolved {
         Ok(x) => x,
-        Err((status, why)) => {
+        Err((status, code, why)) => {
             // The pre-strain may still be known (e.g. amplitude outside the table).
             if let Ok(e) = ctx.foam.pre_strain(op.seat_stress_pa, d.density_kg_per_m3) {
                 op.pre_strain = e;
                 row.objectives.static_deflection_m = e * d.thickness_m;
             }
-            return fail(row, status, why);
+            return fail(row, status, Reasons::of(code), why);
         }
     };
+    row.clamped = cop.clamped.is_some();
     let k = &cop.constants;
     *op = SampleOperatingPoint {
         seat_stress_pa: cop.seat_stress_pa,
@@ -415,11 +590,25 @@ pub fn evaluate_occupant(
     };
     let cushion = match Cushion::new(d.thickness_m, d.contact_area_m2, cop.constants) {
         Ok(c) => c,
-        Err(e) => return fail(row, Status::Failed, format!("cushion: {e}")),
+        Err(e) => {
+            return fail(
+                row,
+                Status::Failed,
+                Reasons::of(ReasonCode::SystemInvalid),
+                format!("cushion: {e}"),
+            );
+        }
     };
     let system = match SeatSystem::new(body, d.plate_mass_kg, Some(cushion)) {
         Ok(s) => s,
-        Err(e) => return fail(row, Status::Failed, format!("seat: {e}")),
+        Err(e) => {
+            return fail(
+                row,
+                Status::Failed,
+                Reasons::of(ReasonCode::SystemInvalid),
+                format!("seat: {e}"),
+            );
+        }
     };
     let response = match system.cushion() {
         Some(cushion) if !scratch.keep_curve => {
@@ -462,7 +651,12 @@ pub fn evaluate_occupant(
         && let Err(why) = simulate_in_time(ctx, td, ts, system.body(), cushion, &cop, &mut obj)
     {
         row.objectives = obj;
-        return fail(row, Status::Failed, format!("time domain: {why}"));
+        return fail(
+            row,
+            Status::Failed,
+            Reasons::of(ReasonCode::TimeDomainFailed),
+            format!("time domain: {why}"),
+        );
     }
     row.objectives = obj;
     let response_finite = [
@@ -474,32 +668,42 @@ pub fn evaluate_occupant(
     .iter()
     .all(|v| v.is_finite());
     if !response_finite {
-        return fail(row, Status::Failed, "non-finite response".to_owned());
+        return fail(
+            row,
+            Status::Failed,
+            Reasons::of(ReasonCode::NonFiniteResponse),
+            "non-finite response".to_owned(),
+        );
     }
     let c = &ctx.setup.constraints;
     let mut broken = Vec::new();
+    let mut codes = Reasons::default();
     if let Some(m) = c.max_pre_strain.filter(|m| cop.pre_strain > *m) {
         broken.push(format!("pre_strain {:.4} > max_pre_strain {m}", cop.pre_strain));
+        codes.insert(ReasonCode::PreStrainAboveMax);
     }
     if let Some(m) = c.max_static_deflection_m.filter(|m| cop.static_deflection_m > *m) {
         broken.push(format!(
             "static deflection {:.4} m > max_static_deflection_m {m}",
             cop.static_deflection_m
         ));
+        codes.insert(ReasonCode::StaticDeflectionAboveMax);
     }
     if let Some(m) = c.max_strain_amplitude.filter(|m| cop.strain_amplitude > *m) {
         broken.push(format!(
             "strain amplitude {:.4} > max_strain_amplitude {m}",
             cop.strain_amplitude
         ));
+        codes.insert(ReasonCode::StrainAmplitudeAboveMax);
     }
-    if !broken.is_empty() {
-        return fail(row, Status::Infeasible, broken.join("; "));
-    }
-    // A feasible sample notes where the table was left (an infeasible one names its constraints).
+    // Where the table was left is noted after the constraints (and kept in `clamped`).
     if let Some(why) = &cop.clamped {
-        row.reason = Some(format!("clamped: {why}"));
+        broken.push(format!("clamped: {why}"));
     }
+    if !codes.is_empty() {
+        return fail(row, Status::Infeasible, codes, broken.join("; "));
+    }
+    row.reason = broken.pop();
     row
 }
 
@@ -573,16 +777,21 @@ pub fn accumulate(
             Status::Failed => summary.failed += 1,
             Status::Infeasible => {}
         }
+        summary.clamped += u64::from(r.clamped);
         if r.status != Status::Ok
             && let Some(why) = &r.reason
         {
-            // Group by the rule, not the number: cut at the first digit.
-            let key: String = why
-                .split(|c: char| c.is_ascii_digit())
-                .next()
-                .unwrap_or(why)
-                .trim()
-                .to_owned();
+            // Group by the rule, not the number: the reason codes, or for samples read from
+            // files without codes, the text up to its first number.
+            let key: String = if r.reason_code.is_empty() {
+                why.split(|c: char| c.is_ascii_digit())
+                    .next()
+                    .unwrap_or(why)
+                    .trim()
+                    .to_owned()
+            } else {
+                r.reason_code.phrase()
+            };
             *reasons.entry(key).or_default() += 1;
         }
     }

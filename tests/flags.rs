@@ -1,0 +1,205 @@
+//! Flags a program can read and values a person mistyped, through the CLI on the shipped studies:
+//! `reason_code` and `clamped` per sample, `clamped` / `clamped_share` per design (and in the
+//! summary), plausibility warnings naming the key and the likely unit slip, refusal of impossible
+//! values, and `check`'s trial of the first occupants.
+
+mod common;
+
+use common::*;
+
+const CODES: [&str; 11] = [
+    "body_invalid",
+    "stress_outside_curve",
+    "outside_table",
+    "foam_invalid",
+    "amplitude_not_converged",
+    "system_invalid",
+    "time_domain_failed",
+    "non_finite_response",
+    "pre_strain_above_max",
+    "static_deflection_above_max",
+    "strain_amplitude_above_max",
+];
+
+#[test]
+fn samples_carry_reason_codes_and_clamped_flags_and_designs_their_share() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = write_study(
+        dir.path(),
+        "p.toml",
+        &study_text("population.toml", &[("size = 2000", "size = 600")]),
+    );
+    let out = dir.path().join("out");
+    let o = run(&study, &out, &["--no-plots"]);
+    assert_exit(&o, 0, "population run");
+    let samples = frame(&out.join("samples.parquet"));
+    let status = samples.column("status").unwrap().str().unwrap().clone();
+    let reason = samples.column("reason").unwrap().str().unwrap().clone();
+    let code = samples.column("reason_code").unwrap().str().unwrap().clone();
+    let clamped = samples.column("clamped").unwrap().bool().unwrap().clone();
+    let pre_strain = samples.column("pre_strain").unwrap().f64().unwrap().clone();
+    let (mut infeasible_clamped, mut n_clamped) = (0, 0);
+    for i in 0..samples.height() {
+        let (st, why, c, cl) = (
+            status.get(i).unwrap(),
+            reason.get(i),
+            code.get(i),
+            clamped.get(i).unwrap(),
+        );
+        match st {
+            "ok" => assert_eq!(c, None, "row {i}: a feasible sample has no reason code"),
+            _ => {
+                let c = c.unwrap_or_else(|| panic!("row {i}: {st} without a reason_code ({why:?})"));
+                for part in c.split('+') {
+                    assert!(CODES.contains(&part), "row {i}: unknown code {part}");
+                }
+            }
+        }
+        // The population study's table ends at pre-strain 0.5 and clamps beyond: the flag is
+        // the operating point's, whatever the status, and the text says it too.
+        let beyond = pre_strain.get(i).unwrap() > 0.5;
+        if st != "failed" {
+            assert!(cl || !beyond, "row {i}: pre-strain beyond the table but not clamped");
+        }
+        if cl {
+            n_clamped += 1;
+            assert!(why.is_some_and(|w| w.contains("clamped:")), "row {i}: {why:?}");
+            if st == "infeasible" {
+                infeasible_clamped += 1;
+            }
+        }
+        if c.is_some_and(|c| c.contains("pre_strain_above_max")) {
+            assert!(why.unwrap().contains("> max_pre_strain"), "row {i}: {why:?}");
+        }
+    }
+    assert!(
+        n_clamped > 0 && infeasible_clamped > 0,
+        "the population has clamped samples, some infeasible"
+    );
+
+    let designs = frame(&out.join("designs.parquet"));
+    let count = designs.column("clamped").unwrap().u64().unwrap().get(0).unwrap();
+    let share = designs.column("clamped_share").unwrap().f64().unwrap().get(0).unwrap();
+    assert_eq!(count, n_clamped as u64);
+    assert!((share - n_clamped as f64 / samples.height() as f64).abs() < 1e-15);
+    let top = designs
+        .column("top_reason")
+        .unwrap()
+        .str()
+        .unwrap()
+        .get(0)
+        .unwrap()
+        .to_owned();
+    assert!(
+        top.starts_with("pre-strain above max_pre_strain ("),
+        "whole phrases, not cut at a number: {top}"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!("clamped to the foam table's edge: {n_clamped} of 600 samples")),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn unit_slips_warn_and_impossible_values_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // 0.8 m: a thick seat is implausible but possible: a warning in check and run.
+    let text = study_text(
+        "population.toml",
+        &[
+            ("size = 2000", "size = 50"),
+            ("thickness_m = 0.100", "thickness_m = 0.8"),
+        ],
+    );
+    let study = write_study(dir.path(), "thick.toml", &text);
+    let line = text.lines().position(|l| l == "thickness_m = 0.8").unwrap() + 1;
+    let expected = format!("thick.toml:{line}: key `seat.thickness_m`: 0.8 m is implausible for a cushion thickness");
+    let o = bin().args(["check", study.to_str().unwrap()]).output().unwrap();
+    assert_exit(&o, 0, "check of a thick seat");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("warning: ") && out.contains(&expected) && out.contains("in mm?"),
+        "{out}"
+    );
+    let o = run(&study, &dir.path().join("thick"), &["--no-plots"]);
+    assert_exit(&o, 0, "run of a thick seat");
+    assert!(String::from_utf8_lossy(&o.stderr).contains(&expected), "{}", shown(&o));
+
+    // 80 m: thickness typed in mm. Refused, naming the slip, before anything runs.
+    let text = study_text("population.toml", &[("thickness_m = 0.100", "thickness_m = 80")]);
+    let study = write_study(dir.path(), "mm.toml", &text);
+    for cmd in ["check", "run"] {
+        let o = bin()
+            .args([cmd, study.to_str().unwrap()])
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{cmd}: {}", shown(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("key `seat.thickness_m`: 80 m is not a cushion thickness any seat can have")
+                && err.contains("in mm?"),
+            "{cmd}: {err}"
+        );
+    }
+    assert!(
+        !dir.path().join("results").exists(),
+        "nothing written for a refused study"
+    );
+
+    // A static curve in kPa: a warning on the included foam's key.
+    let foam = std::fs::read_to_string(root().join("studies/foams/pu40.toml"))
+        .unwrap()
+        .replace(
+            "stress_pa = [0.0, 1500.0, 2300.0, 3000.0, 3600.0, 4300.0, 5500.0, 8000.0, 13000.0, 26000.0]",
+            "stress_pa = [0.0, 1.5, 2.3, 3.0, 3.6, 4.3, 5.5, 8.0, 13.0, 26.0]",
+        );
+    std::fs::write(dir.path().join("kpa.toml"), &foam).unwrap();
+    let text = shipped_study("paper.toml").replace(
+        &format!("from = \"{}/foams/pu40.toml\"", root().join("studies").display()),
+        "from = \"kpa.toml\"",
+    );
+    let study = write_study(dir.path(), "kpa_study.toml", &text);
+    let o = bin().args(["check", study.to_str().unwrap()]).output().unwrap();
+    let all = shown(&o);
+    assert!(
+        all.contains("kpa.toml:") && all.contains("key `foam.static_curve.stress_pa`") && all.contains("kPa"),
+        "{all}"
+    );
+}
+
+#[test]
+fn check_reports_what_the_first_occupants_would_meet() {
+    let o = bin()
+        .args(["check", "studies/population.toml"])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_exit(&o, 0, "check population");
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("design 0:") && l.contains("feasible,"))
+        .unwrap_or_else(|| panic!("no trial line: {out}"));
+    assert!(out.contains("trial of the first 200 occupants"), "{out}");
+    // "design 0: F feasible, I infeasible, X failed, C clamped ..." adds up to 200.
+    let numbers: Vec<u64> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse().unwrap())
+        .collect();
+    assert_eq!(numbers[1] + numbers[2] + numbers[3], 200, "{line}");
+    // The same split as a run of those 200 occupants.
+    let dir = tempfile::tempdir().unwrap();
+    let study = write_study(
+        dir.path(),
+        "p.toml",
+        &study_text("population.toml", &[("size = 2000", "size = 200")]),
+    );
+    let r = run(&study, &dir.path().join("out"), &["--no-plots", "--quiet"]);
+    assert_exit(&r, 0, "run of 200");
+    let designs = frame(&dir.path().join("out/designs.parquet"));
+    let feasible = designs.column("feasible").unwrap().u64().unwrap().get(0).unwrap();
+    assert_eq!(numbers[1], feasible, "{line}");
+}
