@@ -56,7 +56,7 @@ pub struct StudySource {
     /// SHA-256 of the text alone when nothing is included; else of the text and every included
     /// file's hash, so that a changed foam file is a changed study.
     pub sha256: String,
-    /// The files named by `from` keys ([`include`]), in section order.
+    /// The files named by `from` keys ([`mod@include`]), in section order.
     pub includes: Vec<IncludedSource>,
 }
 
