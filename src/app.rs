@@ -21,6 +21,8 @@ pub enum AppError {
     Iso(#[from] crate::iso2631::IsoError),
     #[error(transparent)]
     Identify(#[from] crate::identify::IdentifyError),
+    #[error(transparent)]
+    Export(#[from] output::export::ExportError),
     /// A command-line value the command cannot take.
     #[error("{option}: {reason}")]
     Usage { option: &'static str, reason: String },
@@ -94,6 +96,27 @@ pub fn plot_results(dir: &Path, quiet: bool) -> Result<u8, AppError> {
     let written = output::figures::write_all(dir)?;
     if !quiet {
         for p in written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(0)
+}
+
+/// `seatopt export DIR --format csv|xlsx [--out PATH]`: every table of a results folder as CSV
+/// files or one workbook; prints the files written unless quiet.
+pub fn export_results(
+    dir: &Path,
+    format: output::export::ExportFormat,
+    out: Option<&Path>,
+    quiet: bool,
+) -> Result<u8, AppError> {
+    let options = output::export::ExportOptions {
+        out: out.map(Path::to_owned),
+        ..output::export::ExportOptions::new(format)
+    };
+    let exported = output::export::export_results(dir, &options)?;
+    if !quiet {
+        for p in &exported.written {
             println!("wrote {}", p.display());
         }
     }

@@ -1,9 +1,11 @@
 //! The `seatopt` command line: parses arguments, calls [`seatopt::app`], and exits with its status.
 
 use anyhow::{Context, Result};
+use clap::builder::TypedValueParser as _;
 use clap::{Parser, Subcommand};
 use seatopt::app::{self, AppError};
 use seatopt::exec::{RunOptions, TerminalProgress};
+use seatopt::output::export::ExportFormat;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -55,6 +57,22 @@ enum Command {
     Merge {
         /// The output folder the shards wrote into.
         dir: PathBuf,
+        /// No file list.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Export every table of a results folder for spreadsheets: one Excel workbook (a sheet per
+    /// table and a `study` sheet with the provenance) or a folder of CSV files.
+    Export {
+        /// A folder written by `seatopt run`.
+        dir: PathBuf,
+        /// csv (a folder of <table>.csv, study.toml, provenance.txt) or xlsx (one workbook).
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["csv", "xlsx"])
+            .map(|s| s.parse::<ExportFormat>().expect("one of the possible values")))]
+        format: ExportFormat,
+        /// The workbook or CSV folder (default: DIR/export.xlsx or DIR/export-csv/).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// No file list.
         #[arg(long)]
         quiet: bool,
@@ -153,6 +171,13 @@ fn run(cli: Cli) -> Result<u8> {
             let mut progress = TerminalProgress::new(quiet);
             app::merge_shards(&dir, quiet, &mut progress).with_context(|| format!("merge {} failed", dir.display()))
         }
+        Command::Export {
+            dir,
+            format,
+            out,
+            quiet,
+        } => app::export_results(&dir, format, out.as_deref(), quiet)
+            .with_context(|| format!("export {} failed", dir.display())),
         Command::Check { study } => {
             print!("{}", app::check_study(&study)?);
             Ok(0)

@@ -9,11 +9,12 @@
 //! Rooms: [`evaluate`], [`montecarlo`], [`pareto`], [`sensitivity`], [`identify`] turn each kind's
 //! results into tables; [`parquet`] encodes them; [`check`] and [`tables`] are what `seatopt check` and `seatopt weighting` print;
 //! [`plot`] draws charts from plain data; [`figures`] and [`report`] read a results folder back
-//! and draw and describe it.
+//! and draw and describe it; [`export`] copies its tables into CSV files or an Excel workbook.
 
 pub mod atomic;
 pub mod check;
 pub mod evaluate;
+pub mod export;
 pub mod figures;
 pub mod identify;
 pub mod montecarlo;
