@@ -23,6 +23,8 @@ pub enum AppError {
     Identify(#[from] crate::identify::IdentifyError),
     #[error(transparent)]
     Export(#[from] output::export::ExportError),
+    #[error(transparent)]
+    Compare(#[from] output::compare::CompareError),
     /// A command-line value the command cannot take.
     #[error("{option}: {reason}")]
     Usage { option: &'static str, reason: String },
@@ -117,6 +119,18 @@ pub fn export_results(
     let exported = output::export::export_results(dir, &options)?;
     if !quiet {
         for p in &exported.written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(0)
+}
+
+/// `seatopt compare DIR_A DIR_B [...] [--out DIR]`: the items of results folders of one kind side
+/// by side; prints the files written unless quiet.
+pub fn compare_results(dirs: &[std::path::PathBuf], out: Option<&Path>, quiet: bool) -> Result<u8, AppError> {
+    let compared = output::compare::compare_results(dirs, out)?;
+    if !quiet {
+        for p in &compared.written {
             println!("wrote {}", p.display());
         }
     }

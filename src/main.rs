@@ -77,6 +77,19 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Compare results folders of one kind: their cases or designs side by side, with deltas
+    /// against the first folder, in compare.parquet, report.html and report.md.
+    Compare {
+        /// Two or more folders written by `seatopt run`, all of one study kind.
+        #[arg(required = true, num_args = 2..)]
+        dirs: Vec<PathBuf>,
+        /// Output folder (default: compare/ beside the first folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No file list.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Validate a study and print the resolved operating point of every case, without running it.
     Check {
         /// The study file (TOML).
@@ -178,6 +191,8 @@ fn run(cli: Cli) -> Result<u8> {
             quiet,
         } => app::export_results(&dir, format, out.as_deref(), quiet)
             .with_context(|| format!("export {} failed", dir.display())),
+        Command::Compare { dirs, out, quiet } => app::compare_results(&dirs, out.as_deref(), quiet)
+            .with_context(|| format!("compare {} failed", dirs[0].display())),
         Command::Check { study } => {
             print!("{}", app::check_study(&study)?);
             Ok(0)

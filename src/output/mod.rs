@@ -9,10 +9,12 @@
 //! Rooms: [`evaluate`], [`montecarlo`], [`pareto`], [`sensitivity`], [`identify`] turn each kind's
 //! results into tables; [`parquet`] encodes them; [`check`] and [`tables`] are what `seatopt check` and `seatopt weighting` print;
 //! [`plot`] draws charts from plain data; [`figures`] and [`report`] read a results folder back
-//! and draw and describe it; [`export`] copies its tables into CSV files or an Excel workbook.
+//! and draw and describe it; [`export`] copies its tables into CSV files or an Excel workbook; [`compare`] sets the items of
+//! several folders of one kind side by side.
 
 pub mod atomic;
 pub mod check;
+pub mod compare;
 pub mod evaluate;
 pub mod export;
 pub mod figures;

@@ -1,0 +1,715 @@
+//! `seatopt compare`: the designs or cases of several results folders of one kind, side by side.
+//!
+//! Each kind has one table whose rows are the things compared ([`CompareKind`]): evaluate and
+//! simulate `summary.parquet` (cases), monte-carlo `designs.parquet` (designs and their
+//! statistics), pareto `front.parquet` (the front's designs), sensitivity `sobol.parquet` (input
+//! → output), identify-body `parameters.parquet`, identify-foam `constants.parquet`. The folders'
+//! kinds come from their Parquet metadata (`seatopt.study_kind`); folders of different kinds are
+//! refused.
+//!
+//! `compare.parquet` has one row per compared item: `folder` (as given), `item` (the case,
+//! design or row label), `delta_reference` (`folder | item` of the row the deltas are taken
+//! against), every column of the kind's table (the union over the folders, null where a folder
+//! lacks it), then `<column>_delta` for every numeric column: the value minus the reference's.
+//! The reference of a row is the item of the same label in the first folder when the kind's labels
+//! name the same thing across studies (cases, Sobol' pairs, fitted parameters) and the first folder
+//! has it; otherwise (monte-carlo designs and pareto designs, labelled by number only, or a label
+//! the first folder lacks) the first folder's first row.
+//!
+//! Beside it, `report.html` and `report.md` show the folders, the main columns with their deltas,
+//! and an overlay figure where the kind has one: |M| curves of evaluate folders (from
+//! `curves.parquet`), the designs' p5/p50/mean/p95 of the first objective as grouped bars for
+//! monte-carlo, and the fronts on the first two objectives the pareto folders share.
+
+use super::export::{provenance, result_tables};
+use super::plot;
+use super::report::Report;
+use polars::prelude::*;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a comparison failed; every variant names the folder or file concerned.
+#[derive(Debug, Error)]
+pub enum CompareError {
+    #[error(transparent)]
+    Folder(#[from] super::export::ExportError),
+    #[error(
+        "{first} holds a study of kind {first_kind} but {other} one of kind {other_kind}: compare folders of one kind"
+    )]
+    MixedKinds {
+        first: PathBuf,
+        first_kind: String,
+        other: PathBuf,
+        other_kind: String,
+    },
+    #[error("{path}: the kind `{kind}` has no comparison table")]
+    UnknownKind { path: PathBuf, kind: String },
+    #[error("compare needs at least two results folders, got {0}")]
+    TooFew(usize),
+    #[error("{path}: {reason}")]
+    Read { path: PathBuf, reason: String },
+    #[error("{path}: cannot write: {reason}")]
+    Write { path: PathBuf, reason: String },
+}
+
+impl CompareError {
+    fn read(path: &Path, e: impl std::fmt::Display) -> Self {
+        CompareError::Read {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        }
+    }
+
+    fn write(path: &Path, e: impl std::fmt::Display) -> Self {
+        CompareError::Write {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        }
+    }
+}
+
+/// How a row of a kind's table is labelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ItemLabel {
+    /// The text of one column (`case`, `design`, `parameter`).
+    Column(&'static str),
+    /// `design <design_id>` (pareto).
+    DesignId,
+    /// `<input> → <output>` (sensitivity).
+    InputOutput,
+    /// `pre-strain <p>, amplitude <a>` (identify-foam).
+    OperatingPoint,
+}
+
+/// What is compared for one study kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CompareKind {
+    /// The table's file name.
+    pub table: &'static str,
+    pub label: ItemLabel,
+    /// Whether equal labels in two studies name the same thing (then deltas pair them).
+    pub labels_match_across_studies: bool,
+}
+
+impl CompareKind {
+    /// The comparison of `kind` (a `seatopt.study_kind` value), if it has one.
+    pub fn of(kind: &str) -> Option<Self> {
+        let (table, label, labels_match_across_studies) = match kind {
+            "evaluate" | "simulate" => ("summary.parquet", ItemLabel::Column("case"), true),
+            "monte-carlo" => ("designs.parquet", ItemLabel::Column("design"), false),
+            "pareto" => ("front.parquet", ItemLabel::DesignId, false),
+            "sensitivity" => ("sobol.parquet", ItemLabel::InputOutput, true),
+            "identify-body" => ("parameters.parquet", ItemLabel::Column("parameter"), true),
+            "identify-foam" => ("constants.parquet", ItemLabel::OperatingPoint, true),
+            _ => return None,
+        };
+        Some(Self {
+            table,
+            label,
+            labels_match_across_studies,
+        })
+    }
+}
+
+/// What a comparison wrote.
+#[derive(Debug, Clone)]
+pub struct Compared {
+    pub kind: String,
+    pub out: PathBuf,
+    pub written: Vec<PathBuf>,
+    /// Rows of compare.parquet.
+    pub rows: usize,
+}
+
+fn read_frame(path: &Path) -> Result<DataFrame, CompareError> {
+    let file = std::fs::File::open(path).map_err(|e| CompareError::read(path, e))?;
+    ParquetReader::new(file)
+        .finish()
+        .map_err(|e| CompareError::read(path, e))
+}
+
+fn text_cell(df: &DataFrame, column: &str, row: usize, path: &Path) -> Result<String, CompareError> {
+    let c = df
+        .column(column)
+        .map_err(|e| CompareError::read(path, e))?
+        .get(row)
+        .map_err(|e| CompareError::read(path, e))?;
+    Ok(match c {
+        AnyValue::String(s) => s.to_owned(),
+        AnyValue::StringOwned(s) => s.to_string(),
+        AnyValue::Null => String::new(),
+        other => other.to_string(),
+    })
+}
+
+/// The label of every row of a kind's table.
+fn item_labels(df: &DataFrame, label: ItemLabel, path: &Path) -> Result<Vec<String>, CompareError> {
+    (0..df.height())
+        .map(|r| {
+            Ok(match label {
+                ItemLabel::Column(c) => text_cell(df, c, r, path)?,
+                ItemLabel::DesignId => format!("design {}", text_cell(df, "design_id", r, path)?),
+                ItemLabel::InputOutput => format!(
+                    "{} → {}",
+                    text_cell(df, "input", r, path)?,
+                    text_cell(df, "output", r, path)?
+                ),
+                ItemLabel::OperatingPoint => format!(
+                    "pre-strain {}, amplitude {}",
+                    text_cell(df, "pre_strain", r, path)?,
+                    text_cell(df, "strain_amplitude", r, path)?
+                ),
+            })
+        })
+        .collect()
+}
+
+/// A folder's name for labels: its last component.
+fn folder_name(dir: &Path) -> String {
+    dir.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| dir.display().to_string())
+}
+
+/// The numeric values of `column` as f64 (null: None); all None when the frame lacks it.
+fn f64_values(df: &DataFrame, column: &str) -> Vec<Option<f64>> {
+    match df.column(column).and_then(|c| c.cast(&DataType::Float64)) {
+        Ok(c) => match c.f64() {
+            Ok(ca) => ca.iter().collect(),
+            Err(_) => vec![None; df.height()],
+        },
+        Err(_) => vec![None; df.height()],
+    }
+}
+
+/// One folder's table, read for comparison.
+struct FolderTable {
+    dir: PathBuf,
+    path: PathBuf,
+    frame: DataFrame,
+    labels: Vec<String>,
+}
+
+/// Compare the results folders `dirs` (at least two, of one kind) into `out` (default:
+/// `compare/` beside the first folder); see the module doc.
+pub fn compare_results(dirs: &[PathBuf], out: Option<&Path>) -> Result<Compared, CompareError> {
+    if dirs.len() < 2 {
+        return Err(CompareError::TooFew(dirs.len()));
+    }
+    let mut kinds = Vec::new();
+    for dir in dirs {
+        let tables = result_tables(dir)?;
+        kinds.push(provenance(dir, &tables)?.kind);
+    }
+    for (dir, kind) in dirs.iter().zip(&kinds).skip(1) {
+        if *kind != kinds[0] {
+            return Err(CompareError::MixedKinds {
+                first: dirs[0].clone(),
+                first_kind: kinds[0].clone(),
+                other: dir.clone(),
+                other_kind: kind.clone(),
+            });
+        }
+    }
+    let kind = kinds[0].clone();
+    let spec = CompareKind::of(&kind).ok_or_else(|| CompareError::UnknownKind {
+        path: dirs[0].clone(),
+        kind: kind.clone(),
+    })?;
+    let mut folders = Vec::new();
+    for dir in dirs {
+        let path = dir.join(spec.table);
+        let frame = read_frame(&path)?;
+        let labels = item_labels(&frame, spec.label, &path)?;
+        folders.push(FolderTable {
+            dir: dir.clone(),
+            path,
+            frame,
+            labels,
+        });
+    }
+    let out = out.map(Path::to_owned).unwrap_or_else(|| {
+        dirs[0]
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .join("compare")
+    });
+    let mut table = comparison_table(&folders, spec)?;
+    let parquet = out.join("compare.parquet");
+    let metadata = vec![
+        ("seatopt.version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
+        ("seatopt.compare_kind".to_owned(), kind.clone()),
+        (
+            "seatopt.compare_folders".to_owned(),
+            serde_json::to_string(&dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>())
+                .unwrap_or_default(),
+        ),
+    ];
+    super::write_parquet_atomic(&parquet, &mut table, &metadata).map_err(|e| CompareError::write(&parquet, e))?;
+    let mut written = vec![parquet];
+    written.extend(write_report(&folders, &kind, &table, &out)?);
+    Ok(Compared {
+        kind,
+        out,
+        written,
+        rows: table.height(),
+    })
+}
+
+/// The type a union column takes in compare.parquet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ColumnType {
+    Float,
+    Int,
+    Bool,
+    Text,
+}
+
+impl ColumnType {
+    fn of(dtype: &DataType) -> Self {
+        if dtype.is_float() {
+            ColumnType::Float
+        } else if dtype.is_integer() {
+            ColumnType::Int
+        } else if *dtype == DataType::Boolean {
+            ColumnType::Bool
+        } else {
+            ColumnType::Text
+        }
+    }
+
+    fn dtype(self) -> DataType {
+        match self {
+            ColumnType::Float => DataType::Float64,
+            ColumnType::Int => DataType::Int64,
+            ColumnType::Bool => DataType::Boolean,
+            ColumnType::Text => DataType::String,
+        }
+    }
+
+    fn numeric(self) -> bool {
+        matches!(self, ColumnType::Float | ColumnType::Int)
+    }
+}
+
+/// compare.parquet's frame; see the module doc.
+fn comparison_table(folders: &[FolderTable], spec: CompareKind) -> Result<DataFrame, CompareError> {
+    // The union of the columns, in first-seen order; a float anywhere makes a numeric column float.
+    let mut columns: Vec<(String, ColumnType)> = Vec::new();
+    for f in folders {
+        for c in f.frame.columns() {
+            let t = ColumnType::of(c.dtype());
+            match columns.iter_mut().find(|(n, _)| n == c.name().as_str()) {
+                Some((_, known)) if *known == ColumnType::Int && t == ColumnType::Float => *known = t,
+                Some((_, known)) if *known != t && !(known.numeric() && t.numeric()) => *known = ColumnType::Text,
+                Some(_) => {}
+                None => columns.push((c.name().to_string(), t)),
+            }
+        }
+    }
+    let rows: usize = folders.iter().map(|f| f.frame.height()).sum();
+    let mut folder_col = Vec::with_capacity(rows);
+    let mut item_col = Vec::with_capacity(rows);
+    let mut reference_row = Vec::with_capacity(rows);
+    let mut reference_col = Vec::with_capacity(rows);
+    let first = &folders[0];
+    for f in folders {
+        for label in &f.labels {
+            let r = spec
+                .labels_match_across_studies
+                .then(|| first.labels.iter().position(|l| l == label))
+                .flatten()
+                .unwrap_or(0);
+            folder_col.push(f.dir.display().to_string());
+            item_col.push(label.clone());
+            reference_row.push(r);
+            reference_col.push(format!(
+                "{} | {}",
+                first.dir.display(),
+                first.labels.get(r).map_or("", String::as_str)
+            ));
+        }
+    }
+    let mut out: Vec<Column> = vec![
+        Column::new("folder".into(), folder_col),
+        Column::new("item".into(), item_col),
+        Column::new("delta_reference".into(), reference_col),
+    ];
+    let mut deltas = Vec::new();
+    for (name, t) in &columns {
+        let mut joined: Option<Series> = None;
+        for f in folders {
+            let part = match f.frame.column(name) {
+                Ok(c) => c
+                    .as_materialized_series()
+                    .cast(&t.dtype())
+                    .map_err(|e| CompareError::read(&f.path, format!("column `{name}`: {e}")))?,
+                Err(_) => Series::full_null(name.as_str().into(), f.frame.height(), &t.dtype()),
+            };
+            match joined.as_mut() {
+                Some(j) => {
+                    j.append(&part)
+                        .map_err(|e| CompareError::read(&f.path, format!("column `{name}`: {e}")))?;
+                }
+                None => joined = Some(part),
+            }
+        }
+        let joined = joined.expect("at least two folders");
+        if t.numeric() {
+            let values: Vec<Option<f64>> = joined
+                .cast(&DataType::Float64)
+                .ok()
+                .and_then(|s| s.f64().ok().map(|ca| ca.iter().collect()))
+                .unwrap_or_else(|| vec![None; rows]);
+            let delta: Vec<Option<f64>> = values
+                .iter()
+                .zip(&reference_row)
+                .map(|(v, &r)| Some((*v)? - values[r]?))
+                .collect();
+            deltas.push(Column::new(format!("{name}_delta").into(), delta));
+        }
+        out.push(joined.into_column());
+    }
+    out.extend(deltas);
+    DataFrame::new(rows, out).map_err(|e| CompareError::read(&folders[0].path, e))
+}
+
+/// Columns shown in the report's table, when present: the quantities seat engineers look at first.
+const REPORT_COLUMNS: &[&str] = &[
+    "peak_apparent_mass_kg",
+    "peak_frequency_hz",
+    "seat_value",
+    "seat_vdv_m_s1_75",
+    "peak_apparent_mass_kg_p95",
+    "peak_apparent_mass_kg_mean",
+    "seat_value_mean",
+    "seat_vdv_m_s1_75_p95",
+    "foam_mass_kg",
+    "feasible_share",
+    "s1",
+    "st",
+    "value",
+];
+
+/// A column of the report's table: its values and their deltas, row by row.
+struct ShownColumn {
+    values: Vec<Option<f64>>,
+    deltas: Vec<Option<f64>>,
+}
+
+fn short(v: Option<f64>) -> String {
+    match v {
+        None => "–".to_owned(),
+        Some(0.0) => "0".to_owned(),
+        Some(v) if v.abs() >= 1e4 || v.abs() < 1e-3 => format!("{v:.4e}"),
+        Some(v) => format!("{v:.4}"),
+    }
+}
+
+fn write_report(
+    folders: &[FolderTable],
+    kind: &str,
+    table: &DataFrame,
+    out: &Path,
+) -> Result<Vec<PathBuf>, CompareError> {
+    let fig = out.join("figures");
+    let mut report = Report::new(format!(
+        "seatopt compare: {}",
+        folders
+            .iter()
+            .map(|f| folder_name(&f.dir))
+            .collect::<Vec<_>>()
+            .join(" vs ")
+    ));
+    report.paragraph(format!(
+        "Results folders of kind {kind} compared item by item ({} folders); deltas are against the first folder, {} \
+         (the same item there when its label names the same thing, else its first row). Every \
+         column and its delta is in compare.parquet.",
+        folders.len(),
+        folders[0].dir.display()
+    ));
+    let pairs: Vec<(String, String)> = folders
+        .iter()
+        .map(|f| {
+            (
+                f.dir.display().to_string(),
+                format!("{} rows of {}", f.frame.height(), f.path.display()),
+            )
+        })
+        .collect();
+    report.key_values("Folders", &pairs);
+    let shown: Vec<&str> = REPORT_COLUMNS
+        .iter()
+        .copied()
+        .filter(|c| table.column(&format!("{c}_delta")).is_ok())
+        .take(4)
+        .collect();
+    let mut headers = vec!["folder".to_owned(), "item".to_owned()];
+    for c in &shown {
+        headers.push((*c).to_owned());
+        headers.push(format!("Δ {c}"));
+    }
+    let items = text_values(table, "item");
+    let folder_col = text_values(table, "folder");
+    let values: Vec<ShownColumn> = shown
+        .iter()
+        .map(|c| ShownColumn {
+            values: f64_values(table, c),
+            deltas: f64_values(table, &format!("{c}_delta")),
+        })
+        .collect();
+    let rows: Vec<Vec<String>> = (0..table.height().min(200))
+        .map(|r| {
+            let mut row = vec![folder_col[r].clone(), items[r].clone()];
+            for column in &values {
+                row.push(short(column.values[r]));
+                row.push(short(column.deltas[r]));
+            }
+            row
+        })
+        .collect();
+    report.table("Side by side", &headers, &rows);
+    if table.height() > 200 {
+        report.paragraph(format!(
+            "The first 200 of {} rows; compare.parquet holds them all.",
+            table.height()
+        ));
+    }
+    let figure = match kind {
+        "evaluate" => Some(apparent_mass_overlay(folders, &fig)?),
+        "monte-carlo" => statistics_bars(folders, &fig)?,
+        "pareto" => {
+            let (paths, note) = front_overlay(folders, &fig)?;
+            if let Some(note) = note {
+                report.paragraph(note);
+            }
+            paths
+        }
+        _ => None,
+    };
+    let mut written = Vec::new();
+    if let Some((heading, paths)) = figure {
+        report
+            .figure(&heading, &paths)
+            .map_err(|e| CompareError::write(&fig, e))?;
+        written.extend(paths);
+    }
+    let files = report
+        .write(out, Path::new("figures"))
+        .map_err(|e| CompareError::write(out, e))?;
+    written.push(files.html);
+    written.push(files.markdown);
+    Ok(written)
+}
+
+fn text_values(df: &DataFrame, column: &str) -> Vec<String> {
+    df.column(column)
+        .ok()
+        .and_then(|c| {
+            c.str()
+                .ok()
+                .map(|ca| ca.iter().map(|v| v.unwrap_or("").to_owned()).collect())
+        })
+        .unwrap_or_else(|| vec![String::new(); df.height()])
+}
+
+type Figure = (String, Vec<PathBuf>);
+
+/// |M| of every case of every evaluate folder, overlaid.
+fn apparent_mass_overlay(folders: &[FolderTable], fig: &Path) -> Result<Figure, CompareError> {
+    let mut series = Vec::new();
+    for f in folders {
+        let path = f.dir.join("curves.parquet");
+        let curves = read_frame(&path)?;
+        let cases = text_values(&curves, "case");
+        let freq = f64_values(&curves, "frequency_hz");
+        let abs = f64_values(&curves, "apparent_mass_abs_kg");
+        let mut order: Vec<String> = Vec::new();
+        for c in &cases {
+            if !order.contains(c) {
+                order.push(c.clone());
+            }
+        }
+        for case in order {
+            let (x, y): (Vec<f64>, Vec<f64>) = (0..curves.height())
+                .filter(|&r| cases[r] == case)
+                .map(|r| (freq[r].unwrap_or(f64::NAN), abs[r].unwrap_or(f64::NAN)))
+                .unzip();
+            series.push(plot::Series {
+                name: format!("{}: {case}", folder_name(&f.dir)),
+                x,
+                y,
+            });
+        }
+    }
+    let chart = plot::LineChart {
+        title: "Apparent mass |M| of every case".to_owned(),
+        x_label: "frequency f (Hz)".to_owned(),
+        y_label: "|M| (kg)".to_owned(),
+        series,
+        ..Default::default()
+    };
+    let paths = plot::line_chart(&fig.join("apparent_mass"), &chart).map_err(|e| CompareError::write(fig, e))?;
+    Ok(("Apparent mass of the compared cases".to_owned(), paths))
+}
+
+/// The first objective's statistics of every design of every monte-carlo folder, as grouped bars.
+fn statistics_bars(folders: &[FolderTable], fig: &Path) -> Result<Option<Figure>, CompareError> {
+    let first = &folders[0].frame;
+    let Some(objective) = first
+        .get_column_names()
+        .iter()
+        .find_map(|n| n.as_str().strip_suffix("_mean").map(str::to_owned))
+    else {
+        return Ok(None);
+    };
+    let stats = ["p5", "p50", "mean", "p95"];
+    let mut categories = Vec::new();
+    let mut groups: Vec<plot::BarGroup> = stats
+        .iter()
+        .map(|s| plot::BarGroup {
+            name: (*s).to_owned(),
+            ..Default::default()
+        })
+        .collect();
+    for f in folders {
+        let columns: Vec<Vec<Option<f64>>> = stats
+            .iter()
+            .map(|s| f64_values(&f.frame, &format!("{objective}_{s}")))
+            .collect();
+        for (r, label) in f.labels.iter().enumerate() {
+            categories.push(format!("{}: {label}", folder_name(&f.dir)));
+            for (g, c) in groups.iter_mut().zip(&columns) {
+                g.values.push(c[r].unwrap_or(f64::NAN));
+            }
+        }
+    }
+    let chart = plot::BarChart {
+        title: format!("{objective} per design: p5, p50, mean, p95"),
+        x_label: "design".to_owned(),
+        y_label: objective.clone(),
+        categories,
+        groups,
+    };
+    let paths =
+        plot::bar_chart_with_errors(&fig.join("statistics"), &chart).map_err(|e| CompareError::write(fig, e))?;
+    Ok(Some((format!("{objective} of the compared designs"), paths)))
+}
+
+/// The objective columns of a pareto folder, from its study.
+fn pareto_objectives(dir: &Path) -> Result<Vec<String>, CompareError> {
+    let study = super::figures::study_of(dir).map_err(|e| CompareError::read(dir, e))?;
+    Ok(match &study.kind {
+        crate::study::StudyKind::Pareto(spec) => spec.objectives.iter().map(|o| o.name()).collect(),
+        _ => Vec::new(),
+    })
+}
+
+/// The fronts on the first two objectives every pareto folder has, each sorted along the first;
+/// with one shared objective, that objective against the first design variable they share (and a
+/// note saying so); with none, no figure and a note saying why.
+fn front_overlay(folders: &[FolderTable], fig: &Path) -> Result<(Option<Figure>, Option<String>), CompareError> {
+    let objectives: Vec<Vec<String>> = folders
+        .iter()
+        .map(|f| pareto_objectives(&f.dir))
+        .collect::<Result<_, _>>()?;
+    let shared: Vec<&String> = objectives[0]
+        .iter()
+        .filter(|o| objectives.iter().all(|os| os.contains(o)))
+        .collect();
+    let listed: Vec<String> = folders
+        .iter()
+        .zip(&objectives)
+        .map(|(f, os)| format!("{}: {}", folder_name(&f.dir), os.join(", ")))
+        .collect();
+    // Columns every front has that are neither objectives nor bookkeeping: the design variables.
+    let bookkeeping = ["design_id", "feasible_share", "violation", "rank", "crowding_distance"];
+    let variables: Vec<String> = folders[0]
+        .frame
+        .get_column_names()
+        .iter()
+        .map(|n| n.to_string())
+        .filter(|n| !bookkeeping.contains(&n.as_str()) && !objectives.iter().any(|os| os.contains(n)))
+        .filter(|n| {
+            folders
+                .iter()
+                .all(|f| f.frame.column(n).is_ok_and(|c| c.dtype().is_primitive_numeric()))
+        })
+        .collect();
+    let (xo, yo, note) = match (shared.as_slice(), variables.first()) {
+        ([x, y, ..], _) => (x.as_str(), y.as_str(), None),
+        ([y], Some(x)) => (
+            x.as_str(),
+            y.as_str(),
+            Some(format!(
+                "The fronts share one objective, {y} ({}), so it is drawn against the design variable {x}.",
+                listed.join("; ")
+            )),
+        ),
+        _ => {
+            return Ok((
+                None,
+                Some(format!(
+                    "The fronts share fewer than two objectives ({}), so no overlay is drawn.",
+                    listed.join("; ")
+                )),
+            ));
+        }
+    };
+    let mut series = Vec::new();
+    for f in folders {
+        let x = f64_values(&f.frame, xo);
+        let y = f64_values(&f.frame, yo);
+        let mut points: Vec<(f64, f64)> = x
+            .iter()
+            .zip(&y)
+            .map(|(a, b)| (a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)))
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (x, y) = points.into_iter().unzip();
+        series.push(plot::Series {
+            name: folder_name(&f.dir),
+            x,
+            y,
+        });
+    }
+    let chart = plot::LineChart {
+        title: format!("Pareto fronts: {yo} against {xo}"),
+        x_label: xo.to_owned(),
+        y_label: yo.to_owned(),
+        series,
+        ..Default::default()
+    };
+    let paths = plot::line_chart(&fig.join("fronts"), &chart).map_err(|e| CompareError::write(fig, e))?;
+    Ok((Some(("Pareto fronts overlaid".to_owned(), paths)), note))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_with_a_table_has_a_comparison() {
+        for kind in [
+            "evaluate",
+            "simulate",
+            "monte-carlo",
+            "pareto",
+            "sensitivity",
+            "identify-body",
+            "identify-foam",
+        ] {
+            assert!(CompareKind::of(kind).is_some(), "{kind}");
+        }
+        assert!(CompareKind::of("nonsense").is_none());
+        assert!(!CompareKind::of("pareto").unwrap().labels_match_across_studies);
+    }
+
+    #[test]
+    fn mixed_column_types_widen() {
+        assert_eq!(ColumnType::of(&DataType::UInt32), ColumnType::Int);
+        assert_eq!(ColumnType::of(&DataType::Float32), ColumnType::Float);
+        assert!(ColumnType::Int.numeric() && !ColumnType::Bool.numeric());
+    }
+}

@@ -1,0 +1,189 @@
+//! `seatopt compare` on committed results folders of one kind: compare.parquet's values and deltas
+//! recomputed from the folders' own Parquet tables with polars, the report and figure, and the
+//! refusal of folders of different kinds.
+
+mod common;
+
+use common::{assert_exit, bin, frame, root, shown};
+use polars::prelude::*;
+use std::path::{Path, PathBuf};
+
+fn compare(dirs: &[&Path], out: &Path) -> std::process::Output {
+    let mut c = bin();
+    c.arg("compare");
+    for d in dirs {
+        c.arg(d);
+    }
+    c.args(["--out", out.to_str().unwrap()]).output().unwrap()
+}
+
+fn values(df: &DataFrame, column: &str) -> Vec<Option<f64>> {
+    let c = df.column(column).unwrap().cast(&DataType::Float64).unwrap();
+    c.f64().unwrap().iter().collect()
+}
+
+fn texts(df: &DataFrame, column: &str) -> Vec<String> {
+    let c = df.column(column).unwrap().cast(&DataType::String).unwrap();
+    c.str().unwrap().iter().map(|v| v.unwrap_or("").to_owned()).collect()
+}
+
+/// How the test labels a row of each kind's table and picks the reference row of the first folder.
+struct Case {
+    a: &'static str,
+    b: &'static str,
+    table: &'static str,
+    /// The label of row `r` of a folder's table.
+    label: fn(&DataFrame, usize) -> String,
+    /// Whether equal labels pair rows for the deltas (else the first folder's first row).
+    by_label: bool,
+    figure: &'static str,
+}
+
+fn check_case(case: &Case) {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (root().join("results").join(case.a), root().join("results").join(case.b));
+    let out = tmp.path().join("cmp");
+    let o = compare(&[&a, &b], &out);
+    assert_exit(&o, 0, &format!("compare {} {}", case.a, case.b));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for f in ["compare.parquet", "report.html", "report.md", case.figure] {
+        let p = out.join(f);
+        assert!(p.is_file(), "{} missing; {}", p.display(), shown(&o));
+        assert!(stdout.contains(&format!("wrote {}", p.display())), "{}", shown(&o));
+    }
+    let cmp = frame(&out.join("compare.parquet"));
+    let tables: Vec<(PathBuf, DataFrame)> = [&a, &b]
+        .iter()
+        .map(|d| ((*d).clone(), frame(&d.join(case.table))))
+        .collect();
+    let rows: usize = tables.iter().map(|(_, t)| t.height()).sum();
+    assert_eq!(cmp.height(), rows, "{}: one row per item", case.a);
+    let first = &tables[0].1;
+    let first_labels: Vec<String> = (0..first.height()).map(|r| (case.label)(first, r)).collect();
+    let folder = texts(&cmp, "folder");
+    let item = texts(&cmp, "item");
+    let mut row = 0;
+    let mut deltas_checked = 0;
+    for (dir, t) in &tables {
+        for r in 0..t.height() {
+            let label = (case.label)(t, r);
+            assert_eq!(folder[row], dir.display().to_string(), "row {row}: folder");
+            assert_eq!(item[row], label, "row {row}: item");
+            let reference = if case.by_label {
+                first_labels.iter().position(|l| *l == label).unwrap_or(0)
+            } else {
+                0
+            };
+            for (name, column) in t.get_column_names().iter().zip(t.columns()) {
+                if !column.dtype().is_primitive_numeric() {
+                    continue;
+                }
+                let name = name.as_str();
+                let own = values(t, name)[r];
+                assert_eq!(
+                    values(&cmp, name)[row].map(f64::to_bits),
+                    own.map(f64::to_bits),
+                    "row {row} `{name}`: the folder's value"
+                );
+                let expected = first
+                    .column(name)
+                    .ok()
+                    .and_then(|_| values(first, name)[reference])
+                    .and_then(|rv| Some(own? - rv));
+                let got = values(&cmp, &format!("{name}_delta"))[row];
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    expected.map(f64::to_bits),
+                    "{}: row {row} ({label}) `{name}_delta`: {got:?} vs {expected:?}",
+                    case.a
+                );
+                deltas_checked += usize::from(expected.is_some());
+            }
+            row += 1;
+        }
+    }
+    assert!(
+        deltas_checked > rows,
+        "{}: only {deltas_checked} deltas had values",
+        case.a
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("<svg"), "the report inlines its figure");
+}
+
+fn column_text(df: &DataFrame, column: &str, r: usize) -> String {
+    texts(df, column)[r].clone()
+}
+
+#[test]
+fn evaluate_folders_side_by_side() {
+    check_case(&Case {
+        a: "paper",
+        b: "iso_inputs",
+        table: "summary.parquet",
+        label: |df, r| column_text(df, "case", r),
+        by_label: true,
+        figure: "figures/apparent_mass.svg",
+    });
+}
+
+#[test]
+fn monte_carlo_folders_side_by_side() {
+    check_case(&Case {
+        a: "population",
+        b: "doe",
+        table: "designs.parquet",
+        label: |df, r| column_text(df, "design", r),
+        by_label: false,
+        figure: "figures/statistics.svg",
+    });
+}
+
+#[test]
+fn pareto_folders_side_by_side() {
+    check_case(&Case {
+        a: "pareto",
+        b: "pareto_pothole",
+        table: "front.parquet",
+        label: |df, r| format!("design {}", column_text(df, "design_id", r)),
+        by_label: false,
+        figure: "figures/fronts.svg",
+    });
+}
+
+#[test]
+fn the_same_case_in_the_first_folder_is_the_reference() {
+    // paper vs paper: every delta of every numeric column is exactly zero (or null).
+    let tmp = tempfile::tempdir().unwrap();
+    let paper = root().join("results/paper");
+    let o = compare(&[&paper, &paper], &tmp.path().join("same"));
+    assert_exit(&o, 0, "paper vs paper");
+    let cmp = frame(&tmp.path().join("same/compare.parquet"));
+    let mut seen = 0;
+    for c in cmp.get_column_names() {
+        if c.ends_with("_delta") {
+            for v in values(&cmp, c).into_iter().flatten() {
+                assert_eq!(v, 0.0, "{c}");
+                seen += 1;
+            }
+        }
+    }
+    assert!(seen > 20, "{seen} deltas");
+}
+
+#[test]
+fn folders_of_different_kinds_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("mixed");
+    let (paper, population) = (root().join("results/paper"), root().join("results/population"));
+    let o = compare(&[&paper, &population], &out);
+    assert_exit(&o, 1, "evaluate vs monte-carlo");
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in ["results/paper", "evaluate", "results/population", "monte-carlo"] {
+        assert!(err.contains(needle), "the refusal names {needle}: {}", shown(&o));
+    }
+    assert!(!out.exists(), "nothing written for a refused comparison");
+    // One folder is a usage error.
+    let o = bin().args(["compare", paper.to_str().unwrap()]).output().unwrap();
+    assert_exit(&o, 64, "a single folder");
+}
