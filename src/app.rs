@@ -21,6 +21,10 @@ pub enum AppError {
     Iso(#[from] crate::iso2631::IsoError),
     #[error(transparent)]
     Identify(#[from] crate::identify::IdentifyError),
+    #[error(transparent)]
+    Export(#[from] output::export::ExportError),
+    #[error(transparent)]
+    Compare(#[from] output::compare::CompareError),
     /// A command-line value the command cannot take.
     #[error("{option}: {reason}")]
     Usage { option: &'static str, reason: String },
@@ -94,6 +98,39 @@ pub fn plot_results(dir: &Path, quiet: bool) -> Result<u8, AppError> {
     let written = output::figures::write_all(dir)?;
     if !quiet {
         for p in written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(0)
+}
+
+/// `seatopt export DIR --format csv|xlsx [--out PATH]`: every table of a results folder as CSV
+/// files or one workbook; prints the files written unless quiet.
+pub fn export_results(
+    dir: &Path,
+    format: output::export::ExportFormat,
+    out: Option<&Path>,
+    quiet: bool,
+) -> Result<u8, AppError> {
+    let options = output::export::ExportOptions {
+        out: out.map(Path::to_owned),
+        ..output::export::ExportOptions::new(format)
+    };
+    let exported = output::export::export_results(dir, &options)?;
+    if !quiet {
+        for p in &exported.written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(0)
+}
+
+/// `seatopt compare DIR_A DIR_B [...] [--out DIR]`: the items of results folders of one kind side
+/// by side; prints the files written unless quiet.
+pub fn compare_results(dirs: &[std::path::PathBuf], out: Option<&Path>, quiet: bool) -> Result<u8, AppError> {
+    let compared = output::compare::compare_results(dirs, out)?;
+    if !quiet {
+        for p in &compared.written {
             println!("wrote {}", p.display());
         }
     }
