@@ -75,6 +75,82 @@ fn read(path: &Path) -> Result<DataFrame, OutputError> {
     ParquetReader::new(file).finish().map_err(|e| err(path, e))
 }
 
+/// Samples kept per design for the histograms: every k-th sample of a design, k chosen so that
+/// at most this many remain (a 4.5 M-sample folder plots in the memory of a small one).
+const HISTOGRAM_SAMPLES_PER_DESIGN: u64 = 20_000;
+/// Rows of samples.parquet read at a time.
+const SAMPLE_SLICE_ROWS: usize = 1 << 18;
+
+/// The designs the monte-carlo figures show: every design up to four; else the two with the
+/// lowest and the two with the highest p95 peak apparent mass (from designs.parquet; NaN last).
+fn shown_designs<'a>(spec: &'a MonteCarloSpec, designs: &DataFrame) -> Vec<&'a crate::study::design::Design> {
+    if spec.designs.len() <= 4 {
+        return spec.designs.iter().collect();
+    }
+    let p95 = f64s(designs, "peak_apparent_mass_kg_p95");
+    let mut order: Vec<usize> = (0..spec.designs.len())
+        .filter(|&i| p95.get(i).is_some_and(|v| v.is_finite()))
+        .collect();
+    if order.len() < 4 {
+        return spec.designs.iter().take(4).collect();
+    }
+    order.sort_by(|&a, &b| p95[a].total_cmp(&p95[b]));
+    let picked = [order[0], order[1], order[order.len() - 2], order[order.len() - 1]];
+    picked.iter().map(|&i| &spec.designs[i]).collect()
+}
+
+/// `columns` of samples.parquet for each design of `wanted` (per design, per column, the finite
+/// values), every k-th sample of a design kept (k = ⌈samples / HISTOGRAM_SAMPLES_PER_DESIGN⌉, the
+/// design's sample count from `counts`), read [`SAMPLE_SLICE_ROWS`] rows and these columns at a
+/// time.
+fn thinned_samples(
+    path: &Path,
+    columns: &[&str],
+    wanted: &[u64],
+    counts: &[u64],
+) -> Result<Vec<Vec<Vec<f64>>>, OutputError> {
+    let open = || std::fs::File::open(path).map_err(|e| err(path, e));
+    let rows = ParquetReader::new(open()?).num_rows().map_err(|e| err(path, e))?;
+    let stride: Vec<u64> = wanted
+        .iter()
+        .map(|&id| {
+            let n = counts.get(id as usize).copied().unwrap_or(0);
+            n.div_ceil(HISTOGRAM_SAMPLES_PER_DESIGN).max(1)
+        })
+        .collect();
+    let mut seen = vec![0u64; wanted.len()];
+    let mut out = vec![vec![Vec::new(); columns.len()]; wanted.len()];
+    let mut names: Vec<String> = vec!["design_id".to_owned()];
+    names.extend(columns.iter().map(|c| c.to_string()));
+    for start in (0..rows).step_by(SAMPLE_SLICE_ROWS) {
+        let slice = ParquetReader::new(open()?)
+            .with_columns(Some(names.clone()))
+            .with_slice(Some((start, SAMPLE_SLICE_ROWS)))
+            .finish()
+            .map_err(|e| err(path, e))?;
+        let ids = slice
+            .column("design_id")
+            .and_then(|c| c.u64().cloned())
+            .map_err(|e| err(path, e))?;
+        let values: Vec<Vec<f64>> = columns.iter().map(|c| f64s(&slice, c)).collect();
+        for (i, id) in ids.iter().enumerate() {
+            let Some(w) = id.and_then(|id| wanted.iter().position(|&x| x == id)) else {
+                continue;
+            };
+            seen[w] += 1;
+            if !(seen[w] - 1).is_multiple_of(stride[w]) {
+                continue;
+            }
+            for (k, v) in values.iter().enumerate() {
+                if let Some(x) = v.get(i).copied().filter(|x| x.is_finite()) {
+                    out[w][k].push(x);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
 fn f64s(df: &DataFrame, name: &str) -> Vec<f64> {
     df.column(name)
         .ok()
@@ -511,8 +587,21 @@ fn monte_carlo(
     use crate::study::sample::{DesignContext, Scratch, Status, evaluate_sample};
     let designs = read(&dir.join("designs.parquet"))?;
     let pe = |e: plot::PlotError| err(fig, e);
-    // Population band of |M|: the first 200 occupants of up to 6 designs, re-evaluated.
-    let shown: Vec<_> = spec.designs.iter().take(4).collect();
+    // The designs the figures show: all of them up to four, else the two best and the two worst
+    // by the p95 peak |M|, said in the report (every design is in the table below and in
+    // designs.parquet).
+    let shown = shown_designs(spec, &designs);
+    if shown.len() < spec.designs.len() {
+        let names: Vec<&str> = shown.iter().map(|d| d.name.as_str()).collect();
+        report.paragraph(format!(
+            "The figures show {} of the {} designs: the two with the lowest and the two with the highest p95 peak \
+             apparent mass ({}). Every design's statistics are in the table below and in designs.parquet.",
+            shown.len(),
+            spec.designs.len(),
+            names.join(", ")
+        ));
+    }
+    // Population band of |M|: the first 200 occupants of each shown design, re-evaluated.
     let design_label = |d: &crate::study::design::Design| {
         let mut l = format!(
             "{}: h {:.0} mm, ρ {:.0} kg/m³, S {:.3} m²",
@@ -578,26 +667,31 @@ fn monte_carlo(
         )
         .map_err(pe)?,
     ));
-    // Histograms of objectives from samples.parquet (up to 6 designs).
-    if let Ok(samples) = read(&dir.join("samples.parquet")) {
-        let ids = f64s(&samples, "design_id");
-        for (obj, label) in [
-            ("peak_apparent_mass_kg", "peak |M| (kg)"),
-            ("peak_frequency_hz", "peak frequency (Hz)"),
-            ("seat_value", "SEAT"),
-        ] {
-            let v = f64s(&samples, obj);
+    // Histograms of objectives from samples.parquet, thinned to a bounded number of samples per
+    // design and read a slice at a time (memory flat in the sample count).
+    let objectives = [
+        ("peak_apparent_mass_kg", "peak |M| (kg)"),
+        ("peak_frequency_hz", "peak frequency (Hz)"),
+        ("seat_value", "SEAT"),
+    ];
+    let wanted: Vec<u64> = shown.iter().map(|d| d.id).collect();
+    let counts = designs
+        .column("samples")
+        .ok()
+        .and_then(|c| c.u64().ok().cloned())
+        .map(|c| c.iter().map(|v| v.unwrap_or(0)).collect::<Vec<_>>())
+        .unwrap_or_default();
+    if let Ok(values) = thinned_samples(
+        &dir.join("samples.parquet"),
+        &objectives.map(|(o, _)| o),
+        &wanted,
+        &counts,
+    ) {
+        for (k, (obj, label)) in objectives.into_iter().enumerate() {
             let groups: Vec<(String, Vec<f64>)> = shown
                 .iter()
-                .map(|d| {
-                    (
-                        design_label(d),
-                        (0..v.len())
-                            .filter(|&i| ids[i] as u64 == d.id && v[i].is_finite())
-                            .map(|i| v[i])
-                            .collect(),
-                    )
-                })
+                .zip(&values)
+                .map(|(d, per_objective)| (design_label(d), per_objective[k].clone()))
                 .filter(|(_, x): &(String, Vec<f64>)| !x.is_empty())
                 .collect();
             if groups.is_empty() {
@@ -1172,4 +1266,38 @@ fn bools(df: &DataFrame, name: &str) -> Vec<bool> {
         .ok()
         .and_then(|c| c.bool().ok().map(|a| a.iter().map(|v| v.unwrap_or(false)).collect()))
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The histograms read at most HISTOGRAM_SAMPLES_PER_DESIGN samples per design, every k-th
+    /// in file order, slice by slice (the slices do not disturb the count).
+    #[test]
+    fn histogram_samples_are_thinned_per_design_across_slices() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("samples.parquet");
+        let n_per_design = 3 * SAMPLE_SLICE_ROWS as u64 / 2; // more than a slice, in two designs
+        let ids: Vec<u64> = (0..2 * n_per_design).map(|i| i % 2).collect();
+        let values: Vec<f64> = (0..2 * n_per_design).map(|i| i as f64).collect();
+        let mut df = DataFrame::new(
+            ids.len(),
+            vec![
+                Column::new("design_id".into(), ids),
+                Column::new("seat_value".into(), values),
+            ],
+        )
+        .unwrap();
+        crate::output::parquet::write_parquet_atomic(&path, &mut df, &[]).unwrap();
+        let got = thinned_samples(&path, &["seat_value"], &[1], &[n_per_design, n_per_design]).unwrap();
+        let kept = &got[0][0];
+        let stride = n_per_design.div_ceil(HISTOGRAM_SAMPLES_PER_DESIGN);
+        assert!(kept.len() as u64 <= HISTOGRAM_SAMPLES_PER_DESIGN, "{}", kept.len());
+        assert_eq!(kept.len() as u64, n_per_design.div_ceil(stride));
+        // Design 1's samples are the odd rows; every stride-th of them is kept.
+        for (j, v) in kept.iter().enumerate() {
+            assert_eq!(*v, (2 * (j as u64 * stride) + 1) as f64);
+        }
+    }
 }
