@@ -294,6 +294,30 @@ pub fn export_results(dir: &Path, options: &ExportOptions) -> Result<Exported, E
     }
 }
 
+/// One table as cells: its name (the file's stem), row count, column names and columns.
+struct TableCells {
+    name: String,
+    rows: usize,
+    headers: Vec<String>,
+    columns: Vec<Cells>,
+}
+
+impl TableCells {
+    fn read(table: &Path) -> Result<Self, ExportError> {
+        let df = read_table(table)?;
+        Ok(TableCells {
+            name: stem(table),
+            rows: df.height(),
+            headers: df.get_column_names().iter().map(|n| n.to_string()).collect(),
+            columns: df
+                .columns()
+                .iter()
+                .map(|c| Cells::of(c, table))
+                .collect::<Result<_, _>>()?,
+        })
+    }
+}
+
 /// One Parquet table, read whole.
 fn read_table(path: &Path) -> Result<DataFrame, ExportError> {
     let file = std::fs::File::open(path).map_err(|e| ExportError::read(path, e))?;
@@ -421,21 +445,18 @@ fn write_workbook(
     workbook.add_worksheet().set_name(STUDY_SHEET).map_err(&err)?;
     let mut exported = Vec::new();
     for table in tables {
-        let df = read_table(table)?;
-        let name = stem(table);
-        let columns: Vec<Cells> = df
-            .columns()
-            .iter()
-            .map(|c| Cells::of(c, table))
-            .collect::<Result<_, _>>()?;
-        let headers: Vec<String> = df.get_column_names().iter().map(|n| n.to_string()).collect();
+        let TableCells {
+            name,
+            rows,
+            headers,
+            columns,
+        } = TableCells::read(table)?;
         if headers.len() > usize::from(u16::MAX) {
             return Err(ExportError::write(
                 out,
                 format!("{name}: {} columns exceed Excel's 16 384", headers.len()),
             ));
         }
-        let rows = df.height();
         let names = sheet_names(&name, rows, rows_per_sheet);
         for (part, sheet_name) in names.iter().enumerate() {
             let sheet = workbook.add_worksheet();
@@ -663,21 +684,19 @@ fn write_csv_folder(
     let mut written = Vec::new();
     let mut exported = Vec::new();
     for table in tables {
-        let df = read_table(table)?;
-        let name = stem(table);
-        let columns: Vec<Cells> = df
-            .columns()
-            .iter()
-            .map(|c| Cells::of(c, table))
-            .collect::<Result<_, _>>()?;
-        let headers: Vec<String> = df.get_column_names().iter().map(|n| n.to_string()).collect();
+        let TableCells {
+            name,
+            rows,
+            headers,
+            columns,
+        } = TableCells::read(table)?;
         let file_name = format!("{name}.csv");
         let path = out.join(&file_name);
         write_streamed(&path, |w| {
             let header: Vec<_> = headers.iter().map(|h| csv_field(h)).collect();
             writeln!(w, "{}", header.join(","))?;
             let mut line = String::new();
-            for r in 0..df.height() {
+            for r in 0..rows {
                 line.clear();
                 for (c, cells) in columns.iter().enumerate() {
                     if c > 0 {
@@ -693,7 +712,7 @@ fn write_csv_folder(
         written.push(path);
         exported.push(ExportedTable {
             name,
-            rows: df.height(),
+            rows,
             columns: headers.len(),
             parts: vec![file_name],
         });
