@@ -12,6 +12,7 @@ use crate::study::evaluate::EvaluateSpec;
 use crate::study::identify::IdentifySpec;
 use crate::study::montecarlo::MonteCarloSpec;
 use crate::study::objectives::Objective;
+use crate::study::objectives::column_label;
 use crate::study::pareto::ParetoSpec;
 use crate::study::sensitivity::SensitivitySpec;
 use crate::study::{Study, StudyKind};
@@ -715,7 +716,7 @@ fn monte_carlo(
     let mut headers: Vec<String> = vec![
         "design".into(),
         "thickness (mm)".into(),
-        "density".into(),
+        "density (kg/m³)".into(),
         "area (m²)".into(),
         "feasible %".into(),
         "clamped %".into(),
@@ -727,8 +728,8 @@ fn monte_carlo(
     ]
     .map(Objective::column);
     for o in reported {
-        headers.push(format!("{o} p50"));
-        headers.push(format!("{o} p95"));
+        headers.push(column_label(&format!("{o}_p50")));
+        headers.push(column_label(&format!("{o}_p95")));
     }
     let col = |n: &str| f64s(&designs, n);
     let (th, rho, area, share) = (
@@ -782,7 +783,7 @@ fn pareto(
             &fig.join("front"),
             &ScatterMatrix {
                 title: format!("Robust Pareto front — {}", study.name),
-                labels: names.clone(),
+                labels: names.iter().map(|n| column_label(n)).collect(),
                 points,
                 colour_by: Some(ColourBy {
                     label: "thickness (mm)".into(),
@@ -820,11 +821,11 @@ fn pareto(
     ));
     let mut headers = vec![
         "thickness (mm)".to_owned(),
-        "density".into(),
+        "density (kg/m³)".into(),
         "area (m²)".into(),
         "plate (kg)".into(),
     ];
-    headers.extend(names.iter().cloned());
+    headers.extend(names.iter().map(|n| column_label(n)));
     headers.push("feasible %".into());
     let (th, rho, area, plate, share) = (
         f64s(&front, "thickness_m"),

@@ -15,7 +15,7 @@ use crate::algo::stats::ObjectiveStats;
 use serde::{Deserialize, Serialize};
 
 macro_rules! objectives {
-    ($( $(#[$doc:meta])* $field:ident => $variant:ident, )*) => {
+    ($( $(#[$doc:meta])* $field:ident => $variant:ident : $label:literal, )*) => {
         /// The objectives of one sample; NaN where not computed (no excitation, or the sample
         /// failed before that stage).
         #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,7 +29,33 @@ macro_rules! objectives {
             $( $(#[$doc])* $variant, )*
         }
 
-        impl Objective {
+        /// A results column for people, with its unit: an objective (`peak_apparent_mass_kg` → "peak
+/// apparent mass (kg)"), an objective's statistic (`seat_value_p95` → "p95 SEAT"), a design
+/// variable or the foam mass; other names are returned as they are.
+pub fn column_label(column: &str) -> String {
+    if let Some(o) = Objective::from_column(column) {
+        return o.label().to_owned();
+    }
+    if let Some((base, stat)) = column.rsplit_once('_')
+        && let (Some(o), Some(_)) = (Objective::from_column(base), Statistic::parse(stat))
+    {
+        return format!("{stat} {}", o.label());
+    }
+    match column {
+        "foam_mass_kg" => "foam mass (kg)",
+        "thickness_m" => "thickness (m)",
+        "density_kg_per_m3" => "density (kg/m³)",
+        "contact_area_m2" => "contact area (m²)",
+        "plate_mass_kg" => "plate mass (kg)",
+        "excitation_rms_ms2" => "excitation r.m.s. (m/s²)",
+        "feasible_share" => "feasible share",
+        "clamped_share" => "clamped share",
+        other => other,
+    }
+    .to_owned()
+}
+
+impl Objective {
             /// Every objective, in column order.
             pub const ALL: [Objective; OBJECTIVE_COUNT] = [$(Objective::$variant),*];
 
@@ -37,6 +63,13 @@ macro_rules! objectives {
             pub fn column(self) -> &'static str {
                 match self {
                     $(Objective::$variant => stringify!($field),)*
+                }
+            }
+
+            /// The quantity and its unit for people: axis titles and table headers.
+            pub fn label(self) -> &'static str {
+                match self {
+                    $(Objective::$variant => $label,)*
                 }
             }
         }
@@ -70,31 +103,31 @@ pub const OBJECTIVE_COUNT: usize = 12;
 
 objectives! {
     /// Peak of |M(ω)| over the grid, refined by Brent's method, kg.
-    peak_apparent_mass_kg => PeakApparentMass,
+    peak_apparent_mass_kg => PeakApparentMass : "peak apparent mass (kg)",
     /// Frequency of that peak, Hz.
-    peak_frequency_hz => PeakFrequency,
+    peak_frequency_hz => PeakFrequency : "peak frequency (Hz)",
     /// Peak of |T(ω)| (plate to cushion top).
-    peak_transmissibility => PeakTransmissibility,
+    peak_transmissibility => PeakTransmissibility : "peak transmissibility",
     /// Frequency of that peak, Hz.
-    peak_transmissibility_frequency_hz => PeakTransmissibilityFrequency,
+    peak_transmissibility_frequency_hz => PeakTransmissibilityFrequency : "peak transmissibility frequency (Hz)",
     /// ISO 2631-1 weighted r.m.s. acceleration on the seat, m/s² (under an excitation).
-    seat_weighted_rms_ms2 => SeatWeightedRms,
+    seat_weighted_rms_ms2 => SeatWeightedRms : "seat weighted r.m.s. (m/s²)",
     /// SEAT: seat over floor weighted r.m.s. (under an excitation).
-    seat_value => SeatValue,
+    seat_value => SeatValue : "SEAT",
     /// Static deflection ε0·h of the cushion under the occupant, m.
-    static_deflection_m => StaticDeflection,
+    static_deflection_m => StaticDeflection : "static deflection (m)",
     /// ISO 2631-1 vibration dose value of the weighted seat acceleration under the study's
     /// `[signal]`, m/s^1.75 (time domain).
-    seat_vdv_m_s1_75 => SeatVdv,
+    seat_vdv_m_s1_75 => SeatVdv : "seat VDV (m/s^1.75)",
     /// Maximum transient vibration value (linear running r.m.s., τ = 1 s) on the seat, m/s²
     /// (time domain).
-    seat_mtvv_ms2 => SeatMtvv,
+    seat_mtvv_ms2 => SeatMtvv : "seat MTVV (m/s²)",
     /// Crest factor of the weighted seat acceleration (time domain).
-    seat_crest_factor => SeatCrestFactor,
+    seat_crest_factor => SeatCrestFactor : "seat crest factor",
     /// Largest cushion strain ε0 + ε under the signal (time domain).
-    max_cushion_strain => MaxCushionStrain,
+    max_cushion_strain => MaxCushionStrain : "largest cushion strain",
     /// Time the occupant spends lifted off the cushion, s (time domain).
-    lift_off_s => LiftOff,
+    lift_off_s => LiftOff : "time lifted off (s)",
 }
 
 impl Objective {
@@ -296,5 +329,23 @@ mod tests {
         assert_eq!(Statistic::Max.of(&stats), 4.0);
         // Sample sd of 1..4: sqrt(5/3).
         assert!((Statistic::Sd.of(&stats) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod label_tests {
+    use super::*;
+
+    #[test]
+    fn columns_read_as_quantities_with_units() {
+        assert_eq!(column_label("peak_apparent_mass_kg"), "peak apparent mass (kg)");
+        assert_eq!(column_label("peak_apparent_mass_kg_p95"), "p95 peak apparent mass (kg)");
+        assert_eq!(column_label("seat_value_mean"), "mean SEAT");
+        assert_eq!(column_label("seat_vdv_m_s1_75_p95"), "p95 seat VDV (m/s^1.75)");
+        assert_eq!(column_label("foam_mass_kg"), "foam mass (kg)");
+        assert_eq!(column_label("something_else"), "something_else");
+        for o in Objective::ALL {
+            assert!(!o.label().contains('_'), "{}: {}", o.column(), o.label());
+        }
     }
 }
