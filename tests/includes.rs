@@ -183,3 +183,19 @@ fn results_carry_the_included_files_and_rebuild_without_them() {
     let changed = Study::load(&study).unwrap();
     assert_ne!(changed.source.sha256, loaded.source.sha256);
 }
+
+/// A field missing from a section that includes a file is the study's problem: the error names
+/// the study's section, not a key of the included file that happens to start the table.
+#[test]
+fn a_missing_field_beside_from_is_reported_in_the_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped_study("population.toml").replace("size = 2000\n", "");
+    let study = write_study(dir.path(), "nosize.toml", &text);
+    let (ok, out) = check(&study);
+    assert!(!ok, "{out}");
+    let line = text.lines().position(|l| l == "[population]").unwrap() + 1;
+    assert!(
+        out.contains(&format!("nosize.toml:{line}: key `population`: missing field `size`")),
+        "{out}"
+    );
+}

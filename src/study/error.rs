@@ -124,6 +124,12 @@ impl KeyPath {
         p.0.push(Segment::Key(key.to_owned()));
         p
     }
+    /// The path without its last segment (the root stays the root).
+    pub fn parent(&self) -> Self {
+        let mut p = self.clone();
+        p.0.pop();
+        p
+    }
     /// `self[index]`
     pub fn index(&self, index: usize) -> Self {
         let mut p = self.clone();

@@ -301,7 +301,11 @@ impl Study {
                 message: format!("the study with its included files cannot be written as TOML: {e}"),
             })?;
             let raw = toml::from_str(&merged).map_err(|e| {
-                let key = e.span().and_then(|s| locate::key_path_at(&merged, s.start));
+                let mut key = e.span().and_then(|s| locate::key_path_at(&merged, s.start));
+                // A missing field is the table's, not that of the key its span starts at.
+                if e.message().starts_with("missing field") {
+                    key = key.map(|k| k.parent());
+                }
                 let (path, text) = match key.as_ref().and_then(|k| include::origin(&includes, text, k)) {
                     Some(inc) => (inc.path.as_path(), inc.text.as_str()),
                     None => (path, text),
