@@ -110,14 +110,14 @@ impl Observer for TerminalProgress {
     }
 }
 
-/// A rate for people: whole units with thousands separators from 10/s up (`184,160`), two
-/// significant digits below (`2.4`, `0.37`).
+/// A rate for people: whole units with thousands separators from 10/s up (`184,160`), one
+/// decimal from 1/s (`2.4`), two below (`0.37`).
 pub fn rounded_rate(rate: f64) -> String {
     if !rate.is_finite() || rate < 0.0 {
         return "–".to_owned();
     }
     if rate >= 10.0 {
-        with_separators(&format!("{rate:.0}"))
+        thousands(rate.round() as u64)
     } else if rate >= 1.0 {
         format!("{rate:.1}")
     } else {
@@ -125,20 +125,9 @@ pub fn rounded_rate(rate: f64) -> String {
     }
 }
 
-/// A count with thousands separators: `1,622,016`.
+/// A count with thousands separators, as the bar writes its position: `1,622,016`.
 pub fn thousands(n: u64) -> String {
-    with_separators(&n.to_string())
-}
-
-fn with_separators(digits: &str) -> String {
-    let mut out = String::with_capacity(digits.len() + digits.len() / 3);
-    for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
-    }
-    out
+    indicatif::HumanCount(n).to_string()
 }
 
 /// Seconds as `42s`, `3m 05s` or `2h 07m`.

@@ -152,6 +152,14 @@ fn thinned_samples(
     Ok(out)
 }
 
+/// A text as (line number, line) rows, for the report's file listings.
+fn numbered_lines(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| vec![(i + 1).to_string(), l.to_owned()])
+        .collect()
+}
+
 fn f64s(df: &DataFrame, name: &str) -> Vec<f64> {
     df.column(name)
         .ok()
@@ -278,26 +286,12 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         report.figure(heading, paths).map_err(|e| err(&fig, e))?;
         written.extend(paths.iter().cloned());
     }
-    report.table(
-        "Study file",
-        &["line", "text"],
-        &study
-            .source
-            .text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| vec![(i + 1).to_string(), l.to_owned()])
-            .collect::<Vec<_>>(),
-    );
+    report.table("Study file", &["line", "text"], &numbered_lines(&study.source.text));
     for inc in &study.source.includes {
         report.table(
             &format!("Included file {} ([{}])", inc.from, inc.section),
             &["line", "text"],
-            &inc.text
-                .lines()
-                .enumerate()
-                .map(|(i, l)| vec![(i + 1).to_string(), l.to_owned()])
-                .collect::<Vec<_>>(),
+            &numbered_lines(&inc.text),
         );
     }
     let files = report.write(dir, Path::new("figures")).map_err(|e| err(dir, e))?;
@@ -671,10 +665,11 @@ fn monte_carlo(
     // Histograms of objectives from samples.parquet, thinned to a bounded number of samples per
     // design and read a slice at a time (memory flat in the sample count).
     let objectives = [
-        ("peak_apparent_mass_kg", "peak |M| (kg)"),
-        ("peak_frequency_hz", "peak frequency (Hz)"),
-        ("seat_value", "SEAT"),
-    ];
+        Objective::PeakApparentMass,
+        Objective::PeakFrequency,
+        Objective::SeatValue,
+    ]
+    .map(|o| (o.column(), o.label()));
     let wanted: Vec<u64> = shown.iter().map(|d| d.id).collect();
     let counts = designs
         .column("samples")

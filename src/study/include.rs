@@ -64,17 +64,8 @@ pub fn from_metadata(json: Option<&str>) -> Result<Vec<IncludedSource>, String> 
     })
 }
 
-/// Whether a parsed study document names any file to include.
-pub fn has_includes(doc: &toml::Table) -> bool {
-    INCLUDABLE.iter().any(|s| {
-        doc.get(*s)
-            .and_then(toml::Value::as_table)
-            .is_some_and(|t| t.contains_key("from"))
-    })
-}
-
 /// Replaces each `from` of `doc` by the included table merged with the keys beside it; returns
-/// the files read, in section order.
+/// the files read, in section order (none for a study without `from`).
 pub fn resolve(
     study_path: &Path,
     study_text: &str,
@@ -220,7 +211,6 @@ mod tests {
         let study = "[population]\nfrom = \"lib/p.toml\"\nsize = 20\n[population.body_mass_kg]\nmean = 82.0\n";
         let path = write(dir.path(), "s.toml", study);
         let mut doc: toml::Table = toml::from_str(study).unwrap();
-        assert!(has_includes(&doc));
         let inc = resolve(&path, study, &mut doc, Library::Disk).unwrap();
         let p = doc["population"].as_table().unwrap();
         assert!(!p.contains_key("from"));

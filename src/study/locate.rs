@@ -59,8 +59,7 @@ pub fn line_of_key(text: &str, path: &KeyPath) -> Option<usize> {
 
 /// Dotted key path of the innermost key or value whose span holds byte `offset`.
 pub fn key_at(text: &str, offset: usize) -> Option<String> {
-    let doc = DeTable::parse(text).ok()?;
-    find_in_table(doc.get_ref(), offset, &KeyPath::root()).map(|p| p.to_string())
+    key_path_at(text, offset).map(|p| p.to_string())
 }
 
 /// The error of a TOML parse or deserialisation of `text` (the file at `path`), with its line,

@@ -290,8 +290,15 @@ impl Study {
     fn from_toml_with(path: &Path, text: &str, library: Library<'_>) -> Result<Self, StudyError> {
         let syntax = |path: &Path, text: &str, e: toml::de::Error| locate::syntax_error(path, text, &e);
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| syntax(path, text, e))?;
-        let (raw, includes): (RawStudy, _) = if include::has_includes(&doc) {
-            let includes = include::resolve(path, text, &mut doc, library)?;
+        let includes = include::resolve(path, text, &mut doc, library)?;
+        let v = Checker {
+            path,
+            text,
+            includes: &includes,
+        };
+        let raw: RawStudy = if includes.is_empty() {
+            toml::from_str(text).map_err(|e| syntax(path, text, e))?
+        } else {
             // The merged document is deserialised as text, so that an unknown key or a wrong
             // type still has a position; it is mapped back to the file that holds the key.
             let merged = toml::to_string(&doc).map_err(|e| StudyError::Syntax {
@@ -300,17 +307,16 @@ impl Study {
                 key: None,
                 message: format!("the study with its included files cannot be written as TOML: {e}"),
             })?;
-            let raw = toml::from_str(&merged).map_err(|e| {
+            toml::from_str(&merged).map_err(|e| {
                 let mut key = e.span().and_then(|s| locate::key_path_at(&merged, s.start));
                 // A missing field is the table's, not that of the key its span starts at.
                 if e.message().starts_with("missing field") {
                     key = key.map(|k| k.parent());
                 }
-                let (path, text) = match key.as_ref().and_then(|k| include::origin(&includes, text, k)) {
-                    Some(inc) => (inc.path.as_path(), inc.text.as_str()),
-                    None => (path, text),
+                let (path, text, line) = match &key {
+                    Some(k) => v.locate(k),
+                    None => (path, text, None),
                 };
-                let line = key.as_ref().and_then(|k| locate::line_of_key(text, k));
                 let key = key.map(|k| k.to_string());
                 let line_text = line.and_then(|l| text.lines().nth(l - 1));
                 StudyError::Syntax {
@@ -319,20 +325,12 @@ impl Study {
                     message: locate::explain_syntax(e.message().trim(), key.as_deref(), line_text),
                     key,
                 }
-            })?;
-            (raw, includes)
-        } else {
-            (toml::from_str(text).map_err(|e| syntax(path, text, e))?, Vec::new())
+            })?
         };
         let mut hashed = text.to_owned();
         for inc in &includes {
             hashed.push_str(&format!("\n\0{}\0{}\0{}", inc.section, inc.from, inc.sha256));
         }
-        let v = Checker {
-            path,
-            text,
-            includes: &includes,
-        };
         let source = StudySource {
             path: path.to_owned(),
             text: text.to_owned(),
@@ -341,16 +339,16 @@ impl Study {
         };
         let mut warnings = Vec::new();
         for found in plausible::implausible(&raw) {
-            match v.error(&found.key, found.message) {
-                e if found.refuse => return Err(e),
-                StudyError::Invalid { path, line, key, rule } => warnings.push(StudyWarning {
-                    path,
-                    line,
-                    key,
-                    message: rule,
-                }),
-                _ => unreachable!("Checker::error builds Invalid"),
+            if found.refuse {
+                return Err(v.error(&found.key, found.message));
             }
+            let (path, _, line) = v.locate(&found.key);
+            warnings.push(StudyWarning {
+                path: path.to_owned(),
+                line,
+                key: found.key.to_string(),
+                message: found.message,
+            });
         }
         // A unit slip often causes an error itself (stresses in kPa put the seat stress beyond
         // the curve): the warnings go with it.
@@ -421,16 +419,23 @@ pub(crate) struct Checker<'a> {
 
 impl Checker<'_> {
     pub fn error(&self, key: &KeyPath, rule: impl Into<String>) -> StudyError {
-        let (path, line) = match include::origin(self.includes, self.text, key) {
-            Some(inc) => (inc.path.as_path(), locate::line_of_key(&inc.text, key)),
-            None => (self.path, locate::line_of_key(self.text, key)),
-        };
+        let (path, _, line) = self.locate(key);
         StudyError::Invalid {
             path: path.to_owned(),
             line,
             key: key.to_string(),
             rule: rule.into(),
         }
+    }
+
+    /// The file that holds `key` (the study, or the included file it came from), that file's
+    /// text and the key's line in it.
+    fn locate(&self, key: &KeyPath) -> (&Path, &str, Option<usize>) {
+        let (path, text) = match include::origin(self.includes, self.text, key) {
+            Some(inc) => (inc.path.as_path(), inc.text.as_str()),
+            None => (self.path, self.text),
+        };
+        (path, text, locate::line_of_key(text, key))
     }
 
     /// A finite number > 0.
