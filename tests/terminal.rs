@@ -21,13 +21,18 @@ fn has_script() -> bool {
 }
 
 /// `seatopt ARGS` on a pseudo-terminal, its terminal output recorded in `log`.
+///
+/// `script` starts the command through `$SHELL -c`; Debian's `/bin/sh` (dash) forks for it
+/// instead of replacing itself, so the command is `exec`ed and `SHELL` pinned to `/bin/sh`, the
+/// shell a bare CI machine has.
 fn on_terminal(args: &str, log: &Path, cwd: &Path) -> Child {
     Command::new("script")
         .args([
             "-qfec",
-            &format!("{} {args}", env!("CARGO_BIN_EXE_seatopt")),
+            &format!("exec {} {args}", env!("CARGO_BIN_EXE_seatopt")),
             log.to_str().unwrap(),
         ])
+        .env("SHELL", "/bin/sh")
         .current_dir(cwd)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -36,10 +41,49 @@ fn on_terminal(args: &str, log: &Path, cwd: &Path) -> Child {
         .unwrap()
 }
 
-/// The pid of the seatopt process under `script` (its only child).
+fn children(pid: u32) -> Vec<u32> {
+    std::fs::read_to_string(format!("/proc/{pid}/task/{pid}/children"))
+        .unwrap_or_default()
+        .split_whitespace()
+        .filter_map(|c| c.parse().ok())
+        .collect()
+}
+
+/// The seatopt process under `script`, searched among all its descendants by name.
 fn seatopt_under(script: &Child) -> Option<u32> {
-    let children = std::fs::read_to_string(format!("/proc/{}/task/{}/children", script.id(), script.id())).ok()?;
-    children.split_whitespace().next()?.parse().ok()
+    let mut todo = children(script.id());
+    while let Some(pid) = todo.pop() {
+        let name = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap_or_default();
+        if name.trim() == "seatopt" {
+            return Some(pid);
+        }
+        todo.extend(children(pid));
+    }
+    None
+}
+
+/// Ctrl-C as a terminal delivers it: SIGINT to seatopt's process group (the pty's foreground
+/// group), not to one pid.
+fn ctrl_c(script: &Child) {
+    let pid = seatopt_under(script).expect("seatopt runs under script");
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
+    // Field 5 (after the parenthesised command name) is the process group.
+    let pgid: u32 = stat
+        .rsplit_once(')')
+        .unwrap()
+        .1
+        .split_whitespace()
+        .nth(2)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", "--", &format!("-{pgid}")])
+            .status()
+            .unwrap()
+            .success()
+    );
 }
 
 /// Runs until the log shows `samples` progress at least twice, then sends SIGINT to seatopt.
@@ -60,14 +104,7 @@ fn interrupt_when_running(mut script: Child, log: &Path) -> String {
         );
         std::thread::sleep(Duration::from_millis(50));
     }
-    let pid = seatopt_under(&script).expect("seatopt runs under script");
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &pid.to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
+    ctrl_c(&script);
     let t0 = Instant::now();
     while script.try_wait().unwrap().is_none() {
         assert!(t0.elapsed() < Duration::from_secs(60), "no exit within 60 s of Ctrl-C");
@@ -140,8 +177,7 @@ fn progress_rates_resume_and_ctrl_c_on_a_terminal() {
     let log = dir.path().join("quiet.log");
     let mut quiet = on_terminal(&format!("{args} --resume --quiet"), &log, dir.path());
     std::thread::sleep(Duration::from_millis(1500));
-    let pid = seatopt_under(&quiet).expect("seatopt runs under script");
-    Command::new("kill").args(["-INT", &pid.to_string()]).status().unwrap();
+    ctrl_c(&quiet);
     quiet.wait().unwrap();
     let text = std::fs::read_to_string(&log).unwrap();
     assert!(!text.contains("/s  ETA"), "a bar with --quiet: {text}");
