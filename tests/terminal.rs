@@ -186,3 +186,38 @@ fn progress_rates_resume_and_ctrl_c_on_a_terminal() {
         "the notice is shown even when quiet: {text}"
     );
 }
+
+/// The Sobol' bootstrap after the last row has a bar of its own (it took 15 s of silence at 100 %
+/// before): the log shows it counting up to 100 %, and the indices follow.
+#[test]
+fn the_sensitivity_bootstrap_shows_its_progress() {
+    if !has_script() {
+        eprintln!("SKIPPED: util-linux `script` (a pseudo-terminal) is not installed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let study = write_study(
+        dir.path(),
+        "s.toml",
+        &study_text("sensitivity.toml", &[("bootstrap = 200", "bootstrap = 1000")]),
+    );
+    let log = dir.path().join("s.log");
+    let mut run = on_terminal(
+        &format!("run {} --out out --no-plots", study.display()),
+        &log,
+        dir.path(),
+    );
+    assert!(run.wait().unwrap().success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    let phase: Vec<&str> = text
+        .split(['\r', '\n'])
+        .filter(|l| l.contains("bootstrap of the Sobol' indices"))
+        .collect();
+    assert!(!phase.is_empty(), "no bootstrap bar: {text}");
+    let percent = |l: &str| -> Option<u32> { l.split(" % ").next()?.rsplit(' ').next()?.parse().ok() };
+    let shown: Vec<u32> = phase.iter().filter_map(|l| percent(l)).collect();
+    assert!(shown.windows(2).all(|w| w[0] <= w[1]), "{shown:?}");
+    assert_eq!(shown.last(), Some(&100), "{shown:?}");
+    let after = &text[text.rfind("bootstrap of the Sobol' indices").unwrap()..];
+    assert!(after.contains("wrote out/sobol.parquet"), "{after}");
+}

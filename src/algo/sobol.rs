@@ -504,7 +504,7 @@ pub fn analyse(
     seed: u64,
 ) -> Result<Vec<Indices>, SobolError> {
     let rows: Vec<&[f64]> = outputs.iter().map(std::slice::from_ref).collect();
-    let mut per_component = analyse_rows(design.k, design.n_base, &rows, resamples, confidence, seed)?;
+    let mut per_component = analyse_rows(design.k, design.n_base, &rows, resamples, confidence, seed, &|_| {})?;
     let indices = per_component.pop().unwrap_or_default();
     if indices.iter().any(|x| x.s1.is_nan()) {
         return Err(SobolError::ZeroVariance { component: 0 });
@@ -527,7 +527,7 @@ pub fn analyse_vector(
     seed: u64,
 ) -> Result<Vec<Vec<Indices>>, SobolError> {
     let rows: Vec<&[f64]> = outputs.iter().map(Vec::as_slice).collect();
-    analyse_rows(design.k, design.n_base, &rows, resamples, confidence, seed)
+    analyse_rows(design.k, design.n_base, &rows, resamples, confidence, seed, &|_| {})
 }
 
 /// [`analyse_vector`] for outputs of whole base-sample groups of a Saltelli design of `k` inputs
@@ -541,13 +541,26 @@ pub fn analyse_groups(
     confidence: f64,
     seed: u64,
 ) -> Result<Vec<Vec<Indices>>, SobolError> {
+    analyse_groups_observed(k, outputs, resamples, confidence, seed, &|_| {})
+}
+
+/// [`analyse_groups`], calling `progress(c)` from any thread each time one bootstrap resample of
+/// c components is done (m × resamples in all, for m components), for a progress bar.
+pub fn analyse_groups_observed(
+    k: usize,
+    outputs: &[Vec<f64>],
+    resamples: usize,
+    confidence: f64,
+    seed: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<Vec<Indices>>, SobolError> {
     let stride = k + 2;
     let n_base = outputs.len() / stride;
     if n_base < 2 {
         return Err(SobolError::TooFewSamples(n_base));
     }
     let rows: Vec<&[f64]> = outputs.iter().map(Vec::as_slice).collect();
-    analyse_rows(k, n_base, &rows, resamples, confidence, seed)
+    analyse_rows(k, n_base, &rows, resamples, confidence, seed, progress)
 }
 
 fn analyse_rows(
@@ -557,6 +570,7 @@ fn analyse_rows(
     resamples: usize,
     confidence: f64,
     seed: u64,
+    progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<Vec<Indices>>, SobolError> {
     if rows.len() != n_base * (k + 2) {
         return Err(SobolError::WrongOutputCount {
@@ -587,7 +601,13 @@ fn analyse_rows(
     let mut c0 = 0;
     while c0 < m {
         let c1 = (c0 + COMPONENT_BLOCK).min(m);
-        result.extend(analyse_block(k, n_base, rows, c0..c1, resamples, confidence, seed));
+        let resampling = Resampling {
+            resamples,
+            confidence,
+            seed,
+            progress,
+        };
+        result.extend(analyse_block(k, n_base, rows, c0..c1, &resampling));
         c0 = c1;
     }
     Ok(result)
@@ -650,15 +670,28 @@ impl Block {
     }
 }
 
+/// How the bootstrap intervals are drawn, and whom to tell.
+#[derive(Clone, Copy)]
+struct Resampling<'a> {
+    resamples: usize,
+    confidence: f64,
+    seed: u64,
+    progress: &'a (dyn Fn(u64) + Sync),
+}
+
 fn analyse_block(
     k: usize,
     n: usize,
     rows: &[&[f64]],
     comps: std::ops::Range<usize>,
-    resamples: usize,
-    confidence: f64,
-    seed: u64,
+    resampling: &Resampling,
 ) -> Vec<Vec<Indices>> {
+    let Resampling {
+        resamples,
+        confidence,
+        seed,
+        progress,
+    } = *resampling;
     let cn = comps.len();
     let stride = k + 2;
     let mut block = Block {
@@ -685,7 +718,9 @@ fn analyse_block(
             let mut rng = ChaCha12Rng::seed_from_u64(seed);
             rng.set_stream(b as u64);
             let idx: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
-            block.estimate(Some(&idx))
+            let estimate = block.estimate(Some(&idx));
+            progress(cn as u64);
+            estimate
         })
         .collect();
     let lo_q = (1.0 - confidence) / 2.0;

@@ -101,13 +101,20 @@ pub trait Job: Sync {
         unit: u64,
         evaluated: Self::Evaluated,
     ) -> Result<Option<<Self::Stream as Stream>::Part>, ExecError>;
-    /// Write the results of units `units` (all of this process's).
+    /// Write the results of units `units` (all of this process's), calling `progress` with the
+    /// steps of [`Job::finishing_work`] done.
     fn finish(
         &self,
         state: Self::State,
         stream: Option<Self::Stream>,
         units: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Finished, ExecError>;
+    /// Steps of work [`Job::finish`] does after the last unit, when it does enough to deserve a
+    /// progress bar of its own (0: none), and what they are.
+    fn finishing_work(&self, _units: &Range<u64>) -> (u64, &'static str) {
+        (0, "")
+    }
     /// A line for the person waiting while [`Job::finish`] works after the last unit, when that
     /// takes long enough to look like a hang (the bar has gone by then).
     fn finishing_note(&self, _units: &Range<u64>) -> Option<String> {
@@ -354,7 +361,17 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
     if let Some(note) = job.finishing_note(&range) {
         observer.status(&note);
     }
-    let finished = job.finish(state, stream, range.clone())?;
+    let (work, what) = job.finishing_work(&range);
+    let tick: super::progress::Tick = if work > 0 {
+        observer.phase(work, what)
+    } else {
+        Box::new(|_| {})
+    };
+    let finished = job.finish(state, stream, range.clone(), &*tick);
+    if work > 0 {
+        observer.end_phase();
+    }
+    let finished = finished?;
     let _ = std::fs::remove_file(&checkpoint_path);
     job.clean_up();
     let mut report = Report::new(Outcome::Finished);

@@ -181,6 +181,7 @@ impl Job for MonteCarloJob<'_> {
         state: MonteCarloState,
         samples: Option<SamplesFile>,
         units: Range<u64>,
+        _: &(dyn Fn(u64) + Sync),
     ) -> Result<Finished, ExecError> {
         let mut finished = Finished::default();
         if let Some(samples) = samples {

@@ -63,7 +63,13 @@ impl Job for ParetoJob<'_> {
         Ok(None)
     }
 
-    fn finish(&self, state: ParetoState, _: Option<NoStream>, _: Range<u64>) -> Result<Finished, ExecError> {
+    fn finish(
+        &self,
+        state: ParetoState,
+        _: Option<NoStream>,
+        _: Range<u64>,
+        _: &(dyn Fn(u64) + Sync),
+    ) -> Result<Finished, ExecError> {
         let (front, archive) = output::pareto::members(self.study, self.spec, &state);
         let written = output::pareto::write(self.study, self.spec, &state, &front, &archive, &self.dir)?;
         Ok(Finished {

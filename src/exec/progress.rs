@@ -16,7 +16,17 @@ pub trait Observer {
     fn notice(&mut self, text: &str);
     /// A line about what the run is doing, for someone watching (not shown when quiet).
     fn status(&mut self, _text: &str) {}
+    /// Work after the last unit (the Sobol' bootstrap) begins: `total` steps of `what`. Returns
+    /// what to call, from any thread, with each number of steps done.
+    fn phase(&mut self, _total: u64, _what: &'static str) -> Tick {
+        Box::new(|_| {})
+    }
+    /// The work announced by [`Observer::phase`] is done.
+    fn end_phase(&mut self) {}
 }
+
+/// Counts steps of a phase from any thread (see [`Observer::phase`]).
+pub type Tick = Box<dyn Fn(u64) + Send + Sync>;
 
 /// Hears nothing (library callers that want only the report).
 #[derive(Debug, Default)]
@@ -107,6 +117,39 @@ impl Observer for TerminalProgress {
         if !self.quiet {
             self.notice(text);
         }
+    }
+
+    fn phase(&mut self, total: u64, what: &'static str) -> Tick {
+        if !self.show_bar {
+            return Box::new(|_| {});
+        }
+        let bar = indicatif::ProgressBar::new(total);
+        let template = format!("{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{percent:>3}} % {what}  ETA {{left}}");
+        let style = indicatif::ProgressStyle::with_template(&template)
+            .expect("a valid template")
+            .with_key(
+                "left",
+                |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                    let seconds = state.elapsed().as_secs_f64();
+                    let left = state.len().unwrap_or(0).saturating_sub(state.pos());
+                    // The first second is too early to tell (the scalar objectives go faster than
+                    // the spectrum).
+                    let _ = if state.pos() > 0 && seconds >= 1.0 {
+                        write!(w, "{}", clock(left as f64 * seconds / state.pos() as f64))
+                    } else {
+                        write!(w, "–")
+                    };
+                },
+            );
+        bar.set_style(style);
+        self.bar = bar.clone();
+        Box::new(move |n| bar.inc(n))
+    }
+
+    fn end_phase(&mut self) {
+        // Drawn once at 100 % (the bar redraws at most a few times a second), then cleared.
+        self.bar.finish();
+        self.bar.finish_and_clear();
     }
 }
 

@@ -184,7 +184,13 @@ impl Job for SensitivityJob<'_> {
         Ok(Some(bytes))
     }
 
-    fn finish(&self, _: SensitivityState, rows: Option<RowsFile>, units: Range<u64>) -> Result<Finished, ExecError> {
+    fn finish(
+        &self,
+        _: SensitivityState,
+        rows: Option<RowsFile>,
+        units: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Finished, ExecError> {
         drop(rows);
         let bytes = std::fs::read(&self.rows_path).map_err(|e| OutputError::io(&self.rows_path, e))?;
         let mut finished = Finished::default();
@@ -218,11 +224,21 @@ impl Job for SensitivityJob<'_> {
                     path: self.rows_path.clone(),
                     reason: "not a whole number of rows".to_owned(),
                 })?;
-                let result = sensitivity::analyse(self.study, self.spec, rows)?;
+                let result = sensitivity::analyse_observed(self.study, self.spec, rows, progress)?;
                 finished = finish_indices(self.study, self.spec, &result, &self.dir)?;
             }
         }
         Ok(finished)
+    }
+
+    fn finishing_work(&self, _units: &Range<u64>) -> (u64, &'static str) {
+        match self.shard {
+            Some(_) => (0, ""),
+            None => (
+                sensitivity::bootstrap_work(self.study, self.spec),
+                "bootstrap of the Sobol' indices",
+            ),
+        }
     }
 
     fn finishing_note(&self, _units: &Range<u64>) -> Option<String> {

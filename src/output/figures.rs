@@ -3,6 +3,7 @@
 //! `report.md` beside them. `seatopt run` calls it at the end (unless `--no-plots`), and
 //! `seatopt plot DIR` calls it on demand, so both give the same pictures.
 
+use super::explore::{Curve, CurvesView, DesignEntry, DesignsView, Field, Histograms, ParetoView, Point, View};
 use super::parquet::OutputError;
 use super::plot::{
     self, Band, BandChart, BarChart, BarGroup, ColourBy, Heatmap, LineChart, Marker, ScatterMatrix, Series,
@@ -79,6 +80,12 @@ fn read(path: &Path) -> Result<DataFrame, OutputError> {
 /// Samples kept per design for the histograms: every k-th sample of a design, k chosen so that
 /// at most this many remain (a 4.5 M-sample folder plots in the memory of a small one).
 const HISTOGRAM_SAMPLES_PER_DESIGN: u64 = 20_000;
+/// Samples kept over all designs together: a DOE of many designs keeps fewer per design (never
+/// fewer than [`HISTOGRAM_SAMPLES_MIN_PER_DESIGN`]).
+const HISTOGRAM_SAMPLES_TOTAL: u64 = 2_000_000;
+const HISTOGRAM_SAMPLES_MIN_PER_DESIGN: u64 = 1_000;
+/// Bins of the report's on-demand histograms.
+const EXPLORE_HISTOGRAM_BINS: usize = 40;
 /// Rows of samples.parquet read at a time.
 const SAMPLE_SLICE_ROWS: usize = 1 << 18;
 
@@ -100,15 +107,21 @@ fn shown_designs<'a>(spec: &'a MonteCarloSpec, designs: &DataFrame) -> Vec<&'a c
     picked.iter().map(|&i| &spec.designs[i]).collect()
 }
 
+/// Samples kept per design when `designs` designs are read together.
+fn samples_per_design(designs: usize) -> u64 {
+    (HISTOGRAM_SAMPLES_TOTAL / designs.max(1) as u64)
+        .clamp(HISTOGRAM_SAMPLES_MIN_PER_DESIGN, HISTOGRAM_SAMPLES_PER_DESIGN)
+}
+
 /// `columns` of samples.parquet for each design of `wanted` (per design, per column, the finite
-/// values), every k-th sample of a design kept (k = ⌈samples / HISTOGRAM_SAMPLES_PER_DESIGN⌉, the
-/// design's sample count from `counts`), read [`SAMPLE_SLICE_ROWS`] rows and these columns at a
-/// time.
+/// values), every k-th sample of a design kept (k = ⌈samples / per_design⌉, the design's sample
+/// count from `counts`), read [`SAMPLE_SLICE_ROWS`] rows and these columns at a time.
 fn thinned_samples(
     path: &Path,
     columns: &[&str],
     wanted: &[u64],
     counts: &[u64],
+    per_design: u64,
 ) -> Result<Vec<Vec<Vec<f64>>>, OutputError> {
     let open = || std::fs::File::open(path).map_err(|e| err(path, e));
     let rows = ParquetReader::new(open()?).num_rows().map_err(|e| err(path, e))?;
@@ -116,9 +129,10 @@ fn thinned_samples(
         .iter()
         .map(|&id| {
             let n = counts.get(id as usize).copied().unwrap_or(0);
-            n.div_ceil(HISTOGRAM_SAMPLES_PER_DESIGN).max(1)
+            n.div_ceil(per_design.max(1)).max(1)
         })
         .collect();
+    let slot: std::collections::HashMap<u64, usize> = wanted.iter().enumerate().map(|(w, &id)| (id, w)).collect();
     let mut seen = vec![0u64; wanted.len()];
     let mut out = vec![vec![Vec::new(); columns.len()]; wanted.len()];
     let mut names: Vec<String> = vec!["design_id".to_owned()];
@@ -135,7 +149,7 @@ fn thinned_samples(
             .map_err(|e| err(path, e))?;
         let values: Vec<Vec<f64>> = columns.iter().map(|c| f64s(&slice, c)).collect();
         for (i, id) in ids.iter().enumerate() {
-            let Some(w) = id.and_then(|id| wanted.iter().position(|&x| x == id)) else {
+            let Some(&w) = id.and_then(|id| slot.get(&id)) else {
                 continue;
             };
             seen[w] += 1;
@@ -302,6 +316,27 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
 
 type Figures = Vec<(String, Vec<PathBuf>)>;
 
+/// A chart's curves as an interactive view with one toggle per case; `y_label` names the
+/// quantity when the chart's own axis title is short.
+fn curves_view(chart: &LineChart, y_label: &str) -> View {
+    View::Curves(CurvesView {
+        title: chart.title.clone(),
+        x_label: chart.x_label.clone(),
+        y_label: y_label.to_owned(),
+        log_x: chart.log_x,
+        log_y: chart.log_y,
+        series: chart
+            .series
+            .iter()
+            .map(|s| Curve {
+                name: s.name.clone(),
+                x: s.x.clone(),
+                y: s.y.clone(),
+            })
+            .collect(),
+    })
+}
+
 fn evaluate(
     study: &Study,
     spec: &EvaluateSpec,
@@ -375,6 +410,14 @@ fn evaluate(
         let (x, y) = pick(c, &t_abs);
         trans.series.push(Series { name: c.clone(), x, y });
     }
+    report.explore(
+        "Apparent mass, case by case (switch cases on and off)",
+        &curves_view(&top, "apparent mass |M| (kg)"),
+    );
+    report.explore(
+        "Transmissibility, case by case",
+        &curves_view(&trans, "transmissibility |T| (-)"),
+    );
     figures.push((
         "Apparent mass |M| and phase".into(),
         plot::stacked_line_chart(&fig.join("apparent_mass"), &top, &bottom)?,
@@ -670,24 +713,71 @@ fn monte_carlo(
         Objective::SeatValue,
     ]
     .map(|o| (o.column(), o.label()));
-    let wanted: Vec<u64> = shown.iter().map(|d| d.id).collect();
+    // Every design is read (for the report's selector), the figures use the shown ones.
+    let wanted: Vec<u64> = spec.designs.iter().map(|d| d.id).collect();
     let counts = designs
         .column("samples")
         .ok()
         .and_then(|c| c.u64().ok().cloned())
         .map(|c| c.iter().map(|v| v.unwrap_or(0)).collect::<Vec<_>>())
         .unwrap_or_default();
+    // The objectives of the selector: those designs.parquet has statistics of.
+    let explored: Vec<Objective> = Objective::ALL
+        .into_iter()
+        .filter(|o| designs.column(&format!("{}_p95", o.column())).is_ok())
+        .collect();
+    let mut read_columns: Vec<&str> = objectives.iter().map(|(o, _)| *o).collect();
+    for o in &explored {
+        if !read_columns.contains(&o.column()) {
+            read_columns.push(o.column());
+        }
+    }
     if let Ok(values) = thinned_samples(
         &dir.join("samples.parquet"),
-        &objectives.map(|(o, _)| o),
+        &read_columns,
         &wanted,
         &counts,
+        samples_per_design(wanted.len()),
     ) {
+        let at = |column: &str| read_columns.iter().position(|c| *c == column).unwrap_or(0);
+        let entries = spec
+            .designs
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                let stat = |o: &Objective, s: &str| {
+                    f64s(&designs, &format!("{}_{s}", o.column()))
+                        .get(i)
+                        .copied()
+                        .unwrap_or(f64::NAN)
+                };
+                DesignEntry {
+                    name: d.name.clone(),
+                    label: design_label(d),
+                    p50: explored.iter().map(|o| stat(o, "p50")).collect(),
+                    p95: explored.iter().map(|o| stat(o, "p95")).collect(),
+                }
+            })
+            .collect();
+        let histograms = explored
+            .iter()
+            .map(|o| {
+                let per_design: Vec<Vec<f64>> = values.iter().map(|v| v[at(o.column())].clone()).collect();
+                Histograms::binned(o.column(), o.label(), &per_design, EXPLORE_HISTOGRAM_BINS)
+            })
+            .collect();
+        report.explore(
+            "Designs: choose which to show (histograms from samples.parquet)",
+            &View::Designs(DesignsView {
+                designs: entries,
+                objectives: histograms,
+            }),
+        );
         for (k, (obj, label)) in objectives.into_iter().enumerate() {
             let groups: Vec<(String, Vec<f64>)> = shown
                 .iter()
-                .zip(&values)
-                .map(|(d, per_objective)| (design_label(d), per_objective[k].clone()))
+                .filter_map(|d| wanted.iter().position(|&id| id == d.id))
+                .map(|w| (design_label(&spec.designs[w]), values[w][k].clone()))
                 .filter(|(_, x): &(String, Vec<f64>)| !x.is_empty())
                 .collect();
             if groups.is_empty() {
@@ -739,7 +829,8 @@ fn monte_carlo(
         .iter()
         .flat_map(|o| [col(&format!("{o}_p50")), col(&format!("{o}_p95"))])
         .collect();
-    let rows: Vec<Vec<String>> = (0..names.len().min(60))
+    const TABLE_DESIGNS: usize = 500;
+    let rows: Vec<Vec<String>> = (0..names.len().min(TABLE_DESIGNS))
         .map(|i| {
             let mut r = vec![
                 names[i].clone(),
@@ -753,7 +844,15 @@ fn monte_carlo(
             r
         })
         .collect();
-    report.table("Design statistics (designs.parquet; first 60 designs)", &headers, &rows);
+    let heading = if names.len() > TABLE_DESIGNS {
+        format!(
+            "Design statistics (designs.parquet; the first {TABLE_DESIGNS} of {} designs)",
+            names.len()
+        )
+    } else {
+        "Design statistics (designs.parquet)".to_owned()
+    };
+    report.table(&heading, &headers, &rows);
     Ok(())
 }
 
@@ -829,6 +928,70 @@ fn pareto(
         f64s(&front, "plate_mass_kg"),
         f64s(&front, "feasible_share"),
     );
+    let ids: Vec<u64> = front
+        .column("design_id")
+        .ok()
+        .and_then(|c| c.u64().ok().cloned())
+        .map(|c| c.iter().map(|v| v.unwrap_or(0)).collect())
+        .unwrap_or_else(|| (0..n as u64).collect());
+    let mut fields = vec![
+        (
+            "thickness_mm",
+            "thickness (mm)",
+            th.iter().map(|t| t * 1e3).collect::<Vec<f64>>(),
+        ),
+        ("density_kg_per_m3", "density (kg/m³)", rho.clone()),
+        ("contact_area_m2", "contact area (m²)", area.clone()),
+        ("plate_mass_kg", "plate mass (kg)", plate.clone()),
+    ];
+    for (name, c) in names.iter().zip(&cols) {
+        fields.push((name.as_str(), "", c.clone()));
+    }
+    fields.push((
+        "feasible_percent",
+        "feasible %",
+        share.iter().map(|s| 100.0 * s).collect(),
+    ));
+    // Variables the search held fixed carry no information: left out of the view.
+    fields.retain(|(_, _, v)| v.iter().any(|x| x.is_finite() && Some(x) != v.first()) || v.len() < 2);
+    if n > 0 && fields.len() >= 2 {
+        let first_objective = fields
+            .iter()
+            .position(|f| f.0 == names.first().map_or("", String::as_str))
+            .unwrap_or(0);
+        let second = fields
+            .iter()
+            .position(|f| names.get(1).is_some_and(|n| f.0 == n.as_str()))
+            .unwrap_or(if first_objective == 0 {
+                1.min(fields.len() - 1)
+            } else {
+                0
+            });
+        report.explore(
+            "Explore the front: hover, brush, pin",
+            &View::Pareto(ParetoView {
+                fields: fields
+                    .iter()
+                    .map(|(key, label, _)| Field {
+                        key: key.to_string(),
+                        label: if label.is_empty() {
+                            column_label(key)
+                        } else {
+                            label.to_string()
+                        },
+                    })
+                    .collect(),
+                points: (0..n)
+                    .map(|i| Point {
+                        id: format!("design {}", ids[i]),
+                        values: fields.iter().map(|f| f.2[i]).collect(),
+                    })
+                    .collect(),
+                x: first_objective,
+                y: second,
+            }),
+        );
+    }
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| cols[0][a].total_cmp(&cols[0][b]));
     let rows: Vec<Vec<String>> = order
@@ -1184,6 +1347,16 @@ fn simulate(
             });
         }
     }
+    report.explore(
+        "Running r.m.s., case by case (switch cases on and off)",
+        &curves_view(&running, "a_w running r.m.s. (m/s²)"),
+    );
+    if !strain.series.is_empty() {
+        report.explore(
+            "Cushion strain, case by case",
+            &curves_view(&strain, "cushion strain (-)"),
+        );
+    }
     figures.push((
         "Floor and seat acceleration".into(),
         plot::line_chart(&fig.join("time_history"), &full).map_err(plot_err)?,
@@ -1286,7 +1459,14 @@ mod tests {
         )
         .unwrap();
         crate::output::parquet::write_parquet_atomic(&path, &mut df, &[]).unwrap();
-        let got = thinned_samples(&path, &["seat_value"], &[1], &[n_per_design, n_per_design]).unwrap();
+        let got = thinned_samples(
+            &path,
+            &["seat_value"],
+            &[1],
+            &[n_per_design, n_per_design],
+            HISTOGRAM_SAMPLES_PER_DESIGN,
+        )
+        .unwrap();
         let kept = &got[0][0];
         let stride = n_per_design.div_ceil(HISTOGRAM_SAMPLES_PER_DESIGN);
         assert!(kept.len() as u64 <= HISTOGRAM_SAMPLES_PER_DESIGN, "{}", kept.len());

@@ -9,13 +9,14 @@
 //! Rooms: [`evaluate`], [`montecarlo`], [`pareto`], [`sensitivity`], [`identify`] turn each kind's
 //! results into tables; [`parquet`] encodes them; [`check`] and [`tables`] are what `seatopt check` and `seatopt weighting` print;
 //! [`plot`] draws charts from plain data; [`figures`] and [`report`] read a results folder back
-//! and draw and describe it; [`export`] copies its tables into CSV files or an Excel workbook; [`compare`] sets the items of
+//! and draw and describe it, with the interactive views of [`explore`]; [`export`] copies its tables into CSV files or an Excel workbook; [`compare`] sets the items of
 //! several folders of one kind side by side.
 
 pub mod atomic;
 pub mod check;
 pub mod compare;
 pub mod evaluate;
+pub mod explore;
 pub mod export;
 pub mod figures;
 pub mod identify;

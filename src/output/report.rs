@@ -1,8 +1,10 @@
-//! Study reports: one self-contained HTML file (embedded CSS, figures inlined as SVG, no scripts,
-//! no network references) and a Markdown twin that links the PNG figures by relative path.
+//! Study reports: one self-contained HTML file (embedded CSS and script, figures inlined as SVG, no
+//! network references) and a Markdown twin that links the PNG figures by relative path.
 //!
 //! A [`Report`] is a title followed by blocks in the order they were added: paragraphs, key–value
-//! lists, tables and figures. All text is escaped on output, so names and values taken from study
+//! lists, tables, figures and interactive views ([`super::explore`]). The only script in the HTML
+//! is seatopt's own ([`super::explore::SCRIPT`]), which draws the views from their embedded JSON and
+//! makes tables sortable; figures holding scripts are refused. All text is escaped on output, so names and values taken from study
 //! files or results can never inject markup. In tables, a column whose cells are all numbers (a
 //! number optionally followed by a short unit, e.g. `4.31 Hz` or `12 %`; blanks, `-`, `—` and
 //! `n/a` allowed) is right-aligned with tabular digits so that decimals line up.
@@ -59,6 +61,11 @@ enum Block {
         heading: String,
         headers: Vec<String>,
         rows: Vec<Vec<String>>,
+    },
+    /// An interactive view, drawn by the report's script from its JSON.
+    Explore {
+        heading: String,
+        json: String,
     },
     /// Inline SVG text (cleaned), and the file name of the PNG twin if known.
     Figure {
@@ -126,6 +133,15 @@ impl Report {
         self
     }
 
+    /// Adds an interactive view (HTML only; the Markdown says where to find it).
+    pub fn explore(&mut self, heading: &str, view: &super::explore::View) -> &mut Self {
+        self.blocks.push(Block::Explore {
+            heading: heading.to_string(),
+            json: view.to_embedded_json(),
+        });
+        self
+    }
+
     /// Adds a figure from SVG text, inlined in the HTML. The Markdown has no image for it (use
     /// [`Report::figure`] to link the PNG twin). SVG with scripts, event handlers, embedded HTML or
     /// references to the network is refused.
@@ -178,6 +194,7 @@ impl Report {
             esc(&self.title)
         ));
         out.push_str(&format!("<h1>{}</h1>\n", esc(&self.title)));
+        let mut views = 0;
         for block in &self.blocks {
             match block {
                 Block::Paragraph(text) => {
@@ -229,6 +246,17 @@ impl Report {
                     }
                     out.push_str("</tbody>\n</table>\n</div>\n</section>\n");
                 }
+                Block::Explore { heading, json } => {
+                    views += 1;
+                    out.push_str("<section class=\"explore-view\">\n");
+                    push_heading_html(&mut out, heading);
+                    out.push_str(&format!(
+                        "<div class=\"explore\" id=\"explore-{views}\"><p class=\"hint\">Interactive view: \
+                         it needs JavaScript, which this viewer has switched off. The figures below show the \
+                         same results.</p></div>\n<script type=\"application/json\" class=\"seatopt-view\" \
+                         data-for=\"explore-{views}\">{json}</script>\n</section>\n"
+                    ));
+                }
                 Block::Figure { heading, svg, .. } => {
                     out.push_str("<section class=\"figure\">\n");
                     push_heading_html(&mut out, heading);
@@ -238,7 +266,9 @@ impl Report {
                 }
             }
         }
-        out.push_str("</main>\n</body>\n</html>\n");
+        out.push_str("</main>\n<script>\n");
+        out.push_str(super::explore::SCRIPT);
+        out.push_str("</script>\n</body>\n</html>\n");
         out
     }
 
@@ -274,6 +304,10 @@ impl Report {
                     for row in &rows {
                         out.push_str(&line(row));
                     }
+                }
+                Block::Explore { heading, .. } => {
+                    push_heading_md(&mut out, heading);
+                    out.push_str("*(interactive view in report.html)*\n");
                 }
                 Block::Figure { heading, png_file, .. } => {
                     push_heading_md(&mut out, heading);
@@ -331,7 +365,39 @@ thead th { background: #e8eef4; border-bottom: 2px solid #b3c0cc; font-weight: 6
 tbody tr:nth-child(even) { background: #f4f6f8; }
 th.num, td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 table.kv th { font-weight: 600; color: #333; padding-right: 2rem; }
-.table-wrap { overflow-x: auto; }
+.table-wrap { overflow-x: auto; max-width: 100%; }
+table.data { font-size: .85rem; }
+table.data th { white-space: normal; min-width: 4.5rem; }
+th.sortable { cursor: pointer; user-select: none; }
+th.sortable:hover { background: #d9e3ee; }
+th[aria-sort="ascending"]::after { content: " \25B2"; font-size: .7em; }
+th[aria-sort="descending"]::after { content: " \25BC"; font-size: .7em; }
+.explore { margin: .25rem 0 1.5rem; }
+.explore-chart { display: block; width: 100%; max-width: 1000px; height: auto; border: 1px solid #e1e5ea;
+  margin: .4rem 0; font-size: 12px; }
+.explore-chart .tick { fill: #4a5560; font-size: 11px; }
+.explore-chart .axis-title { fill: #1d2125; font-size: 13px; }
+.explore-chart .axis-title.small { font-size: 11px; }
+.scatter { max-width: 700px; }
+circle.pt { fill: #1f77b4; fill-opacity: .8; stroke: #fff; stroke-width: 1; cursor: pointer; }
+circle.pt:hover { stroke: #1d2125; stroke-width: 2; }
+circle.pt.dimmed { fill: #b7c0c9; fill-opacity: .5; }
+circle.pt.pinned { fill: #d62728; stroke: #1d2125; }
+rect.brush { fill: #2b5d8a; fill-opacity: .12; stroke: #2b5d8a; stroke-dasharray: 4 3; pointer-events: none; }
+polyline.pc-line { stroke: #1f77b4; stroke-opacity: .55; stroke-width: 1.3; cursor: pointer; }
+polyline.pc-line.dimmed { stroke: #c5ccd3; stroke-opacity: .35; }
+polyline.pc-line.pinned { stroke: #d62728; stroke-opacity: 1; stroke-width: 2.2; }
+polyline.pc-line.hover { stroke: #1d2125; stroke-opacity: 1; stroke-width: 2.5; }
+.controls { display: flex; flex-wrap: wrap; gap: .5rem 1rem; align-items: center; margin: .4rem 0; }
+.toggles, .legend { display: flex; flex-wrap: wrap; gap: .25rem .9rem; margin: .3rem 0; font-size: .9rem; }
+.toggle { display: inline-flex; align-items: center; gap: .3rem; cursor: pointer; }
+.swatch { display: inline-block; width: .9rem; height: .9rem; border-radius: 2px; }
+.design-list { display: flex; flex-wrap: wrap; gap: .2rem .8rem; max-height: 9rem; overflow-y: auto;
+  border: 1px solid #e1e5ea; padding: .4rem; font-size: .9rem; }
+.hint, .note { color: #4a5560; font-size: .9rem; }
+.seatopt-tooltip { position: fixed; z-index: 10; background: #1d2125; color: #fff; padding: .4rem .6rem;
+  border-radius: 4px; font-size: .8rem; line-height: 1.35; pointer-events: none; max-width: 22rem; }
+button.unpin { border: none; background: none; cursor: pointer; font-size: 1rem; color: #a33; }
 figure { margin: .5rem 0 1.5rem; }
 figure svg { display: block; width: 100%; max-width: 1000px; height: auto; border: 1px solid #e1e5ea; }
 @media print {
@@ -341,6 +407,8 @@ figure svg { display: block; width: 100%; max-width: 1000px; height: auto; borde
   section.figure, figure, table { break-inside: avoid; page-break-inside: avoid; }
   tbody tr:nth-child(even), thead th { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
   .table-wrap { overflow: visible; }
+  /* The static figures below stand for the interactive views on paper. */
+  section.explore-view, .seatopt-tooltip { display: none; }
   h2 { margin-top: 1.2rem; }
   /* Two figures to an A4 or Letter page. */
   figure svg { border: none; width: 80%; max-width: 100%; }
@@ -535,13 +603,24 @@ mod tests {
     const SMALL_SVG: &str = "<?xml version=\"1.0\"?>\n<svg width=\"10\" height=\"10\" viewBox=\"0 0 10 10\" \
         xmlns=\"http://www.w3.org/2000/svg\"><rect x=\"0\" y=\"0\" width=\"5\" height=\"5\" fill=\"#000\"/></svg>\n";
 
-    /// The HTML with the SVG namespace declarations removed must hold no URL at all.
+    /// The HTML with the SVG namespace names removed must hold no URL at all, and its scripts are
+    /// seatopt's own script and inert JSON views.
     fn assert_no_network_references(html: &str) {
-        let stripped = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
+        let strip = |t: &str| t.replace("\"http://www.w3.org/2000/svg\"", "\"\"");
+        let stripped = strip(html);
         assert!(!stripped.contains("http://"), "http reference in report");
         assert!(!stripped.contains("https://"), "https reference in report");
-        assert!(!stripped.contains("<script"), "script in report");
         assert!(!stripped.contains("<link"), "external stylesheet in report");
+        let own = format!("<script>\n{}</script>", strip(crate::output::explore::SCRIPT));
+        assert_eq!(stripped.matches(&own).count(), 1, "the report's own script, once");
+        let others = stripped.replace(&own, "");
+        assert_eq!(
+            others.matches("<script").count(),
+            others
+                .matches("<script type=\"application/json\" class=\"seatopt-view\"")
+                .count(),
+            "a script other than seatopt's own"
+        );
     }
 
     #[test]
@@ -552,7 +631,8 @@ mod tests {
             .key_values(nasty, &[(nasty, nasty)])
             .table(nasty, &[nasty], &[vec![nasty.to_string()]]);
         let html = r.render_html();
-        assert!(!html.contains("<script"), "{html}");
+        assert!(!html.contains("<script>alert"), "{html}");
+        assert_no_network_references(&html);
         let escaped = "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; &quot;quoted&quot;";
         // title, h1, paragraph, h2 ×2, key, value, header, cell
         assert_eq!(html.matches(escaped).count(), 9, "{html}");
@@ -594,6 +674,30 @@ mod tests {
         assert!(!html.contains("<?xml"), "XML declaration stripped");
         assert!(html.contains("tbody tr:nth-child(even)") && html.contains("@media print"));
         assert_no_network_references(&html);
+    }
+
+    #[test]
+    fn explore_views_are_embedded_as_inert_json_before_the_script() {
+        use crate::output::explore::{Curve, CurvesView, View};
+        let mut r = Report::new("t");
+        let view = View::Curves(CurvesView {
+            title: "|M| </script>".into(),
+            series: vec![Curve {
+                name: "rigid".into(),
+                x: vec![1.0],
+                y: vec![2.0],
+            }],
+            ..CurvesView::default()
+        });
+        r.explore("Apparent mass, case by case", &view).explore("Second", &view);
+        let html = r.render_html();
+        assert_no_network_references(&html);
+        assert!(html.contains("<div class=\"explore\" id=\"explore-1\">"));
+        assert!(html.contains("data-for=\"explore-2\">{\"view\":\"curves\""));
+        assert!(html.find("seatopt-view").unwrap() < html.find("<script>\n").unwrap());
+        assert!(!html.contains("|M| </script>"));
+        let md = r.render_markdown(Path::new("."));
+        assert!(md.contains("## Apparent mass, case by case\n\n*(interactive view in report.html)*"));
     }
 
     #[test]

@@ -28,7 +28,7 @@ use super::population::OccupantSample;
 use super::sample::{DesignContext, PopulationSetup, Scratch, Status, evaluate_occupant};
 use super::spec::{RawDesign, RawSensitivity, RawVariable};
 use super::{Checker, KeyPath, RunError, Study, StudyError};
-use crate::algo::sobol::{ConfidenceInterval, Indices, SaltelliDesign, analyse_groups};
+use crate::algo::sobol::{ConfidenceInterval, Indices, SaltelliDesign, analyse_groups_observed};
 use rayon::prelude::*;
 
 /// One input of the analysis.
@@ -190,13 +190,15 @@ pub fn evaluate_rows(
 
 /// Indices of every component of `outputs` (one row per design row, in order; components in
 /// columns), each from the base-sample groups where it has a value in every row. Returns the
-/// indices per component and the groups dropped per component.
+/// indices per component and the groups dropped per component. `progress` hears of every
+/// component's resamples (skipped components count as done).
 fn indices_over_complete_groups(
     k: usize,
     n_base: usize,
     outputs: &[Vec<f64>],
     spec: &SensitivitySpec,
     seed: u64,
+    progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Vec<Vec<Indices>>, Vec<usize>), RunError> {
     let stride = k + 2;
     let m = outputs.first().map(Vec::len).unwrap_or(0);
@@ -231,6 +233,7 @@ fn indices_over_complete_groups(
             for &c in &comps {
                 indices[c] = vec![nan; k];
             }
+            progress((comps.len() * spec.bootstrap) as u64);
             continue;
         }
         let rows: Vec<Vec<f64>> = kept
@@ -238,7 +241,7 @@ fn indices_over_complete_groups(
             .flat_map(|&j| outputs[j * stride..(j + 1) * stride].iter())
             .map(|r| comps.iter().map(|&c| r[c]).collect())
             .collect();
-        let result = analyse_groups(k, &rows, spec.bootstrap, spec.confidence, seed)?;
+        let result = analyse_groups_observed(k, &rows, spec.bootstrap, spec.confidence, seed, progress)?;
         for (&c, idx) in comps.iter().zip(result) {
             indices[c] = idx;
         }
@@ -248,6 +251,22 @@ fn indices_over_complete_groups(
 
 /// Sobol' indices from every row's outputs (as [`evaluate_rows`] gives them, all rows in order).
 pub fn analyse(study: &Study, spec: &SensitivitySpec, rows: Vec<RowOutputs>) -> Result<SensitivityResult, RunError> {
+    analyse_observed(study, spec, rows, &|_| {})
+}
+
+/// The bootstrap work of [`analyse_observed`], in the units its `progress` counts: every objective
+/// and every frequency of the |M| spectrum, once per resample.
+pub fn bootstrap_work(study: &Study, spec: &SensitivitySpec) -> u64 {
+    ((crate::study::objectives::OBJECTIVE_COUNT + study.grid.len()) * spec.bootstrap) as u64
+}
+
+/// [`analyse`], telling `progress` (from any thread) how much of [`bootstrap_work`] is done.
+pub fn analyse_observed(
+    study: &Study,
+    spec: &SensitivitySpec,
+    rows: Vec<RowOutputs>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<SensitivityResult, RunError> {
     let k = spec.inputs.len();
     let n_rows = spec.rows();
     if rows.len() != n_rows {
@@ -266,8 +285,9 @@ pub fn analyse(study: &Study, spec: &SensitivitySpec, rows: Vec<RowOutputs>) -> 
         .into_iter()
         .map(|r| (r.objectives.to_array().to_vec(), r.apparent_mass_abs_kg))
         .unzip();
-    let (scalar_idx, scalar_dropped) = indices_over_complete_groups(k, spec.base_samples, &scalar, spec, seed)?;
-    let (spectrum, _) = indices_over_complete_groups(k, spec.base_samples, &spectrum, spec, seed)?;
+    let (scalar_idx, scalar_dropped) =
+        indices_over_complete_groups(k, spec.base_samples, &scalar, spec, seed, progress)?;
+    let (spectrum, _) = indices_over_complete_groups(k, spec.base_samples, &spectrum, spec, seed, progress)?;
     let mut scalar_idx = scalar_idx.into_iter();
     let objectives = PerObjective::from_fn(|_| scalar_idx.next().expect("one per objective"));
     Ok(SensitivityResult {
