@@ -173,6 +173,7 @@ fn run(cli: Cli) -> Result<u8> {
                 resume,
                 shard,
                 no_plots,
+                keep_signal_handlers: false,
             };
             let mut progress = TerminalProgress::new(quiet);
             app::run_study(&study, &options, &mut progress).with_context(|| format!("study {} failed", study.display()))

@@ -199,3 +199,21 @@ fn a_missing_field_beside_from_is_reported_in_the_study() {
         "{out}"
     );
 }
+
+/// An empty table's missing field is that table's (the error's position is its header), not the
+/// document's: `key ``` named nothing.
+#[test]
+fn a_missing_field_of_an_empty_table_names_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "[study]\nname = \"x\"\nkind = \"evaluate\"\n\n[occupant]\nfrom = \"{}/occupants/paper.toml\"\n\n[seat]\n\n[[case]]\nname = \"rigid seat\"\ncushion = false\n",
+        root().join("studies").display()
+    );
+    let study = write_study(dir.path(), "empty_seat.toml", &text);
+    let (ok, out) = check(&study);
+    assert!(!ok, "{out}");
+    assert!(
+        out.contains("empty_seat.toml:8: key `seat`: missing field `plate_mass_kg`"),
+        "{out}"
+    );
+}

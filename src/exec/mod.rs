@@ -96,6 +96,9 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// Skip the figures and the report.
     pub no_plots: bool,
+    /// Leave SIGINT to the embedding program (the Python module), which calls
+    /// [`interrupt::request`] itself; `seatopt run` installs its own handler.
+    pub keep_signal_handlers: bool,
 }
 
 /// How a run ended.
@@ -241,7 +244,9 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
     for w in &study.warnings {
         observer.notice(&format!("warning: {w}"));
     }
-    interrupt::install();
+    if !options.keep_signal_handlers {
+        interrupt::install();
+    }
     let mut report = match &study.kind {
         StudyKind::Evaluate(spec) => short_run(&study, &dir, options, observer, "summary.parquet", |dir| {
             let result = crate::study::evaluate::run(&study, spec)?;

@@ -309,8 +309,10 @@ impl Study {
             })?;
             toml::from_str(&merged).map_err(|e| {
                 let mut key = e.span().and_then(|s| locate::key_path_at(&merged, s.start));
-                // A missing field is the table's, not that of the key its span starts at.
-                if e.message().starts_with("missing field") {
+                // A missing field is the table's, not that of the key its span starts at (unless
+                // the span is the header of an empty table: then the table itself).
+                let at_header = e.span().is_some_and(|s| merged[s.start..].starts_with('['));
+                if e.message().starts_with("missing field") && !at_header {
                     key = key.map(|k| k.parent());
                 }
                 let (path, text, line) = match &key {

@@ -1,0 +1,283 @@
+"""seatopt from Python: the seatopt engine (seat cushions against whole-body vibration) in a notebook.
+
+The functions call the same Rust library as the ``seatopt`` command line, with the GIL released:
+
+- :func:`apparent_mass`, :func:`transmissibility` and :func:`peak` for one occupant on one seat;
+- :func:`weighting` and :func:`seat_value` for ISO 2631-1 frequency weighting and SEAT;
+- :func:`fit_body` to identify a seated body from a measured apparent mass;
+- :func:`run` to run a study file, giving a :class:`Results` whose tables are polars DataFrames;
+- :func:`simulate` to put a measured or synthetic floor signal (a numpy array) through the seat.
+
+Occupant, foam, seat and excitation are dicts with exactly the keys of a study file's
+``[occupant]``, ``[foam]``, ``[seat]`` and ``[excitation]`` tables (``from = "..."`` works, relative
+to the working folder). Bad input raises :class:`StudyError` with the CLI's message, which names the
+key and the rule. Units are SI, as in the study files: Hz, kg, m, m/s².
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Dict, Iterator, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _seatopt
+from ._seatopt import StudyError, __version__
+
+__all__ = [
+    "StudyError",
+    "Results",
+    "apparent_mass",
+    "transmissibility",
+    "peak",
+    "weighting",
+    "seat_value",
+    "fit_body",
+    "run",
+    "simulate",
+    "__version__",
+]
+
+Table = Optional[Mapping[str, Any]]
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _frequencies(frequency_hz: Any) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(frequency_hz, dtype=np.float64).ravel())
+
+
+def _table(value: Table) -> Optional[Dict[str, Any]]:
+    return None if value is None else dict(value)
+
+
+def apparent_mass(frequency_hz: Any, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None) -> np.ndarray:
+    """Apparent mass M(f) at the seat plate, kg, as a complex array (paper Eq. 13).
+
+    frequency_hz: frequencies in Hz (any array-like, > 0).
+    occupant, foam, seat: dicts with the keys of a study's ``[occupant]``, ``[foam]`` and ``[seat]``
+    tables. Without ``foam`` the seat is rigid (M is the body's own apparent mass, Eq. 1).
+
+    The values are those ``seatopt run`` writes to curves.parquet for the same frequencies (bit for
+    bit: the same kernel). ``abs(M)`` is |M| in kg and ``np.angle(M, deg=True)`` its phase.
+    Raises StudyError naming the key when a table breaks a rule.
+    """
+    m, _ = _seatopt.curves_py(_frequencies(frequency_hz), dict(occupant), _table(foam), _table(seat))
+    return m
+
+
+def transmissibility(frequency_hz: Any, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None) -> np.ndarray:
+    """Transmissibility T(f) from the seat plate to the cushion top (dimensionless, complex array).
+
+    Same arguments as :func:`apparent_mass`; for a rigid seat T = 1.
+    """
+    _, t = _seatopt.curves_py(_frequencies(frequency_hz), dict(occupant), _table(foam), _table(seat))
+    return t
+
+
+def peak(
+    frequency_hz: Any,
+    occupant: Mapping[str, Any],
+    foam: Table = None,
+    seat: Table = None,
+    quantity: str = "apparent_mass",
+) -> Tuple[float, float]:
+    """(value, frequency_hz) of the peak of |M| (kg) or, with ``quantity="transmissibility"``, of |T|.
+
+    The peak is searched on ``frequency_hz`` and refined between grid points to 1e-5 Hz, as
+    ``seatopt run`` does for summary.parquet's ``peak_apparent_mass_kg`` / ``peak_frequency_hz``.
+    """
+    p = _seatopt.peaks(_frequencies(frequency_hz), dict(occupant), _table(foam), _table(seat))
+    if quantity == "apparent_mass":
+        return p["peak_apparent_mass_kg"], p["peak_frequency_hz"]
+    if quantity == "transmissibility":
+        return p["peak_transmissibility"], p["peak_transmissibility_frequency_hz"]
+    raise StudyError(f"quantity: must be \"apparent_mass\" or \"transmissibility\", got {quantity!r}")
+
+
+def weighting(name: str, frequency_hz: Any) -> Tuple[np.ndarray, np.ndarray]:
+    """(factor, phase_deg) of an ISO 2631-1 frequency weighting (Wk, Wd, Wb, ...) at frequency_hz.
+
+    factor is |W(i2πf)| (dimensionless, band-limited as ISO 8041-1 specifies), phase_deg its phase in
+    degrees: the values ``seatopt weighting NAME --freq ...`` prints.
+    """
+    return _seatopt.weighting(name, _frequencies(frequency_hz))
+
+
+def seat_value(occupant: Mapping[str, Any], foam: Table, seat: Table, excitation: Mapping[str, Any]) -> Dict[str, Any]:
+    """SEAT and the weighted r.m.s. accelerations under an input spectrum.
+
+    excitation: the keys of a study's ``[excitation]`` table (e.g. ``{"spectrum": "EM6", "weighting":
+    "Wk"}``). Returns a dict: ``seat_value`` (SEAT as a ratio, not %), ``floor_weighted_rms_ms2``,
+    ``seat_weighted_rms_ms2`` (m/s²), ``comfort`` (the ISO 2631-1 Annex C phrase) and ``evdv_m_s1_75``
+    (estimated VDV, m/s^1.75, when the excitation has a ``duration_s``) — summary.parquet's values.
+    """
+    return _seatopt.seat_value(dict(occupant), _table(foam), _table(seat), dict(excitation))
+
+
+class BodyFit(dict):
+    """The result of :func:`fit_body`: a dict with ``static_mass_kg``, ``frame_mass_kg`` and
+    ``branches`` (each parameter a dict of ``value`` and ``standard_error``), ``points``, ``toml``
+    (a paste-ready ``[occupant]`` block) and ``report`` (the text ``seatopt fit-body`` prints)."""
+
+    @property
+    def toml(self) -> str:
+        return self["toml"]
+
+    @property
+    def report(self) -> str:
+        return self["report"]
+
+    def __repr__(self) -> str:
+        return self["report"]
+
+
+def fit_body(frequency_hz: Any, magnitude_kg: Any, phase_deg: Any, branches: int = 2) -> BodyFit:
+    """Identify a seated body (frame mass + ``branches`` spring-damper-mass branches, paper Eq. 1)
+    from a measured apparent mass: |M| in kg and its phase in degrees (force over acceleration,
+    e^{+iωt}: mostly negative phases) at frequency_hz. Gauss-Newton on amplitude and phase, as
+    ``seatopt fit-body``.
+    """
+    arrays = [np.ascontiguousarray(np.asarray(a, dtype=np.float64).ravel()) for a in (frequency_hz, magnitude_kg, phase_deg)]
+    return BodyFit(_seatopt.fit_body(*arrays, branches=branches))
+
+
+class Results:
+    """A folder of seatopt results. Each ``<name>.parquet`` in it is an attribute holding a polars
+    DataFrame, read on first use: ``results.samples``, ``.designs``, ``.front``, ``.archive``,
+    ``.summary``, ``.curves``, ``.signals``, ``.sobol``, ... (``results.tables`` lists them).
+
+    ``outcome`` is "finished", "interrupted" or "already complete"; ``exit_code`` the CLI's exit
+    status; ``summary_text`` the summary the CLI prints.
+    """
+
+    def __init__(self, dir: PathLike, outcome: str = "finished", exit_code: int = 0, summary_text: str = ""):
+        self.dir = Path(dir)
+        self.outcome = outcome
+        self.exit_code = exit_code
+        self.summary_text = summary_text
+        self._cache: Dict[str, Any] = {}
+
+    @property
+    def tables(self) -> list:
+        """The names of the Parquet tables in the folder."""
+        return sorted(p.stem for p in self.dir.glob("*.parquet"))
+
+    def table(self, name: str):
+        """The table ``<name>.parquet`` as a polars DataFrame (read once, then kept)."""
+        if name not in self._cache:
+            path = self.dir / f"{name}.parquet"
+            if not path.exists():
+                raise AttributeError(f"{self.dir} has no {name}.parquet (tables: {', '.join(self.tables)})")
+            import polars as pl
+
+            self._cache[name] = pl.read_parquet(path)
+        return self._cache[name]
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return self.table(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.tables)
+
+    def __repr__(self) -> str:
+        return f"Results({str(self.dir)!r}, outcome={self.outcome!r}, tables={self.tables})"
+
+
+def run(
+    study_path: PathLike,
+    out: Optional[PathLike] = None,
+    threads: Optional[int] = None,
+    progress: bool = True,
+    resume: bool = False,
+    plots: bool = False,
+) -> Results:
+    """Run a study file as ``seatopt run`` does and return its :class:`Results`.
+
+    out: the results folder (default ``results/<study name>/``, relative to the working folder).
+    threads: worker threads (default: one per core). progress: the notices (and a bar when stderr is
+    a terminal). resume: continue from the folder's checkpoint. plots: also write figures and
+    report.html (off by default: notebooks draw their own).
+
+    Ctrl-C (KeyboardInterrupt, also the notebook's interrupt button) stops the run at its next unit
+    of work with a checkpoint, exactly as in a terminal, and is raised again; ``run(...,
+    resume=True)`` continues from there.
+    """
+    outcome, dir, code, summary = _seatopt.run(
+        os.fspath(study_path),
+        None if out is None else os.fspath(out),
+        threads,
+        progress,
+        resume,
+        not plots,
+    )
+    if progress and summary:
+        print(summary)
+    return Results(dir, outcome, code, summary)
+
+
+def simulate(
+    acceleration_m_s2: Any,
+    sample_rate_hz: float,
+    occupant: Mapping[str, Any],
+    foam: Table = None,
+    seat: Table = None,
+    simulation: Table = None,
+    out: Optional[PathLike] = None,
+    progress: bool = False,
+) -> Results:
+    """Put a floor acceleration record (m/s², uniformly sampled at sample_rate_hz) through the seat in
+    time, as a ``kind = "simulate"`` study with ``[signal] source = "csv"`` does.
+
+    simulation: the keys of ``[simulation]`` (``foam_model``, ``weighting``, ...). Returns the
+    Results of the run: ``.summary`` (ISO 2631-1 metrics: a_w, VDV, MTVV, crest factor, lift-off)
+    and ``.signals`` (the time histories). Without ``out`` the files go to a temporary folder that
+    lives as long as the returned object.
+    """
+    a = np.asarray(acceleration_m_s2, dtype=np.float64).ravel()
+    if a.size < 2:
+        raise StudyError("acceleration_m_s2: at least two samples")
+    if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+        raise StudyError(f"sample_rate_hz: must be a finite number > 0 Hz, got {sample_rate_hz}")
+    keep = None
+    if out is None:
+        keep = tempfile.TemporaryDirectory(prefix="seatopt-simulate-")
+        work = Path(keep.name)
+    else:
+        work = Path(out)
+        work.mkdir(parents=True, exist_ok=True)
+    t = np.arange(a.size, dtype=np.float64) / float(sample_rate_hz)
+    csv = work / "signal.csv"
+    with open(csv, "w") as f:
+        f.write("time_s,acceleration_m_s2\n")
+        for ti, ai in zip(t.tolist(), a.tolist()):
+            f.write(f"{ti!r},{ai!r}\n")
+    doc: Dict[str, Any] = {
+        "study": {"name": "python-simulate", "kind": "simulate"},
+        "occupant": _absolute_from(occupant),
+        "seat": dict(seat or {}),
+        "signal": {"source": "csv", "path": "signal.csv"},
+    }
+    if foam is not None:
+        doc["foam"] = _absolute_from(foam)
+    else:
+        doc["case"] = [{"name": "rigid seat", "cushion": False}]
+    if simulation:
+        doc["simulation"] = dict(simulation)
+    text = _seatopt.study_toml(doc)
+    study = work / "study.toml"
+    study.write_text(text)
+    results = run(study, out=work / "results", progress=progress)
+    results._keep = keep  # the temporary folder lives as long as the results
+    return results
+
+
+def _absolute_from(table: Mapping[str, Any]) -> Dict[str, Any]:
+    """A table whose ``from`` is made absolute (the study file is written elsewhere)."""
+    t = dict(table)
+    if isinstance(t.get("from"), str):
+        t["from"] = os.path.abspath(t["from"])
+    return t

@@ -1,0 +1,87 @@
+"""Type stubs of seatopt's Python module (see the docstrings in __init__.py for units)."""
+
+from os import PathLike
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+import polars as pl
+
+__version__: str
+
+Table = Optional[Mapping[str, Any]]
+ArrayLike = npt.ArrayLike
+
+class StudyError(ValueError):
+    """A study, or a dict standing for one of its tables, broke a rule (the message names the key)."""
+
+def apparent_mass(
+    frequency_hz: ArrayLike, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None
+) -> npt.NDArray[np.complex128]:
+    """Apparent mass M(f) at the seat plate, kg (complex)."""
+
+def transmissibility(
+    frequency_hz: ArrayLike, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None
+) -> npt.NDArray[np.complex128]:
+    """Transmissibility T(f), seat plate to cushion top (complex, dimensionless)."""
+
+def peak(
+    frequency_hz: ArrayLike,
+    occupant: Mapping[str, Any],
+    foam: Table = None,
+    seat: Table = None,
+    quantity: str = "apparent_mass",
+) -> Tuple[float, float]:
+    """(peak value, its frequency in Hz) of |M| (kg) or |T|."""
+
+def weighting(name: str, frequency_hz: ArrayLike) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(factor, phase_deg) of an ISO 2631-1 weighting."""
+
+def seat_value(
+    occupant: Mapping[str, Any], foam: Table, seat: Table, excitation: Mapping[str, Any]
+) -> Dict[str, Any]:
+    """SEAT (ratio), floor and seat weighted r.m.s. (m/s²), comfort phrase, eVDV (m/s^1.75)."""
+
+class BodyFit(Dict[str, Any]):
+    @property
+    def toml(self) -> str: ...
+    @property
+    def report(self) -> str: ...
+
+def fit_body(frequency_hz: ArrayLike, magnitude_kg: ArrayLike, phase_deg: ArrayLike, branches: int = 2) -> BodyFit:
+    """Frame mass + branches fitted to a measured apparent mass (|M| in kg, phase in degrees)."""
+
+class Results:
+    dir: Path
+    outcome: str
+    exit_code: int
+    summary_text: str
+    def __init__(self, dir: Union[str, PathLike[str]], outcome: str = ..., exit_code: int = ..., summary_text: str = ...) -> None: ...
+    @property
+    def tables(self) -> List[str]: ...
+    def table(self, name: str) -> pl.DataFrame: ...
+    def __getattr__(self, name: str) -> pl.DataFrame: ...
+    def __iter__(self) -> Iterator[str]: ...
+
+def run(
+    study_path: Union[str, PathLike[str]],
+    out: Optional[Union[str, PathLike[str]]] = None,
+    threads: Optional[int] = None,
+    progress: bool = True,
+    resume: bool = False,
+    plots: bool = False,
+) -> Results:
+    """Run a study file as `seatopt run` does (Ctrl-C checkpoints; resume=True continues)."""
+
+def simulate(
+    acceleration_m_s2: ArrayLike,
+    sample_rate_hz: float,
+    occupant: Mapping[str, Any],
+    foam: Table = None,
+    seat: Table = None,
+    simulation: Table = None,
+    out: Optional[Union[str, PathLike[str]]] = None,
+    progress: bool = False,
+) -> Results:
+    """A floor acceleration record (m/s²) through the seat in time: Results with .summary and .signals."""
