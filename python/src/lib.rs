@@ -159,20 +159,29 @@ fn checked_frequencies(frequency_hz: &[f64]) -> PyResult<()> {
     Ok(())
 }
 
+/// Two arrays handed to Python: (M, T) or (factor, phase).
+type ArrayPair<'py, T> = (Bound<'py, PyArray1<T>>, Bound<'py, PyArray1<T>>);
+
+/// The case's curve on `grid`, by the kernel `seatopt run` uses.
+fn curve_on(case: &ResolvedCase, grid: FrequencyGrid) -> Curve {
+    let mut kernel = CurveKernel::new(grid);
+    let mut curve = Curve::default();
+    kernel.evaluate(
+        case.system.body(),
+        case.system.plate_mass_kg(),
+        case.system.cushion(),
+        &mut curve,
+    );
+    curve
+}
+
 /// M(f) and T(f) of the case on `frequency_hz`, in parallel chunks (each point is computed the
 /// same way in any chunk: the kernel has no state across points).
 fn curves(case: &ResolvedCase, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<Complex64>) {
     let parts: Vec<(Vec<Complex64>, Vec<Complex64>)> = frequency_hz
         .par_chunks(CHUNK_POINTS)
         .map(|chunk| {
-            let mut kernel = CurveKernel::new(FrequencyGrid::from_frequencies(chunk.to_vec()));
-            let mut curve = Curve::default();
-            kernel.evaluate(
-                case.system.body(),
-                case.system.plate_mass_kg(),
-                case.system.cushion(),
-                &mut curve,
-            );
+            let curve = curve_on(case, FrequencyGrid::from_frequencies(chunk.to_vec()));
             let m = (0..chunk.len())
                 .map(|i| Complex64::new(curve.apparent_mass_re_kg[i], curve.apparent_mass_im_kg[i]))
                 .collect();
@@ -194,14 +203,13 @@ fn curves(case: &ResolvedCase, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<Com
 /// (M, T) as complex arrays on `frequency_hz`.
 #[pyfunction]
 #[pyo3(signature = (frequency_hz, occupant, foam=None, seat=None))]
-#[allow(clippy::type_complexity)]
 fn curves_py<'py>(
     py: Python<'py>,
     frequency_hz: PyReadonlyArray1<'py, f64>,
     occupant: &Bound<'py, PyDict>,
     foam: Option<&Bound<'py, PyDict>>,
     seat: Option<&Bound<'py, PyDict>>,
-) -> PyResult<(Bound<'py, PyArray1<Complex64>>, Bound<'py, PyArray1<Complex64>>)> {
+) -> PyResult<ArrayPair<'py, Complex64>> {
     let tables = Tables::new(occupant, foam, seat, None)?;
     // Read in place (no copy): the array is borrowed read-only for the call.
     let f = frequency_hz.as_slice()?;
@@ -260,12 +268,11 @@ fn peaks<'py>(
 
 /// (factor, phase_deg) of an ISO 2631-1 / ISO 8041-1 weighting at `frequency_hz`.
 #[pyfunction]
-#[allow(clippy::type_complexity)]
 fn weighting<'py>(
     py: Python<'py>,
     name: &str,
     frequency_hz: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<ArrayPair<'py, f64>> {
     let w: seatopt::iso2631::Weighting = name.parse().map_err(study_error)?;
     let f = frequency_hz.as_slice()?.to_vec();
     checked_frequencies(&f)?;
