@@ -441,3 +441,29 @@ fn evaluate_cases_switch_on_and_off_in_every_chart() {
     b.click(x, y).unwrap();
     assert_eq!(num(&mut b, &visible) as usize, charts);
 }
+
+/// Every committed report: its script runs, every view draws (no `data-error`), and the page has
+/// as many drawn views as JSON blocks.
+#[test]
+fn every_committed_report_draws_its_views() {
+    let Some(program) = browser_program() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let mut folders: Vec<PathBuf> = std::fs::read_dir(root().join("results"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("report.html").exists())
+        .collect();
+    folders.sort();
+    assert!(folders.len() >= 10, "{folders:?}");
+    for folder in folders {
+        let name = folder.file_name().unwrap().to_str().unwrap().to_owned();
+        let dir = replotted(&name, tmp.path());
+        let mut b = open(program, &dir);
+        let blocks = num(&mut b, "document.querySelectorAll('script.seatopt-view').length");
+        let drawn = num(&mut b, "document.querySelectorAll('.explore[data-ready]').length");
+        assert_eq!(drawn, blocks, "{name}: {drawn} of {blocks} views drawn");
+        let sortable = num(&mut b, "document.querySelectorAll('table.data th.sortable').length");
+        assert!(sortable > 0.0, "{name}: no sortable table");
+    }
+}
