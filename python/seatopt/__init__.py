@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, Iterator, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -52,28 +52,39 @@ def _table(value: Table) -> Optional[Dict[str, Any]]:
     return None if value is None else dict(value)
 
 
-def apparent_mass(frequency_hz: Any, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None) -> np.ndarray:
+Occupants = Union[Mapping[str, Any], Sequence[Mapping[str, Any]]]
+
+
+def _curves(frequency_hz: Any, occupant: Occupants, foam: Table, seat: Table, which: int) -> np.ndarray:
+    f = _frequencies(frequency_hz)
+    if isinstance(occupant, Mapping):
+        return _seatopt.curves_py(f, dict(occupant), _table(foam), _table(seat))[which]
+    rows = [_seatopt.curves_py(f, dict(o), _table(foam), _table(seat))[which] for o in occupant]
+    return np.stack(rows) if rows else np.empty((0, f.size), dtype=np.complex128)
+
+
+def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Table = None) -> np.ndarray:
     """Apparent mass M(f) at the seat plate, kg, as a complex array (paper Eq. 13).
 
     frequency_hz: frequencies in Hz (any array-like, > 0).
     occupant, foam, seat: dicts with the keys of a study's ``[occupant]``, ``[foam]`` and ``[seat]``
     tables. Without ``foam`` the seat is rigid (M is the body's own apparent mass, Eq. 1).
+    A list of occupant dicts gives one row per occupant (shape: occupants × frequencies).
 
     The values are those ``seatopt run`` writes to curves.parquet for the same frequencies (bit for
     bit: the same kernel). ``abs(M)`` is |M| in kg and ``np.angle(M, deg=True)`` its phase.
     Raises StudyError naming the key when a table breaks a rule.
     """
-    m, _ = _seatopt.curves_py(_frequencies(frequency_hz), dict(occupant), _table(foam), _table(seat))
-    return m
+    return _curves(frequency_hz, occupant, foam, seat, 0)
 
 
-def transmissibility(frequency_hz: Any, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None) -> np.ndarray:
+def transmissibility(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Table = None) -> np.ndarray:
     """Transmissibility T(f) from the seat plate to the cushion top (dimensionless, complex array).
 
-    Same arguments as :func:`apparent_mass`; for a rigid seat T = 1.
+    Same arguments as :func:`apparent_mass` (a list of occupants gives one row each); for a rigid
+    seat T = 1.
     """
-    _, t = _seatopt.curves_py(_frequencies(frequency_hz), dict(occupant), _table(foam), _table(seat))
-    return t
+    return _curves(frequency_hz, occupant, foam, seat, 1)
 
 
 def peak(

@@ -2,7 +2,7 @@
 
 from os import PathLike
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -11,18 +11,19 @@ import polars as pl
 __version__: str
 
 Table = Optional[Mapping[str, Any]]
+Occupants = Union[Mapping[str, Any], Sequence[Mapping[str, Any]]]
 ArrayLike = npt.ArrayLike
 
 class StudyError(ValueError):
     """A study, or a dict standing for one of its tables, broke a rule (the message names the key)."""
 
 def apparent_mass(
-    frequency_hz: ArrayLike, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None
+    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Table = None
 ) -> npt.NDArray[np.complex128]:
-    """Apparent mass M(f) at the seat plate, kg (complex)."""
+    """Apparent mass M(f) at the seat plate, kg (complex); one row per occupant for a list."""
 
 def transmissibility(
-    frequency_hz: ArrayLike, occupant: Mapping[str, Any], foam: Table = None, seat: Table = None
+    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Table = None
 ) -> npt.NDArray[np.complex128]:
     """Transmissibility T(f), seat plate to cushion top (complex, dimensionless)."""
 

@@ -103,6 +103,20 @@ def test_large_arrays_are_computed_in_chunks_with_the_same_values(paper_run):
     assert np.array_equal(m[::997], seatopt.apparent_mass(picked, occupant, foam, seat))
 
 
+def test_a_list_of_occupants_gives_one_row_each():
+    f = np.linspace(0.5, 20.0, 50)
+    light = {"from": "studies/occupants/paper.toml", "frame_mass_kg": 6.0}
+    heavy = {"from": "studies/occupants/paper.toml", "frame_mass_kg": 12.0}
+    seat = {"plate_mass_kg": 8.1}
+    both = seatopt.apparent_mass(f, [light, heavy], None, seat)
+    assert both.shape == (2, f.size)
+    assert np.array_equal(both[0], seatopt.apparent_mass(f, light, None, seat))
+    assert np.array_equal(both[1], seatopt.apparent_mass(f, heavy, None, seat))
+    # A heavier frame mass: a larger apparent mass at low frequency, by the difference.
+    assert abs(both[1][0]) - abs(both[0][0]) == pytest.approx(6.0, rel=0.01)
+    assert seatopt.transmissibility(f, [light], None, seat).shape == (1, f.size)
+
+
 def test_peaks_and_seat_values_equal_the_summary(paper_run):
     curves, summary = paper_run
     for name, occupant, foam, seat, excitation in cases_of("paper.toml"):
