@@ -10,6 +10,7 @@
 //! - [`signal`]: floor acceleration time histories (measured records, multisines, shock trains);
 //! - [`algo`]: generic algorithms that know nothing of seats (NSGA-II, hypervolume, Sobol'/Saltelli,
 //!   streaming statistics, distributions);
+//! - [`csv_text`]: the CSV text of measured curves, spectra, records and occupant tables;
 //! - [`study`]: study files and their evaluation;
 //! - [`exec`]: running a study — the one loop of every kind, with checkpoints, Ctrl-C, resume
 //!   and sharding (what `seatopt run` and `seatopt merge` call);
@@ -22,6 +23,7 @@
 pub mod algo;
 pub mod app;
 pub mod body;
+pub mod csv_text;
 pub mod exec;
 pub mod foam;
 pub mod identify;

@@ -25,6 +25,7 @@
 //! its errors count lines as if the data were written to a CSV with the header on line 1.
 
 use super::{IdentifyError, vector_line};
+use crate::csv_text;
 use num_complex::Complex64;
 use std::path::Path;
 
@@ -400,12 +401,7 @@ fn read_file(path: &Path) -> Result<(String, String), IdentifyError> {
 
 /// Data rows as (1-based line, values of `required` in that order).
 fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(usize, Vec<f64>)>, IdentifyError> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let mut lines = csv_text::data_lines(text);
     let Some((header_line, header)) = lines.next() else {
         return Err(IdentifyError::EmptyFile {
             file: file.to_string(),
@@ -413,7 +409,10 @@ fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(
             expected: required.join(", "),
         });
     };
-    let names: Vec<String> = header.split(',').map(|s| s.trim().to_ascii_lowercase()).collect();
+    let names: Vec<String> = csv_text::cells(header)
+        .into_iter()
+        .map(str::to_ascii_lowercase)
+        .collect();
     for (i, n) in names.iter().enumerate() {
         if names[..i].contains(n) {
             return Err(IdentifyError::DuplicateColumn {
@@ -439,7 +438,7 @@ fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(
     }
     let mut rows = Vec::new();
     for (line, row) in lines {
-        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+        let fields = csv_text::cells(row);
         if fields.len() != names.len() {
             return Err(IdentifyError::FieldCount {
                 file: file.to_string(),

@@ -52,6 +52,7 @@
 //! reproduces its printed r.m.s. within 0.5 % except EM7 — see [`SeatTestClass::Em7`].
 
 use super::{IsoError, Result};
+use crate::csv_text;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt;
@@ -664,15 +665,11 @@ impl TabulatedPsd {
     /// frequency ≤ 0, negative PSD, duplicate or unsorted frequency, fewer than 2 points.
     pub fn from_csv_str(text: &str, source: &str) -> Result<Self> {
         let file = source.to_string();
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, line)| (i + 1, line.trim()))
-            .filter(|(_, line)| !line.is_empty() && !line.starts_with('#'));
+        let mut lines = csv_text::data_lines(text);
         let (header_line, header) = lines
             .next()
             .ok_or_else(|| IsoError::TableEmpty { file: file.clone() })?;
-        let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+        let columns = csv_text::cells(header);
         let column_index = |name: &'static str| {
             columns
                 .iter()
@@ -689,7 +686,7 @@ impl TabulatedPsd {
         let mut frequencies_hz = Vec::new();
         let mut psd_m2_s4_per_hz = Vec::new();
         for (line, row) in lines {
-            let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+            let fields = csv_text::cells(row);
             let field = |index: usize, column: &'static str| -> Result<f64> {
                 let raw = fields.get(index).copied().filter(|v| !v.is_empty()).ok_or_else(|| {
                     IsoError::TableMissingValue {

@@ -15,6 +15,7 @@
 //! fc is half the weighting's band-limiting corner (0.2 Hz for Wk, whose corner is 0.4 Hz).
 
 use super::{Signal, SignalError};
+use crate::csv_text;
 use num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::path::Path;
@@ -54,15 +55,11 @@ pub fn from_csv_file(path: &Path, columns: &RecordColumns, drift_cutoff_hz: f64)
 
 /// As [`from_csv_file`], from text; `label` names the signal.
 pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cutoff_hz: f64) -> Result<Signal, String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let mut lines = csv_text::data_lines(text);
     let Some((header_line, header)) = lines.next() else {
         return Err("the file is empty: it needs a header line naming its columns, then one sample per line".into());
     };
-    let names: Vec<&str> = header.split(',').map(|c| c.trim().trim_matches('"')).collect();
+    let names = csv_text::cells(header);
     let find = |want: &str| names.iter().position(|n| *n == want);
     let (Some(ti), Some(ai)) = (find(&columns.time), find(&columns.acceleration)) else {
         return Err(format!(
@@ -73,7 +70,7 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
     };
     let (mut time, mut acc) = (Vec::new(), Vec::new());
     for (line, l) in lines {
-        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+        let cells = csv_text::cells(l);
         let cell = |i: usize, what: &str| -> Result<f64, String> {
             let c = cells
                 .get(i)
@@ -105,13 +102,7 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
     let n = time.len();
     let dt = (time[n - 1] - time[0]) / (n - 1) as f64;
     // Line numbers of the samples, for messages (comments and blank lines skipped).
-    let sample_lines: Vec<usize> = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim().starts_with('#'))
-        .map(|(i, _)| i + 1)
-        .skip(1)
-        .collect();
+    let sample_lines: Vec<usize> = csv_text::data_lines(text).map(|(line, _)| line).skip(1).collect();
     if let Some(i) = (1..n).find(|&i| ((time[i] - time[i - 1]) - dt).abs() > STEP_TOLERANCE * dt) {
         return Err(format!(
             "line {}: the step from {} s to {} s is {} s, but the record's mean step is {dt} s; a record must be \
@@ -236,6 +227,22 @@ mod tests {
         let s = from_csv_str(&text, "x", &columns, 0.0).unwrap();
         assert_eq!(s.acceleration_m_s2.len(), 100);
         assert_relative_eq!(s.sample_rate_hz, 500.0, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn a_spreadsheet_export_with_byte_order_mark_and_quoted_cells_reads_like_the_plain_file() {
+        let plain = csv(1000.0, 200, |t| (2.0 * std::f64::consts::PI * 5.0 * t).sin());
+        let exported = "\u{feff}".to_owned()
+            + &plain
+                .lines()
+                .map(|l| l.split(',').map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(",") + "\r\n")
+                .collect::<String>();
+        let (a, b) = (read(&plain).unwrap(), read(&exported).unwrap());
+        assert_eq!(a.acceleration_m_s2, b.acceleration_m_s2);
+        assert_eq!(a.sample_rate_hz, b.sample_rate_hz);
+        // Line numbers still count the file's lines: the step error points at line 52.
+        let broken = exported.replace("\"0.050000\"", "\"0.050500\"");
+        assert!(read(&broken).unwrap_err().contains("line 52: the step"));
     }
 
     #[test]

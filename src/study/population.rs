@@ -28,6 +28,7 @@ use super::spec::{RawDist, RawPopulation};
 use super::{Checker, KeyPath, Occupant, StudyError};
 use crate::algo::distribution::{Bounds, Distribution};
 use crate::body::{Branch, ParallelBody};
+use crate::csv_text;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, StandardNormal};
@@ -566,15 +567,11 @@ impl Checker<'_> {
         let path = self.relative_path(std::path::Path::new(file));
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(&path).map_err(|e| self.error(&key, format!("cannot read {shown}: {e}")))?;
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let mut lines = csv_text::data_lines(&text);
         let Some((_, header)) = lines.next() else {
             return Err(self.error(&key, format!("{shown} is empty")));
         };
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let names = csv_text::cells(header);
         let col = |n: &str| names.iter().position(|x| *x == n);
         let mut branches = 0;
         while col(&format!("branch{}_mass_fraction", branches + 1)).is_some() {
@@ -600,7 +597,7 @@ impl Checker<'_> {
         }
         let mut subjects = Vec::new();
         for (line, l) in lines {
-            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+            let fields = csv_text::cells(l);
             let mut v = Vec::with_capacity(index.len());
             for (w, &i) in wanted.iter().zip(&index) {
                 let x: f64 = fields
