@@ -68,7 +68,8 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
             columns.time, columns.acceleration
         ));
     };
-    let (mut time, mut acc) = (Vec::new(), Vec::new());
+    // The file line of each sample, for messages about the time step.
+    let (mut time, mut acc, mut sample_lines) = (Vec::new(), Vec::new(), Vec::new());
     for (line, l) in lines {
         let cells = csv_text::cells(l);
         let cell = |i: usize, what: &str| -> Result<f64, String> {
@@ -94,6 +95,7 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
             ));
         }
         time.push(t);
+        sample_lines.push(line);
         acc.push(a);
     }
     if time.len() < 16 {
@@ -101,8 +103,6 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
     }
     let n = time.len();
     let dt = (time[n - 1] - time[0]) / (n - 1) as f64;
-    // Line numbers of the samples, for messages (comments and blank lines skipped).
-    let sample_lines: Vec<usize> = csv_text::data_lines(text).map(|(line, _)| line).skip(1).collect();
     if let Some(i) = (1..n).find(|&i| ((time[i] - time[i - 1]) - dt).abs() > STEP_TOLERANCE * dt) {
         return Err(format!(
             "line {}: the step from {} s to {} s is {} s, but the record's mean step is {dt} s; a record must be \
