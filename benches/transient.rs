@@ -86,6 +86,7 @@ fn cushion(model: FoamModel, sigma0: f64, eps0: f64) -> TransientCushion {
         density_kg_per_m3: 40.0,
         constants: law,
         clamped: None,
+        extrapolated: None,
     };
     TransientCushion::new(
         &cushion,

@@ -228,30 +228,77 @@ fn negative_mass_is_refused() {
     );
 }
 
+/// The shipped foam's table covers the pre-strains the static curve reaches, so these tests leave
+/// it on the amplitude axis: one case at strain amplitude 0.5.
+fn paper_text_beyond_the_table() -> String {
+    let t = paper_text().replace(
+        "name = \"foam cushion, amplitude 0.02\"\nstrain_amplitude = 0.02",
+        "name = \"foam cushion, amplitude 0.02\"\nstrain_amplitude = 0.5",
+    );
+    assert!(t.contains("strain_amplitude = 0.5"));
+    t
+}
+
 #[test]
 fn operating_point_outside_the_table_is_refused_under_error_policy() {
-    let t = paper_text().replace("contact_area_m2 = 0.111", "contact_area_m2 = 0.100");
     assert_refused(
         "outside",
-        &t,
-        &["pre_strain", "outside the dynamic table", "outside_table = \"clamp\""],
+        &paper_text_beyond_the_table(),
+        &[
+            "strain_amplitude 0.5 is outside the dynamic table",
+            "outside_table = \"extrapolate\"",
+            "\"clamp\"",
+        ],
     );
 }
 
 #[test]
 fn clamp_policy_flags_the_case() {
     let dir = tempfile::tempdir().unwrap();
-    let t = paper_text()
-        .replace("contact_area_m2 = 0.111", "contact_area_m2 = 0.100")
-        .replace("outside_table = \"error\"", "outside_table = \"clamp\"");
+    let t = paper_text_beyond_the_table().replace("outside_table = \"error\"", "outside_table = \"clamp\"");
     std::fs::write(dir.path().join("c.toml"), t).unwrap();
     let o = seatopt(&["run", "c.toml", "--out", "o"], dir.path());
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(s.contains("clamped: pre_strain"), "{s}");
+    assert!(s.contains("clamped: strain_amplitude 0.5"), "{s}");
     let summary = read(&dir.path().join("o/summary.parquet"));
     let flags = summary.column("operating_point_clamped").unwrap().str().unwrap();
-    assert!(flags.get(0).is_none() && flags.get(1).unwrap().contains("clamped to table edge 0.5"));
+    assert!(
+        flags.get(0).is_none()
+            && flags
+                .get(1)
+                .unwrap()
+                .contains("strain_amplitude 0.5 clamped to table edge")
+    );
+}
+
+/// Without an `outside_table` key the constants are continued (the default of every kind): the
+/// case runs, says so in the terminal and in `operating_point_extrapolated`, and its foam is
+/// softer than at the edge (Kraus: softening with amplitude) but not frozen there.
+#[test]
+fn extrapolation_is_the_default_and_is_flagged() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = paper_text_beyond_the_table().replace("outside_table = \"error\"\n", "");
+    assert!(!t.contains("outside_table"));
+    std::fs::write(dir.path().join("x.toml"), &t).unwrap();
+    let o = seatopt(&["run", "x.toml", "--out", "x"], dir.path());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        s.contains("outside the foam table: strain_amplitude 0.5 continued from table edge"),
+        "{s}"
+    );
+    let x = read(&dir.path().join("x/summary.parquet"));
+    let flags = x.column("operating_point_extrapolated").unwrap().str().unwrap();
+    assert!(
+        flags.get(0).is_none() && flags.get(1).unwrap().contains("distance"),
+        "{flags:?}"
+    );
+    assert!(flags.get(2).is_none() && flags.get(3).is_none());
+    // Case 1 at amplitude 0.5, case 3 at 0.10 (same pre-strain): softer beyond the table.
+    let k = x.column("k_pa").unwrap().f64().unwrap();
+    let (beyond, inside) = (k.get(1).unwrap(), k.get(3).unwrap());
+    assert!(beyond.is_finite() && beyond < inside, "{beyond} vs {inside}");
 }
 
 #[test]

@@ -21,8 +21,9 @@ use std::path::Path;
 
 /// Version of the envelope and of every kind's state; a checkpoint of another version is refused
 /// (the run starts again without `--resume`). Version 3: twelve objectives per sample (the five
-/// time-domain ones added).
-pub const SCHEMA_VERSION: u32 = 3;
+/// time-domain ones added). Version 4: a sensitivity row carries its position against the foam
+/// table, a design summary its count of samples outside the table.
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// What a checkpoint file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -103,7 +103,7 @@ fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
     let designs = output::montecarlo::write_designs(&study, &result, dir)?;
     Ok(Finished {
         written: vec![designs],
-        summary: output::montecarlo::summary_text(&result),
+        summary: output::montecarlo::summary_text(&result, &spec.setup.constraints),
         failed: result.designs.iter().map(|d| d.failed).sum(),
         failure_note: Some("samples failed (status \"failed\" in the shards' samples)".to_owned()),
         shard_note: Some(format!("merged {} shards", parts.len())),

@@ -196,7 +196,7 @@ impl Job for MonteCarloJob<'_> {
                 finished
                     .written
                     .push(output::montecarlo::write_designs(self.study, &result, &self.dir)?);
-                finished.summary = output::montecarlo::summary_text(&result);
+                finished.summary = output::montecarlo::summary_text(&result, &self.spec.setup.constraints);
             }
             Some(_) => {
                 let samples: u64 = units.map(|u| self.weight(u)).sum();

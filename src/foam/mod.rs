@@ -11,17 +11,21 @@
 //!   seat load;
 //! - [`zener`]: the fractional Zener law and its thermodynamic admissibility rules;
 //! - [`table`]: the constants tabulated over (pre-strain, strain amplitude) and their interpolation;
+//! - [`continuation`]: the constants outside the table, continued from its edge by the static
+//!   curve's tangent (pre-strain) and a Kraus law (amplitude), admissible by construction;
 //! - [`smooth_curve`]: the static curve as a C¹ monotone cubic, for the nonlinear cushion in time;
 //! - [`modes`]: the fractional Zener law in time, as a spring plus Maxwell modes (memory-free);
 //! - [`Foam`] (here): a named foam of a reference density, with density scaling of all moduli by
 //!   (ρ/ρref)^n (Gibson–Ashby: n = 2 for open-cell foams), α and b kept.
 
+pub mod continuation;
 pub mod modes;
 pub mod smooth_curve;
 pub mod static_curve;
 pub mod table;
 pub mod zener;
 
+pub use continuation::{AmplitudeLaw, Continuation, Extrapolated, Kraus, ModulusLaw};
 pub use modes::{ModeBand, ModeSeries, ModeStepper};
 pub use smooth_curve::SmoothCurve;
 pub use static_curve::StaticCurve;
@@ -104,7 +108,7 @@ pub enum FoamError {
     Table(String),
     /// An operating point outside the table under the "error" policy.
     #[error(
-        "{quantity} {} is outside the dynamic table ({} .. {}); set outside_table = \"clamp\" to clamp and flag",
+        "{quantity} {} is outside the dynamic table ({} .. {}); set outside_table = \"extrapolate\" to continue the constants by the foam's continuation law, or \"clamp\" to clamp them, and flag the sample",
         crate::number::Short(*value),
         crate::number::Short(*min),
         crate::number::Short(*max)
@@ -115,6 +119,9 @@ pub enum FoamError {
         min: f64,
         max: f64,
     },
+    /// The continuation law outside the table cannot be formed or applied at a point.
+    #[error("continuation outside the dynamic table: {0}")]
+    Continuation(String),
     /// A density or exponent that is not usable.
     #[error("{name} must be a finite number > 0, got {value}")]
     NotPositive { name: &'static str, value: f64 },
@@ -128,6 +135,9 @@ pub struct Foam {
     density_exponent: f64,
     static_curve: StaticCurve,
     table: OperatingTable,
+    /// The static curve made smooth at the reference density: the continuation's tangent.
+    smooth_curve: SmoothCurve,
+    continuation: Continuation,
 }
 
 impl Foam {
@@ -156,9 +166,23 @@ impl Foam {
             name: name.into(),
             reference_density_kg_per_m3,
             density_exponent,
+            smooth_curve: SmoothCurve::new(&static_curve, 1.0),
             static_curve,
             table,
+            continuation: Continuation::PROPORTIONAL,
         })
+    }
+
+    /// The same foam with `continuation` as its law outside the table (without one, every
+    /// modulus follows the static curve's tangent and the amplitude is held at the edge).
+    pub fn with_continuation(mut self, continuation: Continuation) -> Self {
+        self.continuation = continuation;
+        self
+    }
+
+    /// The continuation law outside the table.
+    pub fn continuation(&self) -> &Continuation {
+        &self.continuation
     }
 
     pub fn name(&self) -> &str {
@@ -222,8 +246,9 @@ impl Foam {
             })
     }
 
-    /// Operating point at (ε0, amplitude) and density ρ: constants interpolated in the table, then
-    /// every modulus (k, C1, C2) scaled by (ρ/ρref)^n.
+    /// Operating point at (ε0, amplitude) and density ρ: constants interpolated in the table (or,
+    /// outside it under [`OutsideTable::Extrapolate`], continued from its edge by
+    /// [`continuation`]), then every modulus (k, C1, C2) scaled by (ρ/ρref)^n.
     pub fn operating_point(
         &self,
         pre_strain: f64,
@@ -233,6 +258,20 @@ impl Foam {
     ) -> Result<OperatingPoint, FoamError> {
         let factor = self.density_factor(density_kg_per_m3)?;
         let mut op = self.table.interpolate(pre_strain, strain_amplitude, policy)?;
+        if let Some(x) = &op.extrapolated {
+            let edge = |axis: Option<(f64, f64)>, v: f64| axis.map_or((v, v), |(_, e)| (v, e));
+            let [fk, fc1, fe] = continuation::factors(
+                &self.continuation,
+                &self.smooth_curve,
+                edge(x.pre_strain, pre_strain),
+                edge(x.strain_amplitude, strain_amplitude),
+            )?;
+            let c = op.constants;
+            let b = c.b_s_alpha();
+            let excess = (c.c2_pa_s_alpha() - b * c.c1_pa()).max(0.0) * fe;
+            let c1 = c.c1_pa() * fc1;
+            op.constants = FractionalZener::new(c.k_pa() * fk, c.alpha(), b, c1, b * c1 + excess)?;
+        }
         op.constants = op.constants.scaled(factor)?;
         Ok(op)
     }
@@ -276,6 +315,53 @@ mod tests {
         );
         assert_eq!(op1.constants.alpha(), op0.constants.alpha());
         assert_eq!(op1.constants.b_s_alpha(), op0.constants.b_s_alpha());
+    }
+
+    /// Outside the table the constants continue from the edge: equal at the edge, stiffer into
+    /// densification (the test curve's tangent doubles past ε = 0.5), admissible everywhere,
+    /// density-scaled like the table, flagged with the distance; `Error` and `Clamp` unchanged.
+    #[test]
+    fn extrapolation_continues_from_the_edge_and_stays_admissible() {
+        let f = foam(2.0);
+        let edge = f.operating_point(0.6, 0.05, 40.0, OutsideTable::Error).unwrap();
+        let just = f
+            .operating_point(0.6 + 1e-9, 0.05, 40.0, OutsideTable::Extrapolate)
+            .unwrap();
+        assert_relative_eq!(just.constants.k_pa(), edge.constants.k_pa(), max_relative = 1e-6);
+        assert!(just.extrapolated.is_some() && just.clamped.is_none());
+        let far = f.operating_point(0.9, 0.05, 40.0, OutsideTable::Extrapolate).unwrap();
+        assert!(far.constants.k_pa() > edge.constants.k_pa(), "{far:?}");
+        let x = far.extrapolated.unwrap();
+        assert_eq!(x.pre_strain, Some((0.9, 0.6)));
+        assert_relative_eq!(x.distance, 1.0, max_relative = 1e-12);
+        for e in [0.0, 0.05, 0.2, 0.65, 0.8, 0.95, 1.0] {
+            for a in [1e-6, 1e-3, 0.05, 0.5, 5.0] {
+                let c = f
+                    .operating_point(e, a, 40.0, OutsideTable::Extrapolate)
+                    .unwrap()
+                    .constants;
+                assert!(
+                    c.c2_pa_s_alpha() >= c.b_s_alpha() * c.c1_pa() && c.k_pa() >= 0.0,
+                    "{e} {a}: {c:?}"
+                );
+                assert!(c.loss_pa(30.0) >= 0.0);
+            }
+        }
+        let dense = f.operating_point(0.9, 0.05, 60.0, OutsideTable::Extrapolate).unwrap();
+        assert_relative_eq!(
+            dense.constants.k_pa(),
+            2.25 * far.constants.k_pa(),
+            max_relative = 1e-12
+        );
+        // Beyond the static curve (it ends at ε = 1) there is no tangent: refused, with the reason.
+        let e = f
+            .operating_point(1.05, 0.05, 40.0, OutsideTable::Extrapolate)
+            .unwrap_err();
+        assert!(matches!(e, FoamError::Continuation(_)), "{e}");
+        assert!(f.operating_point(0.9, 0.05, 40.0, OutsideTable::Error).is_err());
+        let clamped = f.operating_point(0.9, 0.05, 40.0, OutsideTable::Clamp).unwrap();
+        assert_eq!(clamped.constants, edge.constants);
+        assert!(clamped.clamped.is_some() && clamped.extrapolated.is_none());
     }
 
     #[test]

@@ -12,9 +12,13 @@
 //! so the interpolation is exact there. Where α and b are the same in every row (as in the paper's
 //! foam) C2 is itself bilinear in the table's C2 values.
 //!
-//! **Outside the table** the policy is explicit ([`OutsideTable`]): `Error` refuses, `Clamp` uses the
-//! nearest table edge and records what was clamped in [`OperatingPoint::clamped`], so a study can
-//! report or reject the sample. Nothing is extrapolated.
+//! **Outside the table** the policy is explicit ([`OutsideTable`]): `Extrapolate` (the default of
+//! every study kind) continues the constants from the table's edge by the foam's continuation law
+//! ([`crate::foam::continuation`], applied by [`crate::foam::Foam::operating_point`]) and records
+//! it in [`OperatingPoint::extrapolated`]; `Clamp` uses the nearest table edge and records what was
+//! clamped in [`OperatingPoint::clamped`]; `Error` refuses. This table alone knows no continuation:
+//! asked to extrapolate, it returns the edge's constants with the point flagged as extrapolated,
+//! for the foam to carry on from.
 
 use super::{FoamError, FractionalZener};
 use std::fmt;
@@ -22,8 +26,10 @@ use std::fmt;
 /// What to do with an operating point outside the table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum OutsideTable {
-    /// Refuse with [`FoamError::OutsideTable`].
+    /// Continue the constants by the foam's continuation law and flag the operating point.
     #[default]
+    Extrapolate,
+    /// Refuse with [`FoamError::OutsideTable`].
     Error,
     /// Use the constants at the nearest table edge and flag the operating point.
     Clamp,
@@ -32,6 +38,7 @@ pub enum OutsideTable {
 impl fmt::Display for OutsideTable {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
+            OutsideTable::Extrapolate => "extrapolate",
             OutsideTable::Error => "error",
             OutsideTable::Clamp => "clamp",
         })
@@ -57,6 +64,8 @@ pub struct OperatingPoint {
     pub constants: FractionalZener,
     /// Set when the point was outside the table and clamped to its edge.
     pub clamped: Option<Clamped>,
+    /// Set when the point was outside the table and its constants were continued from the edge.
+    pub extrapolated: Option<super::Extrapolated>,
 }
 
 /// What was clamped at an operating point outside the table: per axis, the requested value and
@@ -193,18 +202,22 @@ impl OperatingTable {
         policy: OutsideTable,
     ) -> Result<OperatingPoint, FoamError> {
         let mut clamped = Clamped::default();
+        let edge_policy = match policy {
+            OutsideTable::Extrapolate => OutsideTable::Clamp,
+            other => other,
+        };
         let (i, u) = locate(
             &self.pre_strains,
             pre_strain,
             "pre_strain",
-            policy,
+            edge_policy,
             &mut clamped.pre_strain,
         )?;
         let (j, v) = locate(
             &self.amplitudes,
             strain_amplitude,
             "strain_amplitude",
-            policy,
+            edge_policy,
             &mut clamped.strain_amplitude,
         )?;
         let (i1, j1) = (
@@ -232,11 +245,30 @@ impl OperatingTable {
         let c1 = mix(&|c| c.c1_pa());
         let excess = mix(&|c| c.c2_pa_s_alpha() - c.b_s_alpha() * c.c1_pa()).max(0.0);
         let constants = FractionalZener::new(k, alpha, b, c1, b * c1 + excess)?;
+        let outside = clamped != Clamped::default();
+        let (clamped, extrapolated) = match (outside, policy) {
+            (false, _) => (None, None),
+            (true, OutsideTable::Extrapolate) => (
+                None,
+                Some(super::Extrapolated {
+                    pre_strain: clamped.pre_strain,
+                    strain_amplitude: clamped.strain_amplitude,
+                    distance: super::continuation::table_distance(
+                        pre_strain,
+                        strain_amplitude,
+                        &self.pre_strains,
+                        &self.amplitudes,
+                    ),
+                }),
+            ),
+            (true, _) => (Some(clamped), None),
+        };
         Ok(OperatingPoint {
             pre_strain,
             strain_amplitude,
             constants,
-            clamped: (clamped != Clamped::default()).then_some(clamped),
+            clamped,
+            extrapolated,
         })
     }
 }
@@ -268,7 +300,7 @@ fn locate(
                     max: hi,
                 });
             }
-            OutsideTable::Clamp => {
+            OutsideTable::Clamp | OutsideTable::Extrapolate => {
                 let edge = x.clamp(lo, hi);
                 *clamped = Some((x, edge));
                 edge

@@ -81,11 +81,13 @@
 //! name the file and the 1-based line (the header is line 1).
 
 pub mod body;
+pub mod continuation;
 pub mod data;
 pub mod foam;
 mod lsq;
 
 pub use body::{BodyCurve, BodyFit, BodyFitOptions, FittedBranch, ParameterEstimate, fit_body};
+pub use continuation::{ContinuationFit, Estimate, KrausFit, ModulusFit, fit_continuation};
 pub use data::{BodyData, FoamData, FoamGroup, FoamRecord};
 pub use foam::{
     FoamCurve, FoamFit, FoamFitOptions, FoamFix, FoamFixed, FoamGroupFit, FoamStandardErrors, FoamWeighting, fit_foam,

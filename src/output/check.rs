@@ -165,8 +165,8 @@ fn trial<'a>(
         let infeasible = summary.samples - summary.feasible - summary.failed;
         let _ = write!(
             s,
-            "  {}: {} feasible, {infeasible} infeasible, {} failed, {} clamped to the table's edge",
-            d.name, summary.feasible, summary.failed, summary.clamped
+            "  {}: {} feasible, {infeasible} infeasible, {} failed, {} clamped to the table's edge, {} outside the table (constants continued)",
+            d.name, summary.feasible, summary.failed, summary.clamped, summary.extrapolated
         );
         match &summary.top_reason {
             Some((why, count)) => {

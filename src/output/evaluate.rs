@@ -188,6 +188,12 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
                 .map(|o| o.and_then(|o| o.clamped.map(|c| c.to_string())))
                 .collect::<Vec<Option<String>>>(),
         ),
+        Column::new(
+            "operating_point_extrapolated".into(),
+            ops.iter()
+                .map(|o| o.and_then(|o| o.extrapolated.map(|c| c.to_string())))
+                .collect::<Vec<Option<String>>>(),
+        ),
     ];
     let mut cols = cols;
     let iso = |f: &dyn Fn(&crate::study::ExcitationMetrics) -> f64| -> Vec<Option<f64>> {
@@ -275,6 +281,9 @@ pub fn summary_text(result: &EvaluateResult) -> String {
                 );
                 if let Some(why) = &op.clamped {
                     let _ = write!(s, "   [clamped: {why}]");
+                }
+                if let Some(why) = &op.extrapolated {
+                    let _ = write!(s, "   [outside the foam table: {why}]");
                 }
             }
             None => s.push_str("   rigid seat (|T| = 1)"),
@@ -367,6 +376,12 @@ pub fn check_text(study: &Study, resolved: &[crate::study::evaluate::ResolvedCas
                 );
                 if let Some(why) = &op.clamped {
                     let _ = writeln!(s, "  CLAMPED outside the foam table: {why}");
+                }
+                if let Some(why) = &op.extrapolated {
+                    let _ = writeln!(
+                        s,
+                        "  OUTSIDE the foam table, constants continued by the foam's continuation law: {why}"
+                    );
                 }
             }
             _ => {

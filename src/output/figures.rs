@@ -805,6 +805,7 @@ fn monte_carlo(
         "area (m²)".into(),
         "feasible %".into(),
         "clamped %".into(),
+        "outside table %".into(),
     ];
     let reported = [
         Objective::PeakApparentMass,
@@ -825,6 +826,7 @@ fn monte_carlo(
     );
     // Folders written before samples were flagged have no clamped_share: "–".
     let clamped = col("clamped_share");
+    let extrapolated = col("extrapolated_share");
     let stats: Vec<Vec<f64>> = reported
         .iter()
         .flat_map(|o| [col(&format!("{o}_p50")), col(&format!("{o}_p95"))])
@@ -839,6 +841,7 @@ fn monte_carlo(
                 fmt(area[i]),
                 fmt(100.0 * share[i]),
                 fmt(100.0 * clamped.get(i).copied().unwrap_or(f64::NAN)),
+                fmt(100.0 * extrapolated.get(i).copied().unwrap_or(f64::NAN)),
             ];
             r.extend(stats.iter().map(|s| fmt(s[i])));
             r
@@ -853,6 +856,18 @@ fn monte_carlo(
         "Design statistics (designs.parquet)".to_owned()
     };
     report.table(&heading, &headers, &rows);
+    let outside: Vec<&str> = (0..names.len())
+        .filter(|&i| extrapolated.get(i).is_some_and(|s| *s > 0.05))
+        .map(|i| names[i].as_str())
+        .collect();
+    if !outside.is_empty() {
+        report.paragraph(format!(
+            "{} of {} designs have more than 5 % of their occupants outside the foam's dynamic table ({}): their constants come from the continuation law (static-curve tangent and Kraus amplitude law), not from measured rows. Bound this with [constraints] max_extrapolated_share.",
+            outside.len(),
+            names.len(),
+            outside.iter().take(8).copied().collect::<Vec<_>>().join(", ")
+        ));
+    }
     Ok(())
 }
 
@@ -921,6 +936,11 @@ fn pareto(
     ];
     headers.extend(names.iter().map(|n| column_label(n)));
     headers.push("feasible %".into());
+    headers.push("clamped %".into());
+    headers.push("outside table %".into());
+    // Fronts written before these shares were recorded have neither: "–".
+    let (clamped, extrapolated) = (f64s(&front, "clamped_share"), f64s(&front, "extrapolated_share"));
+    let percent = |v: &[f64], i: usize| fmt(100.0 * v.get(i).copied().unwrap_or(f64::NAN));
     let (th, rho, area, plate, share) = (
         f64s(&front, "thickness_m"),
         f64s(&front, "density_kg_per_m3"),
@@ -952,6 +972,13 @@ fn pareto(
         "feasible %",
         share.iter().map(|s| 100.0 * s).collect(),
     ));
+    if extrapolated.len() == n {
+        fields.push((
+            "outside_table_percent",
+            "outside foam table %",
+            extrapolated.iter().map(|s| 100.0 * s).collect(),
+        ));
+    }
     // Variables the search held fixed carry no information: left out of the view.
     fields.retain(|(_, _, v)| v.iter().any(|x| x.is_finite() && Some(x) != v.first()) || v.len() < 2);
     if n > 0 && fields.len() >= 2 {
@@ -1000,10 +1027,18 @@ fn pareto(
             let mut r = vec![fmt(th[i] * 1e3), fmt(rho[i]), fmt(area[i]), fmt(plate[i])];
             r.extend(cols.iter().map(|c| fmt(c[i])));
             r.push(fmt(100.0 * share[i]));
+            r.push(percent(&clamped, i));
+            r.push(percent(&extrapolated, i));
             r
         })
         .collect();
     report.table("Front (front.parquet), sorted by the first objective", &headers, &rows);
+    let outside = extrapolated.iter().filter(|s| **s > 0.05).count();
+    if outside > 0 {
+        report.paragraph(format!(
+            "{outside} of {n} front designs have more than 5 % of their occupants outside the foam's dynamic table: their constants come from the continuation law (static-curve tangent and Kraus amplitude law), not from measured rows. Bound this with [constraints] max_extrapolated_share."
+        ));
+    }
     Ok(())
 }
 

@@ -87,6 +87,11 @@ pub fn samples_frame(
         "clamped".into(),
         rows.iter().map(|r| r.clamped).collect::<Vec<bool>>(),
     ));
+    cols.push(Column::new(
+        "extrapolated".into(),
+        rows.iter().map(|r| r.extrapolated).collect::<Vec<bool>>(),
+    ));
+    cols.push(col("table_distance", &|r| r.table_distance));
     DataFrame::new(n, cols)
 }
 
@@ -131,6 +136,14 @@ pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResu
         "clamped_share".into(),
         d.iter().map(DesignSummary::clamped_share).collect::<Vec<_>>(),
     ));
+    cols.push(Column::new(
+        "extrapolated".into(),
+        d.iter().map(|s| s.extrapolated).collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
+        "extrapolated_share".into(),
+        d.iter().map(DesignSummary::extrapolated_share).collect::<Vec<_>>(),
+    ));
     for objective in Objective::measured(time_domain) {
         for statistic in Statistic::DESIGN_COLUMNS {
             cols.push(Column::new(
@@ -168,7 +181,7 @@ pub fn write_designs(study: &Study, result: &MonteCarloResult, dir: &Path) -> Re
 }
 
 /// A short human summary of each design (the best few when there are many).
-pub fn summary_text(result: &MonteCarloResult) -> String {
+pub fn summary_text(result: &MonteCarloResult, constraints: &crate::study::sample::Constraints) -> String {
     let mut s = String::new();
     let shown = 12;
     let _ = writeln!(
@@ -216,6 +229,20 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
                 100.0 * d.clamped_share()
             );
         }
+        if d.extrapolated > 0 {
+            let _ = writeln!(
+                s,
+                "{:<12} outside the foam table: {} of {} samples ({:.1} %), whose foam constants come from the continuation law, not measured rows",
+                "",
+                d.extrapolated,
+                d.samples,
+                100.0 * d.extrapolated_share()
+            );
+        }
+        let broken = constraints.share_limits_broken(d);
+        if !broken.is_empty() {
+            let _ = writeln!(s, "{:<12} breaks {}", "", broken.join(" and "));
+        }
     }
     if result.designs.len() > shown {
         let _ = writeln!(
@@ -228,6 +255,7 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
     let failed: u64 = result.designs.iter().map(|d| d.failed).sum();
     let feasible: u64 = result.designs.iter().map(|d| d.feasible).sum();
     let clamped: u64 = result.designs.iter().map(|d| d.clamped).sum();
+    let extrapolated: u64 = result.designs.iter().map(|d| d.extrapolated).sum();
     let _ = write!(
         s,
         "{total} samples: {feasible} feasible, {} infeasible, {failed} failed",
@@ -235,6 +263,13 @@ pub fn summary_text(result: &MonteCarloResult) -> String {
     );
     if clamped > 0 {
         let _ = write!(s, "; {clamped} clamped to the foam table's edge");
+    }
+    if extrapolated > 0 {
+        let _ = write!(
+            s,
+            "; {extrapolated} outside the foam table ({:.1} %, constants continued)",
+            100.0 * extrapolated as f64 / total.max(1) as f64
+        );
     }
     let _ = writeln!(s);
     s
@@ -493,6 +528,7 @@ pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Resul
         // Parts written before these columns existed have neither: no codes, nothing clamped.
         let reason_code = df.column("reason_code").ok().and_then(|c| c.str().ok().cloned());
         let clamped = df.column("clamped").ok().and_then(|c| c.bool().ok().cloned());
+        let extrapolated = df.column("extrapolated").ok().and_then(|c| c.bool().ok().cloned());
         // Columns of objectives the study does not measure (time domain without a [signal]) are
         // not in the file: NaN.
         let time_domain = spec.setup.time_domain.is_some();
@@ -539,6 +575,8 @@ pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Resul
                     .map(crate::study::sample::Reasons::parse)
                     .unwrap_or_default(),
                 clamped: clamped.as_ref().and_then(|c| c.get(i)).unwrap_or(false),
+                extrapolated: extrapolated.as_ref().and_then(|c| c.get(i)).unwrap_or(false),
+                table_distance: f64::NAN,
             };
             crate::study::montecarlo::accumulate(summary, std::slice::from_ref(&row), &mut reasons[d]);
         }

@@ -90,6 +90,13 @@ fn members_frame(spec: &ParetoSpec, members: &[Member], with_crowding: bool) -> 
             .collect::<Vec<_>>(),
     ));
     cols.push(Column::new(
+        "extrapolated_share".into(),
+        members
+            .iter()
+            .map(|m| m.candidate.summary.extrapolated_share())
+            .collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
         "violation".into(),
         members
             .iter()
@@ -186,7 +193,7 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
     for o in &spec.objectives {
         let _ = write!(s, " {:>26}", o.name());
     }
-    let _ = writeln!(s, " {:>7}", "feas %");
+    let _ = writeln!(s, " {:>7} {:>8} {:>8}", "feas %", "clamp %", "extrap %");
     for m in order.iter().take(15) {
         let d = &m.candidate.design;
         let _ = write!(
@@ -200,10 +207,28 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
         for v in &m.candidate.objectives {
             let _ = write!(s, " {v:>26.4}");
         }
-        let _ = writeln!(s, " {:>7.1}", 100.0 * m.candidate.summary.feasible_share());
+        let summary = &m.candidate.summary;
+        let _ = writeln!(
+            s,
+            " {:>7.1} {:>8.1} {:>8.1}",
+            100.0 * summary.feasible_share(),
+            100.0 * summary.clamped_share(),
+            100.0 * summary.extrapolated_share()
+        );
     }
     if order.len() > 15 {
         let _ = writeln!(s, "... {} more in front.parquet", order.len() - 15);
+    }
+    let outside = front
+        .iter()
+        .filter(|m| m.candidate.summary.extrapolated_share() > 0.05)
+        .count();
+    if outside > 0 {
+        let _ = writeln!(
+            s,
+            "{outside} of {} front designs have more than 5 % of their occupants outside the foam table (constants continued; extrapolated_share in front.parquet; bound it with [constraints] max_extrapolated_share)",
+            front.len()
+        );
     }
     s
 }

@@ -47,6 +47,11 @@ pub fn sobol_frame(spec: &SensitivitySpec, r: &SensitivityResult) -> PolarsResul
     let mut cols = vec![Column::new("input".into(), input), Column::new("output".into(), output)];
     index_columns(&idx, &mut cols);
     cols.push(Column::new("rows_without_output".into(), missing));
+    cols.push(Column::new(
+        "rows_outside_table".into(),
+        vec![r.rows_outside_table as u64; n],
+    ));
+    cols.push(Column::new("rows_clamped".into(), vec![r.rows_clamped as u64; n]));
     DataFrame::new(n, cols)
 }
 
@@ -108,6 +113,16 @@ pub fn summary_text(spec: &SensitivitySpec, r: &SensitivityResult) -> String {
     );
     if spec.setup.population.cholesky.is_some() {
         s.push_str("note: [population.correlation] is ignored (Sobol' indices assume independent inputs)\n");
+    }
+    if r.rows_outside_table > 0 || r.rows_clamped > 0 {
+        let _ = writeln!(
+            s,
+            "foam table: {} of {} rows ({:.1} %) outside it, constants continued by the continuation law; {} clamped to its edge",
+            r.rows_outside_table,
+            r.rows,
+            100.0 * r.rows_outside_table as f64 / r.rows.max(1) as f64,
+            r.rows_clamped
+        );
     }
     for objective in [
         Objective::PeakApparentMass,

@@ -180,6 +180,12 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
                 .map(|o| o.and_then(|o| o.clamped.map(|c| c.to_string())))
                 .collect::<Vec<Option<String>>>(),
         ),
+        Column::new(
+            "operating_point_extrapolated".into(),
+            ops.iter()
+                .map(|o| o.and_then(|o| o.extrapolated.map(|c| c.to_string())))
+                .collect::<Vec<Option<String>>>(),
+        ),
         Column::new("signal_notes".into(), vec![spec.signal.notes.join("; "); n]),
     ];
     DataFrame::new(n, cols)
@@ -241,6 +247,14 @@ pub fn summary_text(spec: &SimulateSpec, result: &SimulateResult) -> String {
         }
         if c.seat.additional_methods_required {
             let _ = write!(s, " — ISO 2631-1 §6.3.3: additional methods (VDV, MTVV) required");
+        }
+        if let Some(why) = c
+            .resolved
+            .operating_point
+            .as_ref()
+            .and_then(|o| o.extrapolated.as_ref())
+        {
+            let _ = write!(s, " — outside the foam table, constants continued: {why}");
         }
         s.push('\n');
     }

@@ -26,6 +26,8 @@ pub struct CushionOperatingPoint {
     pub constants: FractionalZener,
     /// Set when the point was outside the foam table and clamped to its edge.
     pub clamped: Option<crate::foam::Clamped>,
+    /// Set when the point was outside the foam table and its constants were continued.
+    pub extrapolated: Option<crate::foam::Extrapolated>,
 }
 
 /// The inputs that fix a cushion's operating point.
@@ -62,5 +64,6 @@ pub fn resolve_operating_point(
         density_kg_per_m3: inputs.density_kg_per_m3,
         constants: op.constants,
         clamped: op.clamped,
+        extrapolated: op.extrapolated,
     })
 }

@@ -500,6 +500,7 @@ mod tests {
             density_kg_per_m3: 40.0,
             constants: law,
             clamped: None,
+            extrapolated: None,
         };
         let curve = StaticCurve::new(
             vec![0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80],

@@ -449,6 +449,15 @@ impl Checker<'_> {
         }
     }
 
+    /// A share: a number in [0, 1].
+    pub fn share(&self, key: &KeyPath, v: f64) -> Result<f64, StudyError> {
+        if (0.0..=1.0).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.error(key, format!("is a share of the population, in [0, 1], got {v}")))
+        }
+    }
+
     /// A finite number ≥ 0.
     pub fn non_negative(&self, key: &KeyPath, v: f64) -> Result<f64, StudyError> {
         if v.is_finite() && v >= 0.0 {
@@ -633,7 +642,8 @@ impl Checker<'_> {
         let foam = raw.foam.as_ref().map(|f| self.foam(f, &root.key("foam"))).transpose()?;
         let outside_table = match raw.foam.as_ref().map(|f| f.outside_table) {
             Some(spec::RawOutsideTable::Clamp) => OutsideTable::Clamp,
-            _ => OutsideTable::Error,
+            Some(spec::RawOutsideTable::Error) => OutsideTable::Error,
+            Some(spec::RawOutsideTable::Extrapolate) | None => OutsideTable::Extrapolate,
         };
         let excitation = raw
             .excitation
@@ -771,7 +781,35 @@ impl Checker<'_> {
         } else {
             f.name.trim().to_owned()
         };
-        Foam::new(name, density, exponent, curve, table).map_err(|e| self.error(at, e.to_string()))
+        let fitted = crate::identify::fit_continuation(&table, &curve).law;
+        let given = f.continuation.as_ref();
+        let cont_at = at.key("continuation");
+        let law = |name: &str, raw: Option<&spec::RawModulusLaw>, fitted: crate::foam::ModulusLaw| {
+            let Some(r) = raw else { return Ok(fitted) };
+            let here = cont_at.key(name);
+            let amplitude = match (r.kraus_critical_amplitude, r.kraus_exponent, r.kraus_plateau_ratio) {
+                (None, None, None) => crate::foam::AmplitudeLaw::Held,
+                (Some(a), Some(m), Some(ratio)) => crate::foam::AmplitudeLaw::Kraus(
+                    crate::foam::Kraus::new(a, m, ratio).map_err(|e| self.error(&here, e.to_string()))?,
+                ),
+                _ => {
+                    return Err(self.error(
+                        &here,
+                        "give all three of kraus_critical_amplitude, kraus_exponent and kraus_plateau_ratio, or none (amplitude held at the table's edge)",
+                    ));
+                }
+            };
+            crate::foam::ModulusLaw::new(r.pre_strain_exponent, amplitude)
+                .map_err(|e| self.error(&here.key("pre_strain_exponent"), e.to_string()))
+        };
+        let continuation = crate::foam::Continuation {
+            k: law("k", given.and_then(|g| g.k.as_ref()), fitted.k)?,
+            c1: law("c1", given.and_then(|g| g.c1.as_ref()), fitted.c1)?,
+            excess: law("excess", given.and_then(|g| g.excess.as_ref()), fitted.excess)?,
+        };
+        Foam::new(name, density, exponent, curve, table)
+            .map(|f| f.with_continuation(continuation))
+            .map_err(|e| self.error(at, e.to_string()))
     }
 
     fn cases(

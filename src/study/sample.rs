@@ -22,9 +22,14 @@
 //! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
 //! it `failed`. Each reason has a machine-readable code ([`ReasonCode`], the `reason_code` column)
 //! beside its text, and a sample whose operating point was clamped to the foam table's edge
-//! (`outside_table = "clamp"`) says so in `clamped`, whatever its status. Statistics per design
-//! ([`DesignSummary`]) run over every sample that has objectives (feasible or not), with the
-//! feasible and clamped shares beside them.
+//! (`outside_table = "clamp"`) says so in `clamped`, whatever its status; one whose constants
+//! were continued outside the table (`outside_table = "extrapolate"`, the default) says so in
+//! `extrapolated`, with its normalised distance from the table in `table_distance`. Statistics per
+//! design ([`DesignSummary`]) run over every sample that has objectives (feasible or not), with
+//! the feasible, clamped and extrapolated shares beside them. `[constraints]
+//! max_extrapolated_share` and `max_clamped_share` bound those shares per design
+//! ([`Constraints::share_violation`]): a pareto search counts the excess as a violation, a
+//! monte-carlo study flags the design.
 //!
 //! [`PopulationSetup`] is what the three population kinds share: the population, the constraints,
 //! how pre-strain and amplitude are set, and the block size. Every draw depends only on (seed,
@@ -47,6 +52,38 @@ pub struct Constraints {
     pub max_pre_strain: Option<f64>,
     pub max_static_deflection_m: Option<f64>,
     pub max_strain_amplitude: Option<f64>,
+    /// Per design: at most this share of samples outside the foam table (continued).
+    pub max_extrapolated_share: Option<f64>,
+    /// Per design: at most this share of samples clamped to the foam table's edge.
+    pub max_clamped_share: Option<f64>,
+}
+
+impl Constraints {
+    /// How far a design's shares exceed `max_extrapolated_share` and `max_clamped_share` (0 when
+    /// within both, or when neither is set).
+    pub fn share_violation(&self, summary: &DesignSummary) -> f64 {
+        let excess = |limit: Option<f64>, share: f64| limit.map_or(0.0, |m| (share - m).max(0.0));
+        excess(self.max_extrapolated_share, summary.extrapolated_share())
+            + excess(self.max_clamped_share, summary.clamped_share())
+    }
+
+    /// The share limits a design breaks, in words (empty when it meets them).
+    pub fn share_limits_broken(&self, summary: &DesignSummary) -> Vec<String> {
+        let mut out = Vec::new();
+        for (key, limit, share) in [
+            (
+                "max_extrapolated_share",
+                self.max_extrapolated_share,
+                summary.extrapolated_share(),
+            ),
+            ("max_clamped_share", self.max_clamped_share, summary.clamped_share()),
+        ] {
+            if let Some(m) = limit.filter(|m| share > *m) {
+                out.push(format!("{key} {m}: {:.1} %", 100.0 * share));
+            }
+        }
+        out
+    }
 }
 
 /// What monte-carlo, pareto and sensitivity studies share: who sits on the seat and how each
@@ -270,6 +307,12 @@ pub struct SampleRow {
     pub reason_code: Reasons,
     /// The operating point was clamped to the dynamic table's edge (`outside_table = "clamp"`).
     pub clamped: bool,
+    /// The operating point was outside the dynamic table and its constants were continued
+    /// (`outside_table = "extrapolate"`).
+    pub extrapolated: bool,
+    /// Normalised distance of the operating point from the table (0 inside, 1 = one table width;
+    /// NaN where the operating point was not resolved).
+    pub table_distance: f64,
 }
 
 /// Statistics of one design.
@@ -283,6 +326,10 @@ pub struct DesignSummary {
     /// written before it was counted).
     #[serde(default)]
     pub clamped: u64,
+    /// Samples whose operating point was outside the table, constants continued (absent from
+    /// checkpoints written before it was counted).
+    #[serde(default)]
+    pub extrapolated: u64,
     /// Streaming statistics of every objective.
     pub stats: PerObjective<ObjectiveStats>,
     /// The most frequent reason of infeasible or failed samples, with its count.
@@ -297,6 +344,7 @@ impl DesignSummary {
             feasible: 0,
             failed: 0,
             clamped: 0,
+            extrapolated: 0,
             stats: PerObjective::default(),
             top_reason: None,
         }
@@ -317,6 +365,16 @@ impl DesignSummary {
             f64::NAN
         } else {
             self.clamped as f64 / self.samples as f64
+        }
+    }
+
+    /// Share of samples whose operating point was outside the table: their foam constants come
+    /// from the continuation law, not from measured rows.
+    pub fn extrapolated_share(&self) -> f64 {
+        if self.samples == 0 {
+            f64::NAN
+        } else {
+            self.extrapolated as f64 / self.samples as f64
         }
     }
 }
@@ -510,6 +568,8 @@ pub fn evaluate_occupant(
         reason: None,
         reason_code: Reasons::default(),
         clamped: false,
+        extrapolated: false,
+        table_distance: f64::NAN,
     };
     let fail = |mut row: SampleRow, status: Status, code: Reasons, why: String| {
         row.status = status;
@@ -576,6 +636,14 @@ pub fn evaluate_occupant(
         }
     };
     row.clamped = cop.clamped.is_some();
+    row.extrapolated = cop.extrapolated.is_some();
+    let table = ctx.foam.table();
+    row.table_distance = crate::foam::continuation::table_distance(
+        cop.pre_strain,
+        cop.strain_amplitude,
+        table.pre_strains(),
+        table.amplitudes(),
+    );
     let k = &cop.constants;
     *op = SampleOperatingPoint {
         seat_stress_pa: cop.seat_stress_pa,
@@ -700,6 +768,9 @@ pub fn evaluate_occupant(
     if let Some(why) = &cop.clamped {
         broken.push(format!("clamped: {why}"));
     }
+    if let Some(why) = &cop.extrapolated {
+        broken.push(format!("extrapolated: {why}"));
+    }
     if !codes.is_empty() {
         return fail(row, Status::Infeasible, codes, broken.join("; "));
     }
@@ -778,6 +849,7 @@ pub fn accumulate(
             Status::Infeasible => {}
         }
         summary.clamped += u64::from(r.clamped);
+        summary.extrapolated += u64::from(r.extrapolated);
         if r.status != Status::Ok
             && let Some(why) = &r.reason
         {
@@ -875,6 +947,14 @@ impl super::Checker<'_> {
             max_strain_amplitude: rc
                 .max_strain_amplitude
                 .map(|v| self.positive(&ck.key("max_strain_amplitude"), v))
+                .transpose()?,
+            max_extrapolated_share: rc
+                .max_extrapolated_share
+                .map(|v| self.share(&ck.key("max_extrapolated_share"), v))
+                .transpose()?,
+            max_clamped_share: rc
+                .max_clamped_share
+                .map(|v| self.share(&ck.key("max_clamped_share"), v))
                 .transpose()?,
         };
         let mk = root.key("monte_carlo");

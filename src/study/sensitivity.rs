@@ -81,6 +81,10 @@ pub struct SensitivityResult {
     /// Rows without a response (no |M| curve: the body was invalid, the operating point could not
     /// be derived, or the response was not finite).
     pub spectrum_missing: usize,
+    /// Rows whose operating point was outside the foam's table, constants continued.
+    pub rows_outside_table: usize,
+    /// Rows whose operating point was clamped to the foam table's edge.
+    pub rows_clamped: usize,
     pub rows: usize,
 }
 
@@ -97,17 +101,54 @@ impl SensitivityResult {
 pub struct RowOutputs {
     pub objectives: Objectives,
     pub apparent_mass_abs_kg: Vec<f64>,
+    /// Where the row's operating point lay against the foam's table.
+    pub table: TablePosition,
+}
+
+/// Where a row's operating point lay against the foam's dynamic table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TablePosition {
+    /// Inside (or no operating point was resolved).
+    Inside,
+    /// Outside, constants continued by the foam's continuation law.
+    Extrapolated,
+    /// Outside, constants clamped to the edge.
+    Clamped,
+}
+
+impl TablePosition {
+    fn code(self) -> f64 {
+        match self {
+            TablePosition::Inside => 0.0,
+            TablePosition::Extrapolated => 1.0,
+            TablePosition::Clamped => 2.0,
+        }
+    }
+    fn of_code(v: f64) -> Self {
+        match v {
+            1.0 => TablePosition::Extrapolated,
+            2.0 => TablePosition::Clamped,
+            _ => TablePosition::Inside,
+        }
+    }
 }
 
 impl RowOutputs {
-    /// Values per row in the part files: the objectives, then |M|.
+    /// Values per row in the part files: the objectives, the table position, then |M|.
     pub fn width(grid_len: usize) -> usize {
-        OBJECTIVE_COUNT + grid_len
+        OBJECTIVE_COUNT + 1 + grid_len
     }
 
-    /// Little-endian f64s: the objectives in column order, then |M|.
+    /// Little-endian f64s: the objectives in column order, the table position, then |M|.
     pub fn encode(&self, out: &mut Vec<u8>) {
-        for v in self.objectives.to_array().iter().chain(&self.apparent_mass_abs_kg) {
+        let table = [self.table.code()];
+        for v in self
+            .objectives
+            .to_array()
+            .iter()
+            .chain(&table)
+            .chain(&self.apparent_mass_abs_kg)
+        {
             out.extend_from_slice(&v.to_le_bytes());
         }
     }
@@ -127,7 +168,8 @@ impl RowOutputs {
                     .collect();
                 RowOutputs {
                     objectives: Objectives::from_array(v[..OBJECTIVE_COUNT].try_into().expect("the objectives")),
-                    apparent_mass_abs_kg: v[OBJECTIVE_COUNT..].to_vec(),
+                    table: TablePosition::of_code(v[OBJECTIVE_COUNT]),
+                    apparent_mass_abs_kg: v[OBJECTIVE_COUNT + 1..].to_vec(),
                 }
             })
             .collect();
@@ -167,22 +209,30 @@ pub fn evaluate_rows(
             let nan = RowOutputs {
                 objectives: Objectives::NAN,
                 apparent_mass_abs_kg: vec![f64::NAN; grid_len],
+                table: TablePosition::Inside,
             };
             let Ok(ctx) = DesignContext::new(study, &spec.setup, &d, true) else {
                 return nan;
             };
             let mut scratch = Scratch::new(&ctx);
             let row = evaluate_occupant(&ctx, r as u64, occupant, &mut scratch);
+            let table = match (row.extrapolated, row.clamped) {
+                (true, _) => TablePosition::Extrapolated,
+                (_, true) => TablePosition::Clamped,
+                _ => TablePosition::Inside,
+            };
             if row.status == Status::Failed || !row.objectives.peak_apparent_mass_kg.is_finite() {
                 return RowOutputs {
                     objectives: row.objectives,
                     apparent_mass_abs_kg: vec![f64::NAN; grid_len],
+                    table,
                 };
             }
             let c = &scratch.curve;
             RowOutputs {
                 objectives: row.objectives,
                 apparent_mass_abs_kg: (0..c.len()).map(|i| c.apparent_mass_abs_kg(i)).collect(),
+                table,
             }
         })
         .collect())
@@ -280,6 +330,8 @@ pub fn analyse_observed(
         .iter()
         .filter(|r| r.apparent_mass_abs_kg.iter().any(|v| !v.is_finite()))
         .count();
+    let rows_outside_table = rows.iter().filter(|r| r.table == TablePosition::Extrapolated).count();
+    let rows_clamped = rows.iter().filter(|r| r.table == TablePosition::Clamped).count();
     let seed = study.seed ^ 0x5345_4e53; // "SENS": bootstrap stream apart from the design's
     let (scalar, spectrum): (Vec<Vec<f64>>, Vec<Vec<f64>>) = rows
         .into_iter()
@@ -297,6 +349,8 @@ pub fn analyse_observed(
         missing,
         dropped_groups: PerObjective::from_fn(|o| scalar_dropped[o.index()]),
         spectrum_missing,
+        rows_outside_table,
+        rows_clamped,
         rows: n_rows,
     })
 }
@@ -497,6 +551,7 @@ mod tests {
             failed[r] = RowOutputs {
                 objectives: Objectives::NAN,
                 apparent_mass_abs_kg: vec![f64::NAN; study.grid.len()],
+                table: TablePosition::Inside,
             };
         }
         let some = analyse(&study, spec, failed.clone()).unwrap();

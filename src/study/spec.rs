@@ -121,6 +121,29 @@ pub struct RawFoam {
     pub static_curve: RawStaticCurve,
     #[serde(default)]
     pub dynamic: Vec<RawDynamic>,
+    /// The continuation law outside the table; fitted to the rows when absent.
+    pub continuation: Option<RawContinuation>,
+}
+
+/// `[foam.continuation]`: the law of each modulus outside the table (model in
+/// `crate::foam::continuation`); a modulus left out is fitted to the rows.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawContinuation {
+    pub k: Option<RawModulusLaw>,
+    pub c1: Option<RawModulusLaw>,
+    pub excess: Option<RawModulusLaw>,
+}
+
+/// One modulus's continuation: the pre-strain exponent β and, optionally, a Kraus shape (all
+/// three `kraus_*` keys, or none: then the amplitude is held at the table's edge).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawModulusLaw {
+    pub pre_strain_exponent: f64,
+    pub kraus_critical_amplitude: Option<f64>,
+    pub kraus_exponent: Option<f64>,
+    pub kraus_plateau_ratio: Option<f64>,
 }
 
 fn default_density_exponent() -> f64 {
@@ -131,6 +154,7 @@ fn default_density_exponent() -> f64 {
 #[serde(rename_all = "lowercase")]
 pub enum RawOutsideTable {
     #[default]
+    Extrapolate,
     Error,
     Clamp,
 }
@@ -415,6 +439,10 @@ pub struct RawConstraints {
     pub max_strain_amplitude: Option<f64>,
     /// Pareto studies: a design is feasible when at least this share of the population is.
     pub min_feasible_share: Option<f64>,
+    /// Per design: at most this share of the population outside the foam's table.
+    pub max_extrapolated_share: Option<f64>,
+    /// Per design: at most this share of the population clamped to the foam table's edge.
+    pub max_clamped_share: Option<f64>,
 }
 
 /// `[monte_carlo]`: evaluation settings.
