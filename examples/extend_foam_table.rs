@@ -9,8 +9,8 @@
 //! ```
 //!
 //! The second and third arguments are the pre-strains and amplitudes of the grid, in addition to
-//! the table's own. Output: one `[foam]` `dynamic = [...]` inline row per line, each marked
-//! `# measured` or `# continued`.
+//! the table's own. Output: one `[[foam.dynamic]]` block per grid point, each headed
+//! `# measured` (a row of the table) or `# continued` (from the continuation law).
 
 use seatopt::foam::OutsideTable;
 use seatopt::study::Study;
@@ -33,27 +33,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let pre = merge(list(pre)?, table.pre_strains());
     let amp = merge(list(amp)?, table.amplitudes());
     let density = foam.reference_density_kg_per_m3();
-    println!("dynamic = [");
     for &e in &pre {
         for &a in &amp {
             let op = foam.operating_point(e, a, density, OutsideTable::Extrapolate)?;
             let c = op.constants;
-            let round = |v: f64| (v * 10.0).round() / 10.0;
+            let kind = if op.extrapolated.is_some() {
+                "continued"
+            } else {
+                "measured"
+            };
             println!(
-                "    {{ pre_strain = {e}, strain_amplitude = {a}, k_pa = {:.1}, alpha = {}, b_s_alpha = {}, c1_pa = {:.1}, c2_pa_s_alpha = {:.1} }},  # {}",
-                round(c.k_pa()),
+                "[[foam.dynamic]]  # {kind}\npre_strain = {e}\nstrain_amplitude = {a}\nk_pa = {:.1}\nalpha = {:.2}\nb_s_alpha = {:.3}\nc1_pa = {:.1}\nc2_pa_s_alpha = {:.1}\n",
+                c.k_pa(),
                 c.alpha(),
                 c.b_s_alpha(),
-                round(c.c1_pa()),
-                round(c.c2_pa_s_alpha()),
-                if op.extrapolated.is_some() {
-                    "continued"
-                } else {
-                    "measured"
-                }
+                c.c1_pa(),
+                c.c2_pa_s_alpha(),
             );
         }
     }
-    println!("]");
     Ok(())
 }
