@@ -100,6 +100,73 @@ pub fn fit_continuation(table: &OperatingTable, curve: &StaticCurve) -> Continua
     ContinuationFit { law, moduli }
 }
 
+impl Estimate {
+    /// "0.608 ± 0.024", or "0.608 (no standard error)".
+    pub fn text(&self) -> String {
+        match self.standard_error {
+            Some(e) => format!("{:.4} ± {:.4}", self.value, e),
+            None => format!("{:.4} (no standard error: at a bound or too few rows)", self.value),
+        }
+    }
+}
+
+impl ContinuationFit {
+    /// One line per modulus and part, for reports.
+    pub fn report_lines(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for m in &self.moduli {
+            let what = match m.name {
+                "k" => "k",
+                "c1" => "C1",
+                _ => "C2 - b*C1",
+            };
+            match (&m.pre_strain_exponent, m.pre_strain_rms_log_residual) {
+                (Some(b), Some(rms)) => out.push(format!(
+                    "{what}: pre-strain exponent beta {} (RMS log residual {:.4}, {} rows)",
+                    b.text(),
+                    rms,
+                    m.rows_used
+                )),
+                _ => out.push(format!("{what}: pre-strain exponent beta = 1 (assumed)")),
+            }
+            if let Some(k) = &m.kraus {
+                out.push(format!(
+                    "{what}: Kraus critical amplitude {}, exponent m {}, plateau ratio r {} (RMS log residual {:.4})",
+                    k.critical_amplitude.text(),
+                    k.exponent.text(),
+                    k.plateau_ratio.text(),
+                    k.rms_log_residual
+                ));
+            } else {
+                out.push(format!("{what}: amplitude held at the table's edge"));
+            }
+            out.extend(m.notes.iter().cloned());
+        }
+        out
+    }
+
+    /// (modulus, parameter, value, standard error) rows, for a table.
+    pub fn parameters(&self) -> Vec<(&'static str, &'static str, Estimate)> {
+        let mut out = Vec::new();
+        for m in &self.moduli {
+            out.push((
+                m.name,
+                "pre_strain_exponent",
+                m.pre_strain_exponent.unwrap_or(Estimate {
+                    value: m.law.pre_strain_exponent,
+                    standard_error: None,
+                }),
+            ));
+            if let Some(k) = &m.kraus {
+                out.push((m.name, "kraus_critical_amplitude", k.critical_amplitude));
+                out.push((m.name, "kraus_exponent", k.exponent));
+                out.push((m.name, "kraus_plateau_ratio", k.plateau_ratio));
+            }
+        }
+        out
+    }
+}
+
 fn fit_modulus(name: &'static str, rows: &[(usize, usize, f64)], tangent: &[f64], amp: &[f64]) -> ModulusFit {
     let mut notes = Vec::new();
     let (beta, beta_rms) = match pre_strain_exponent(rows, tangent) {
@@ -178,25 +245,26 @@ fn pre_strain_exponent(rows: &[(usize, usize, f64)], tangent: &[f64]) -> Option<
     ))
 }
 
-/// The profiled residuals of ln q_ij − s_i − ln K(a_j) at shape θ = (ln a_c, m, r).
+/// The profiled residuals of ln q_ij − s_i − ln K(a_j) at shape θ = (ln a_c, m, r). K is formed
+/// once per amplitude of the table, not per row: the fit evaluates this some 10⁴ times at every
+/// study load.
 fn kraus_residuals(rows: &[(usize, usize, f64)], amp: &[f64], theta: [f64; 3]) -> Vec<f64> {
     let shape = Kraus {
         critical_amplitude: theta[0].exp(),
         exponent: theta[1],
         plateau_ratio: theta[2],
     };
-    let d: Vec<(usize, f64)> = rows
-        .iter()
-        .map(|&(i, j, lq)| (i, lq - shape.shape(amp[j]).ln()))
-        .collect();
+    let ln_k: Vec<f64> = amp.iter().map(|&a| shape.shape(a).ln()).collect();
     let groups = rows.iter().map(|r| r.0).max().map_or(0, |m| m + 1);
     let mut sum = vec![0.0; groups];
     let mut count = vec![0usize; groups];
-    for &(i, v) in &d {
-        sum[i] += v;
+    for &(i, j, lq) in rows {
+        sum[i] += lq - ln_k[j];
         count[i] += 1;
     }
-    d.iter().map(|&(i, v)| v - sum[i] / count[i] as f64).collect()
+    rows.iter()
+        .map(|&(i, j, lq)| lq - ln_k[j] - sum[i] / count[i] as f64)
+        .collect()
 }
 
 fn kraus_shape(rows: &[(usize, usize, f64)], amp: &[f64]) -> Option<KrausFit> {

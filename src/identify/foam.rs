@@ -216,6 +216,10 @@ pub struct FoamFit {
     pub source: String,
     pub weighting: FoamWeighting,
     pub groups: Vec<FoamGroupFit>,
+    /// The continuation law outside the fitted rows ([`crate::foam::continuation`]), fitted to
+    /// them with the static curve; `Err` says why it could not be (no static curve, rows that do
+    /// not form a full grid).
+    pub continuation: Result<super::ContinuationFit, String>,
 }
 
 /// Fit fractional Zener constants at every operating point of `data`.
@@ -286,10 +290,28 @@ pub fn fit_foam(data: &FoamData, options: &FoamFitOptions) -> Result<FoamFit, Id
         .enumerate()
         .map(|(i, g)| fit_group(data.source(), g, i as u64, options))
         .collect::<Result<Vec<_>, _>>()?;
+    let continuation = match &options.fix {
+        FoamFix::KFromStaticCurve(curve) => crate::foam::OperatingTable::new(
+            fits.iter()
+                .map(|g| crate::foam::TableRow {
+                    pre_strain: g.pre_strain,
+                    strain_amplitude: g.strain_amplitude,
+                    constants: g.constants,
+                })
+                .collect(),
+        )
+        .map(|table| super::fit_continuation(&table, curve))
+        .map_err(|e| format!("the fitted rows are no table to continue: {e}")),
+        FoamFix::C1(_) => Err(
+            "the pre-strain law needs the foam's static curve (fit with fix = \"static-curve\" in an identify-foam study); a study using these rows fits the law from them with its own static curve"
+                .to_owned(),
+        ),
+    };
     Ok(FoamFit {
         source: data.source().to_string(),
         weighting: options.weighting,
         groups: fits,
+        continuation,
     })
 }
 
@@ -594,6 +616,24 @@ impl FoamFit {
             let _ = writeln!(s, "c1_pa = {c1}");
             let _ = writeln!(s, "c2_pa_s_alpha = {c2}");
         }
+        if let Ok(c) = &self.continuation {
+            let _ = writeln!(s);
+            let _ = writeln!(
+                s,
+                "# The continuation law outside these rows, as a study fits it from them at load (uncomment to pin it):"
+            );
+            let _ = writeln!(s, "# [foam.continuation]");
+            for m in &c.moduli {
+                let mut line = format!("pre_strain_exponent = {:.6}", m.law.pre_strain_exponent);
+                if let crate::foam::AmplitudeLaw::Kraus(k) = m.law.amplitude {
+                    line.push_str(&format!(
+                        ", kraus_critical_amplitude = {:.6}, kraus_exponent = {:.6}, kraus_plateau_ratio = {:.6}",
+                        k.critical_amplitude, k.exponent, k.plateau_ratio
+                    ));
+                }
+                let _ = writeln!(s, "# {} = {{ {line} }}", m.name);
+            }
+        }
         s
     }
 
@@ -697,6 +737,21 @@ impl FoamFit {
                     .map(move |w| format!("({}, {}): {w}", g.pre_strain, g.strain_amplitude))
             })
             .collect();
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "Continuation outside the fitted rows (see seatopt's README, \"The foam outside its table\"):"
+        );
+        match &self.continuation {
+            Err(why) => {
+                let _ = writeln!(s, "  not fitted: {why}");
+            }
+            Ok(c) => {
+                for line in c.report_lines() {
+                    let _ = writeln!(s, "  {line}");
+                }
+            }
+        }
         let _ = writeln!(s);
         if warnings.is_empty() {
             let _ = writeln!(s, "Warnings: none");

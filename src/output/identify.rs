@@ -6,7 +6,9 @@
 //! value, standard_error, relative_standard_error).
 //! Foam: `dynamic.toml`, `report.txt`, `curves.parquet` (pre_strain, strain_amplitude,
 //! frequency_hz, storage_measured_pa, storage_fitted_pa, loss_measured_pa, loss_fitted_pa),
-//! `constants.parquet` (one row per operating point: the constants, their residuals, what was fixed).
+//! `constants.parquet` (one row per operating point: the constants, their residuals, what was fixed),
+//! and with a static curve `continuation.parquet` (modulus, parameter, value, standard_error: the
+//! continuation law outside the fitted rows, [`crate::identify::continuation`]).
 
 use super::parquet::{OutputError, write_parquet_atomic, write_text_atomic};
 use crate::identify::{BodyData, BodyFit, FoamFit, FoamFixed};
@@ -103,7 +105,36 @@ pub fn write_foam(fit: &FoamFit, dir: &Path, meta: &[(String, String)]) -> Resul
     out.push(path);
     write_foam_constants(fit, &dir.join("constants.parquet"), meta)?;
     out.push(dir.join("constants.parquet"));
+    if let Ok(c) = &fit.continuation {
+        let path = dir.join("continuation.parquet");
+        write_continuation(c, &path, meta)?;
+        out.push(path);
+    }
     Ok(out)
+}
+
+/// The fitted continuation law: one row per (modulus, parameter) with its standard error.
+pub fn write_continuation(
+    fit: &crate::identify::ContinuationFit,
+    path: &Path,
+    meta: &[(String, String)],
+) -> Result<(), OutputError> {
+    let rows = fit.parameters();
+    let n = rows.len();
+    let mut df = DataFrame::new(
+        n,
+        vec![
+            Column::new("modulus".into(), rows.iter().map(|r| r.0).collect::<Vec<_>>()),
+            Column::new("parameter".into(), rows.iter().map(|r| r.1).collect::<Vec<_>>()),
+            Column::new("value".into(), rows.iter().map(|r| r.2.value).collect::<Vec<_>>()),
+            Column::new(
+                "standard_error".into(),
+                rows.iter().map(|r| r.2.standard_error).collect::<Vec<Option<f64>>>(),
+            ),
+        ],
+    )
+    .map_err(|e| table(path, e))?;
+    write_parquet_atomic(path, &mut df, meta)
 }
 
 /// Measured versus fitted storage and loss moduli of every operating point.
