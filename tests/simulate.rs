@@ -29,14 +29,23 @@ fn run_ok(study: &Path, out: &Path) {
 
 /// The linear cushion's SEAT from the time histories of studies/simulate_em6.toml agrees with the
 /// frequency-domain SEAT (Eq. 13, Gauss–Legendre over 0.5–80 Hz) of studies/paper.toml's case at
-/// the same amplitude to 1 % (the tolerance); the rigid seat's is 1.
+/// the same amplitude (the one simulate_em6 reaches, "auto") to 1 % (the tolerance); the
+/// rigid seat's is 1.
 #[test]
 fn em6_time_domain_seat_agrees_with_the_frequency_domain_seat_of_paper_toml() {
     let dir = tempfile::tempdir().unwrap();
     let (sim, paper) = (dir.path().join("sim"), dir.path().join("paper"));
     run_ok(&root().join("studies/simulate_em6.toml"), &sim);
-    run_ok(&root().join("studies/paper.toml"), &paper);
     let s = frame(&sim.join("summary.parquet"));
+    let amplitude = f64_at(&s, "strain_amplitude", row_of(&s, "foam cushion, linear"));
+    let text = study_text(
+        "paper.toml",
+        &[(
+            "name = \"foam cushion, amplitude 0.10\"\nstrain_amplitude = 0.10",
+            &format!("name = \"foam cushion, amplitude 0.10\"\nstrain_amplitude = {amplitude:?}"),
+        )],
+    );
+    run_ok(&write_study(dir.path(), "paper.toml", &text), &paper);
     let p = frame(&paper.join("summary.parquet"));
     let frequency = f64_at(&p, "seat_value", row_of(&p, "foam cushion, amplitude 0.10"));
     let linear = f64_at(&s, "seat_value", row_of(&s, "foam cushion, linear"));

@@ -88,6 +88,13 @@ fn population(study: &Study, setup: &PopulationSetup, s: &mut String) {
             td.settings.substeps(sig.sample_rate_hz),
             td.settings.weighting
         );
+        if setup.strain_amplitude == crate::study::Amplitude::Auto {
+            let _ = writeln!(
+                s,
+                "strain amplitude \"auto\": the r.m.s. strain of each sample's response to the signal (its lines), \
+                 not to an [excitation]"
+            );
+        }
     }
 }
 

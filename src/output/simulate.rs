@@ -1,10 +1,11 @@
 //! Tables of a simulate study: `signals.parquet` (one row per case and sample), `summary.parquet`
-//! (one row per case), and the terminal summary.
+//! (one row per case), and the terminal summary. A case whose fixed strain amplitude is more than
+//! 2× off its simulated r.m.s. strain is flagged in both (`amplitude_mismatch`, a warning line).
 
 use super::evaluate::provenance;
 use super::parquet::{OutputError, write_parquet_atomic};
 use crate::study::Study;
-use crate::study::simulate::{SimulateResult, SimulateSpec};
+use crate::study::simulate::{AMPLITUDE_MISMATCH_FACTOR, SimulateCaseResult, SimulateResult, SimulateSpec};
 use polars::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -154,6 +155,14 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
         ),
         Column::new("pre_strain".into(), op(&|o| o.pre_strain)),
         Column::new("strain_amplitude".into(), op(&|o| o.strain_amplitude)),
+        Column::new(
+            "simulated_rms_strain".into(),
+            cushion_f(&|c| c.simulated_rms_strain),
+        ),
+        Column::new(
+            "amplitude_mismatch".into(),
+            cases.iter().map(|c| c.amplitude_mismatch()).collect::<Vec<_>>(),
+        ),
         Column::new("static_deflection_m".into(), op(&|o| o.static_deflection_m)),
         Column::new("seat_stress_pa".into(), op(&|o| o.seat_stress_pa)),
         Column::new(
@@ -243,8 +252,32 @@ pub fn summary_text(spec: &SimulateSpec, result: &SimulateResult) -> String {
             let _ = write!(s, " — ISO 2631-1 §6.3.3: additional methods (VDV, MTVV) required");
         }
         s.push('\n');
+        if let Some(line) = amplitude_mismatch_line(c) {
+            let _ = writeln!(s, "{line}");
+        }
     }
     s
+}
+
+/// The terminal's line for a case whose fixed strain amplitude is more than
+/// [`AMPLITUDE_MISMATCH_FACTOR`] off the simulated r.m.s. strain (`amplitude_mismatch`).
+pub fn amplitude_mismatch_line(c: &SimulateCaseResult) -> Option<String> {
+    if c.amplitude_mismatch() != Some(true) {
+        return None;
+    }
+    let a = c.fixed_strain_amplitude()?;
+    let ratio = a / c.simulated_rms_strain;
+    let how = if ratio >= 1.0 {
+        format!("{ratio:.1}× the")
+    } else {
+        format!("1/{:.1} of the", 1.0 / ratio)
+    };
+    Some(format!(
+        "warning: case \"{}\": strain_amplitude = {a} is {how} simulated r.m.s. strain {:.4} (more than {}× off): \
+         its foam constants are those of an amplitude the cushion does not reach; strain_amplitude = \"auto\" takes \
+         them at the amplitude of the response to this signal",
+        c.resolved.case.name, c.simulated_rms_strain, AMPLITUDE_MISMATCH_FACTOR
+    ))
 }
 
 /// What `seatopt check` prints for a simulate study.
@@ -275,15 +308,22 @@ pub fn check_text(study: &Study, spec: &SimulateSpec) -> Result<String, crate::s
         let _ = writeln!(s, "  {note}");
     }
     for c in &spec.cases {
-        let resolved = crate::study::evaluate::resolve_case(study, &c.case)?;
+        let resolved = crate::study::evaluate::resolve_case_on(study, &c.case, Some(&spec.lines))?;
         match &resolved.operating_point {
             None => {
                 let _ = writeln!(s, "case \"{}\": rigid seat", c.case.name);
             }
             Some(op) => {
+                let amplitude = match c.case.cushion.map(|d| d.strain_amplitude) {
+                    Some(crate::study::Amplitude::Auto) => {
+                        format!("{:.4} (auto: r.m.s. strain of the linear response to the signal)", op.strain_amplitude)
+                    }
+                    _ => format!("{} (fixed)", op.strain_amplitude),
+                };
                 let _ = writeln!(
                     s,
-                    "case \"{}\": {} cushion, pre-strain {:.4}, seat stress {:.1} Pa, static deflection {:.2} mm",
+                    "case \"{}\": {} cushion, pre-strain {:.4}, strain amplitude {amplitude}, seat stress {:.1} Pa, \
+                     static deflection {:.2} mm",
                     c.case.name,
                     c.foam_model.as_str(),
                     op.pre_strain,

@@ -20,10 +20,31 @@
 //! Note that the integral runs over the excitation band only (default 0.5–80 Hz): below 0.5 Hz a
 //! seat-test spectrum carries almost no displacement, but a flat acceleration PSD down to very low
 //! frequencies would make the displacement (and so εa) large.
+//!
+//! **Under a `[signal]`** (a simulate study, or a population study simulated in time) the amplitude
+//! is that of the response to the signal itself, not to a different `[excitation]`: the same
+//! iteration runs on the signal's own lines ([`SignalLines`]). A signal of N samples at fs has the
+//! one-sided periodogram P_k = 2|X_k|²/N² at f_k = k·fs/N (k = 1 … N/2, X the DFT; Σ P_k is the
+//! signal's mean square), so
+//!
+//! ```text
+//!     εa² = (1/h²) Σ_k P_k / (2πf_k)⁴ · |1 − T(f_k; εa)|²
+//! ```
+//!
+//! For a synthetic (periodic) signal this is exactly the mean square of the dynamic strain of the
+//! linear cushion's periodic steady state, IFFT(T·X): the r.m.s. a simulation reports after its
+//! pre-roll, up to Newmark's period error and the pre-roll's leftover transient (a test compares
+//! them). Every line counts, below and above the comfort band (shocks put power at the train's
+//! period and its harmonics); lines carrying less than 1e-14 of the signal's power are dropped. For
+//! a record, simulated from rest, it treats the record as one period: the start-up transient is not
+//! in it. For the nonlinear cushion it is the linear estimate at the operating point (the
+//! simulated r.m.s. strain is reported beside it).
 
 use crate::body::ParallelBody;
 use crate::foam::{Foam, FoamError, OutsideTable};
 use crate::seat::{CurveKernel, Cushion, CushionInputs, CushionOperatingPoint, resolve_operating_point};
+use crate::iso2631::Weighting;
+use crate::signal::Signal;
 use crate::study::Excitation;
 
 /// Relative change of εa at which the iteration stops.
@@ -60,6 +81,106 @@ pub enum AmplitudeError {
     NotFinite { value: f64 },
 }
 
+/// What the amplitude iteration sums over: frequencies (Hz) and at each the weight of the plate
+/// displacement (m², so that the r.m.s. compression is √(Σ d·|1 − T|²)) and of the weighted floor
+/// acceleration ((m/s²)², so that a_wS = √(Σ q·|T|²)). An [`Excitation`]'s quadrature nodes, or a
+/// signal's periodogram lines ([`SignalLines`]).
+pub trait StrainInput {
+    fn nodes_hz(&self) -> &[f64];
+    fn displacement_weights(&self) -> &[f64];
+    fn seat_weights(&self) -> &[f64];
+}
+
+impl StrainInput for Excitation {
+    fn nodes_hz(&self) -> &[f64] {
+        Excitation::nodes_hz(self)
+    }
+    fn displacement_weights(&self) -> &[f64] {
+        Excitation::displacement_weights(self)
+    }
+    fn seat_weights(&self) -> &[f64] {
+        Excitation::seat_weights(self)
+    }
+}
+
+/// Lines carrying less than this share of a signal's power are left out of [`SignalLines`].
+pub const LINE_POWER_FLOOR: f64 = 1e-14;
+
+/// A signal's one-sided periodogram as a [`StrainInput`] (module docs): the amplitude iteration
+/// on it gives the r.m.s. dynamic strain of the linear cushion's response to that very signal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalLines {
+    nodes_hz: Vec<f64>,
+    displacement_weights: Vec<f64>,
+    seat_weights: Vec<f64>,
+    /// Mean square of the lines kept, (m/s²)².
+    pub mean_square_m2_s4: f64,
+}
+
+impl SignalLines {
+    /// The lines of `signal`, the seat weights under `weighting`.
+    pub fn new(signal: &Signal, weighting: Weighting) -> Self {
+        use num_complex::Complex64;
+        use rustfft::FftPlanner;
+        let x = &signal.acceleration_m_s2;
+        let n = x.len();
+        let mut bins: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+        if n > 0 {
+            FftPlanner::<f64>::new().plan_fft_forward(n).process(&mut bins);
+        }
+        let scale = 1.0 / (n as f64 * n as f64);
+        let power: Vec<(f64, f64)> = (1..=n / 2)
+            .map(|k| {
+                // The Nyquist line of an even N has no mirror image.
+                let both = if 2 * k == n { 1.0 } else { 2.0 };
+                (k as f64 * signal.sample_rate_hz / n as f64, both * bins[k].norm_sqr() * scale)
+            })
+            .collect();
+        let total: f64 = power.iter().map(|(_, p)| p).sum();
+        let mut lines = Self {
+            nodes_hz: Vec::new(),
+            displacement_weights: Vec::new(),
+            seat_weights: Vec::new(),
+            mean_square_m2_s4: 0.0,
+        };
+        for (f, p) in power {
+            if p <= LINE_POWER_FLOOR * total {
+                continue;
+            }
+            lines.nodes_hz.push(f);
+            lines
+                .displacement_weights
+                .push(p / (2.0 * std::f64::consts::PI * f).powi(4));
+            lines.seat_weights.push(p * weighting.factor_sq(f));
+            lines.mean_square_m2_s4 += p;
+        }
+        lines
+    }
+
+    /// The same lines for the signal scaled by `factor` (every weight by factor²).
+    pub fn scaled(&self, factor: f64) -> Self {
+        let f2 = factor * factor;
+        Self {
+            nodes_hz: self.nodes_hz.clone(),
+            displacement_weights: self.displacement_weights.iter().map(|w| w * f2).collect(),
+            seat_weights: self.seat_weights.iter().map(|w| w * f2).collect(),
+            mean_square_m2_s4: self.mean_square_m2_s4 * f2,
+        }
+    }
+}
+
+impl StrainInput for SignalLines {
+    fn nodes_hz(&self) -> &[f64] {
+        &self.nodes_hz
+    }
+    fn displacement_weights(&self) -> &[f64] {
+        &self.displacement_weights
+    }
+    fn seat_weights(&self) -> &[f64] {
+        &self.seat_weights
+    }
+}
+
 /// Buffers reused across calls (one per worker thread).
 #[derive(Debug, Clone)]
 pub struct AmplitudeScratch {
@@ -67,21 +188,19 @@ pub struct AmplitudeScratch {
 }
 
 impl AmplitudeScratch {
-    /// Scratch for an excitation's integration grid.
-    pub fn new(excitation: &Excitation) -> Self {
+    /// Scratch for an excitation's integration grid (or a signal's lines).
+    pub fn new<I: StrainInput + ?Sized>(input: &I) -> Self {
         Self {
-            kernel: CurveKernel::new(crate::seat::FrequencyGrid::from_frequencies(
-                excitation.nodes_hz().to_vec(),
-            )),
+            kernel: CurveKernel::new(crate::seat::FrequencyGrid::from_frequencies(input.nodes_hz().to_vec())),
         }
     }
 }
 
 /// The r.m.s. dynamic strain of a cushion under `excitation` ([`strain_and_seat`]).
-pub fn rms_strain(
+pub fn rms_strain<I: StrainInput + ?Sized>(
     body: &ParallelBody,
     cushion: &Cushion,
-    excitation: &Excitation,
+    excitation: &I,
     scratch: &mut AmplitudeScratch,
 ) -> f64 {
     strain_and_seat(body, cushion, excitation, scratch).0
@@ -91,10 +210,10 @@ pub fn rms_strain(
 /// (m/s²), from one pass over the excitation's nodes: εa = √(Σ d·|1 − T|²) / h and
 /// a_wS = √(Σ q·|T|²) ([`CurveKernel::strain_and_seat_sums`]). T, and so both, do not depend on
 /// the plate mass.
-pub fn strain_and_seat(
+pub fn strain_and_seat<I: StrainInput + ?Sized>(
     body: &ParallelBody,
     cushion: &Cushion,
-    excitation: &Excitation,
+    excitation: &I,
     scratch: &mut AmplitudeScratch,
 ) -> (f64, f64) {
     let (strain_sum, seat_sum) = scratch.kernel.strain_and_seat_sums(
@@ -115,13 +234,13 @@ pub fn strain_and_seat(
 /// convergence test, so its constants, its amplitude and
 /// its a_wS all belong to the same cushion (|g(εa) − εa| ≤ [`TOLERANCE`]·εa).
 #[allow(clippy::too_many_arguments)]
-pub fn solve(
+pub fn solve<I: StrainInput + ?Sized>(
     foam: &Foam,
     seat_load_n: f64,
     inputs: &CushionInputs,
     policy: OutsideTable,
     body: &ParallelBody,
-    excitation: &Excitation,
+    excitation: &I,
     scratch: &mut AmplitudeScratch,
 ) -> Result<AmplitudeSolution, AmplitudeError> {
     let amps = foam.table().amplitudes();
@@ -261,6 +380,65 @@ mod tests {
             assert!(op.pre_strain_auto);
             assert!(op.strain_amplitude > last, "amplitude must grow with the excitation");
             last = op.strain_amplitude;
+        }
+    }
+
+    /// The signal's lines hold its power (Parseval): their mean square is the signal's, less the
+    /// lines below [`LINE_POWER_FLOOR`].
+    #[test]
+    fn signal_lines_hold_the_signal_power() {
+        let signal = crate::signal::shock::HalfSineTrain {
+            peak_ms2: 30.0,
+            pulse_s: 0.05,
+            period_s: 2.0,
+            duration_s: 8.0,
+            sample_rate_hz: 400.0,
+        }
+        .signal("shocks")
+        .unwrap();
+        let lines = SignalLines::new(&signal, Weighting::Wk);
+        let ms = signal.rms_m_s2().powi(2);
+        assert!((lines.mean_square_m2_s4 / ms - 1.0).abs() < 1e-10, "{} vs {ms}", lines.mean_square_m2_s4);
+        let scaled = lines.scaled(3.0);
+        assert!((scaled.mean_square_m2_s4 / lines.mean_square_m2_s4 - 9.0).abs() < 1e-12);
+        assert!(lines.nodes_hz().iter().all(|&f| f > 0.0 && f <= 200.0));
+    }
+
+    /// The choice behind "auto" under a [signal] (module docs): the iteration on the signal's own
+    /// lines. Against the r.m.s. of the dynamic strain simulated in time (the shipped simulate
+    /// studies, their linear cushion, periodic steady state after the pre-roll), it agrees to
+    /// 0.5 %, the error of the time stepping and of the pre-roll's leftover transient. Measured:
+    /// EM6 multisine +0.05 % (0.009594 vs 0.009589), pothole shocks on the road +0.008 %
+    /// (0.023378 vs 0.023377). The nonlinear cushion, which the estimate does not model, is
+    /// reported and kept inside the 2× of the flag: +0.28 % under EM6, +4.4 % under the potholes
+    /// (lift-off and the stiffening static curve).
+    #[test]
+    fn signal_lines_give_the_simulated_rms_strain_of_the_linear_cushion() {
+        use crate::seat::FoamModel;
+        use crate::study::simulate;
+        for name in ["simulate_em6.toml", "pothole.toml"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies").join(name);
+            let s = Study::from_toml(&path, &std::fs::read_to_string(&path).unwrap()).unwrap();
+            let crate::study::StudyKind::Simulate(spec) = &s.kind else {
+                panic!("a simulate study")
+            };
+            let mut spec = spec.clone();
+            spec.cases.retain(|c| c.case.cushion.is_some());
+            let result = simulate::run(&s, &spec).unwrap();
+            for c in &result.cases {
+                let auto = c.resolved.operating_point.as_ref().unwrap().strain_amplitude;
+                let error = auto / c.simulated_rms_strain - 1.0;
+                eprintln!(
+                    "{name} {}: auto {auto:.6}, simulated r.m.s. strain {:.6}, {:+.3} %",
+                    c.resolved.case.name,
+                    c.simulated_rms_strain,
+                    100.0 * error
+                );
+                if c.foam_model == FoamModel::Linear {
+                    assert!(error.abs() < 5e-3, "{name}: {auto} vs {}", c.simulated_rms_strain);
+                }
+                assert_eq!(c.amplitude_mismatch(), Some(false));
+            }
         }
     }
 }

@@ -14,6 +14,14 @@
 //!   `samples` equal strata, one design per stratum per variable, strata paired by seeded random
 //!   permutations, a uniform point inside each stratum; McKay, Beckman & Conover 1979);
 //! - `"list"`: the `[[design.point]]` tables, in file order.
+//!
+//! **Every design variable reaches every family of objectives** (frequency domain: peak |M| and
+//! T, a_wS and SEAT under the `[excitation]`; time domain: the metrics of the `[signal]`):
+//! thickness, density and contact area through the cushion and its operating point,
+//! `excitation_rms_ms2` by rescaling both the `[excitation]` and the `[signal]`. The one that
+//! cannot is refused at load ([`Checker::design_reaches_every_objective`]): the plate mass under a
+//! `[signal]`, since in time the plate moves with the floor (the signal is the plate's motion), so
+//! no time-domain objective depends on it.
 
 use super::spec::{RawDesign, RawRange, RawVariable};
 use super::{Checker, KeyPath, StudyError};
@@ -393,5 +401,287 @@ impl Checker<'_> {
             }
         }
         Ok(designs)
+    }
+
+    /// Refuse a study in which a design variable cannot reach one of its families of objectives
+    /// (module docs): a plate mass that varies (`plate_mass_varies`: the key that makes it vary)
+    /// in a study simulated in time under a `[signal]`.
+    pub(crate) fn design_reaches_every_objective(
+        &self,
+        plate_mass_varies: Option<KeyPath>,
+        has_signal: bool,
+    ) -> Result<(), StudyError> {
+        match plate_mass_varies {
+            Some(key) if has_signal => Err(self.error(
+                &key,
+                "the plate mass varies, but it reaches no time-domain objective (seat_vdv_m_s1_75, seat_mtvv_ms2, \
+                 seat_crest_factor, max_cushion_strain, lift_off_s): in time the plate moves with the floor (the \
+                 [signal] is the plate's motion), so the plate mass changes nothing the occupant feels; give it one \
+                 value, or study it without a [signal] (it moves only the apparent mass M)",
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The key that makes the plate mass vary over `designs` (`[design] plate_mass_kg`, or the first
+/// `[[design.point]]` that sets a different one), if it varies.
+pub(crate) fn plate_mass_variation(raw: Option<&RawDesign>, designs: &[Design]) -> Option<KeyPath> {
+    let first = designs.first()?.plate_mass_kg;
+    if designs.iter().all(|d| d.plate_mass_kg == first) {
+        return None;
+    }
+    let at = KeyPath::root().key("design");
+    let point = raw.and_then(|r| {
+        r.point
+            .iter()
+            .position(|p| p.plate_mass_kg.is_some_and(|m| m != first))
+    });
+    Some(match point {
+        Some(i) if raw.is_some_and(|r| r.plate_mass_kg.is_none()) => at.key("point").index(i).key("plate_mass_kg"),
+        _ => at.key("plate_mass_kg"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each design variable against each family of objectives (frequency and time domain), on the
+    //! median occupant of the shipped adult population, the paper's seat, EM6 in both domains and
+    //! the linear cushion in time at a fixed amplitude.
+
+    use crate::study::sample::{DesignContext, Scratch, evaluate_occupant};
+    use crate::study::{Study, StudyKind};
+    use std::path::Path;
+
+    const STUDY: &str = r#"
+[study]
+name = "reach"
+kind = "monte-carlo"
+seed = 7
+
+[frequency]
+min_hz = 0.5
+max_hz = 20.0
+points = 128
+spacing = "log"
+
+[population]
+from = "populations/adults.toml"
+size = 4
+
+[excitation]
+spectrum = "EM6"
+
+[foam]
+from = "foams/pu40.toml"
+outside_table = "clamp"
+
+[seat]
+thickness_m = 0.100
+contact_area_m2 = 0.111
+plate_mass_kg = 8.1
+pre_strain = "auto"
+strain_amplitude = 0.02
+
+[design]
+doe = "list"
+
+[[design.point]]
+name = "base"
+
+[[design.point]]
+name = "thickness_m"
+thickness_m = 0.08
+
+[[design.point]]
+name = "density_kg_per_m3"
+density_kg_per_m3 = 45.0
+
+[[design.point]]
+name = "contact_area_m2"
+contact_area_m2 = 0.13
+
+[[design.point]]
+name = "excitation_rms_ms2 0.5"
+excitation_rms_ms2 = 0.5
+
+[[design.point]]
+name = "excitation_rms_ms2 2.0"
+excitation_rms_ms2 = 2.0
+"#;
+
+    const SIGNAL: &str = r#"
+[signal]
+source = "spectrum"
+spectrum = "EM6"
+duration_s = 8.0
+sample_rate_hz = 200.0
+
+[simulation]
+foam_model = "linear"
+preroll_s = 4.0
+max_step_s = 0.005
+"#;
+
+    fn study(text: &str) -> Result<Study, crate::study::StudyError> {
+        // Beside the shipped studies, so that their `from` keys find the library.
+        Study::from_toml(&Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/reach.toml"), text)
+    }
+
+    /// The objectives of the population's median occupant on every design, by design name.
+    fn objectives(s: &Study) -> Vec<(String, crate::study::objectives::Objectives)> {
+        let StudyKind::MonteCarlo(spec) = &s.kind else {
+            panic!("a monte-carlo study")
+        };
+        spec.designs
+            .iter()
+            .map(|d| {
+                let ctx = DesignContext::new(s, &spec.setup, d, false).unwrap();
+                let mut scratch = Scratch::new(&ctx);
+                let row = evaluate_occupant(&ctx, 0, spec.setup.population.median(), &mut scratch);
+                assert_eq!(row.status, crate::study::sample::Status::Ok, "{}: {:?}", d.name, row.reason);
+                (d.name.clone(), row.objectives)
+            })
+            .collect()
+    }
+
+    fn relative_change(a: f64, b: f64) -> f64 {
+        ((a - b) / b).abs()
+    }
+
+    #[test]
+    fn every_cushion_variable_reaches_both_families() {
+        let s = study(&format!("{STUDY}{SIGNAL}")).unwrap();
+        let all = objectives(&s);
+        let base = all[0].1;
+        // "Reaches": changes by far more than rounding and the 1e-5 Hz of the peak search (the
+        // density moves the pre-strain and the moduli in opposite ways: peak |M| by 0.1 %).
+        for (name, o) in &all[1..4] {
+            // Frequency domain: the apparent mass and the seat r.m.s. under the excitation.
+            assert!(
+                relative_change(o.peak_apparent_mass_kg, base.peak_apparent_mass_kg) > 1e-5,
+                "{name}: peak |M| {} vs {}",
+                o.peak_apparent_mass_kg,
+                base.peak_apparent_mass_kg
+            );
+            assert!(
+                relative_change(o.seat_weighted_rms_ms2, base.seat_weighted_rms_ms2) > 1e-5,
+                "{name}: a_wS {} vs {}",
+                o.seat_weighted_rms_ms2,
+                base.seat_weighted_rms_ms2
+            );
+            // Time domain: the seat VDV and the largest strain of the simulation.
+            assert!(
+                relative_change(o.seat_vdv_m_s1_75, base.seat_vdv_m_s1_75) > 1e-5,
+                "{name}: VDV {} vs {}",
+                o.seat_vdv_m_s1_75,
+                base.seat_vdv_m_s1_75
+            );
+            assert!(
+                relative_change(o.max_cushion_strain, base.max_cushion_strain) > 1e-5,
+                "{name}: max strain {} vs {}",
+                o.max_cushion_strain,
+                base.max_cushion_strain
+            );
+        }
+    }
+
+    /// The issue's case: EM6 at 0.5 and 2.0 m/s² on a linear cushion at a fixed amplitude. Both
+    /// domains are linear in the input, so a_wS and the VDV scale by 4 (the VDV to rounding, the
+    /// integration being linear too); SEAT does not change.
+    #[test]
+    fn the_excitation_level_scales_both_families() {
+        let s = study(&format!("{STUDY}{SIGNAL}")).unwrap();
+        let all = objectives(&s);
+        let (low, high) = (all[4].1, all[5].1);
+        let ratio = |h: f64, l: f64| h / l;
+        assert!((ratio(high.seat_weighted_rms_ms2, low.seat_weighted_rms_ms2) - 4.0).abs() < 1e-9);
+        assert!(
+            (ratio(high.seat_vdv_m_s1_75, low.seat_vdv_m_s1_75) - 4.0).abs() < 1e-9,
+            "VDV {} at 2.0 vs {} at 0.5",
+            high.seat_vdv_m_s1_75,
+            low.seat_vdv_m_s1_75
+        );
+        assert!((ratio(high.seat_mtvv_ms2, low.seat_mtvv_ms2) - 4.0).abs() < 1e-9);
+        assert!((high.seat_value - low.seat_value).abs() < 1e-12);
+        // The floor level itself: the VDV at 2.0 m/s² is that of a signal of that r.m.s.
+        assert!(high.seat_vdv_m_s1_75 > all[0].1.seat_vdv_m_s1_75);
+    }
+
+    /// The plate mass moves the apparent mass (frequency domain), and nothing in time: a study
+    /// that varies it under a [signal] is refused, naming the variable and why.
+    #[test]
+    fn the_plate_mass_reaches_the_frequency_domain_and_is_refused_in_time() {
+        let plate = format!("{STUDY}\n[[design.point]]\nname = \"plate_mass_kg\"\nplate_mass_kg = 12.0\n");
+        let s = study(&plate).unwrap();
+        let all = objectives(&s);
+        let (base, heavy) = (all[0].1, all[6].1);
+        assert!(relative_change(heavy.peak_apparent_mass_kg, base.peak_apparent_mass_kg) > 1e-3);
+        let e = study(&format!("{plate}{SIGNAL}")).unwrap_err().to_string();
+        assert!(e.contains("design.point[6].plate_mass_kg"), "{e}");
+        assert!(e.contains("reaches no time-domain objective"), "{e}");
+        assert!(e.contains("moves with the floor"), "{e}");
+        // The same as a range of a factorial design.
+        let factorial = format!(
+            "{}{SIGNAL}",
+            STUDY
+                .split("[design]")
+                .next()
+                .unwrap()
+                .to_owned()
+                + "[design]\nplate_mass_kg = { min = 6.0, max = 12.0, levels = 2 }\n"
+        );
+        let e = study(&factorial).unwrap_err().to_string();
+        assert!(e.contains("design.plate_mass_kg"), "{e}");
+        // One plate mass for every design is no variable: accepted.
+        let fixed = factorial.replace("{ min = 6.0, max = 12.0, levels = 2 }", "12.0");
+        study(&fixed).unwrap();
+    }
+
+    /// Under a [signal], "auto" is the r.m.s. strain of the response to the design's signal, and
+    /// the level's design variable moves it; with the same spectrum in both domains it is the
+    /// excitation's amplitude (to the line spacing of an 8 s record, 0.125 Hz).
+    #[test]
+    fn auto_amplitude_under_a_signal_is_that_of_the_signal() {
+        let auto = STUDY.replace("strain_amplitude = 0.02", "strain_amplitude = \"auto\"");
+        let s = study(&format!("{auto}{SIGNAL}")).unwrap();
+        let StudyKind::MonteCarlo(spec) = &s.kind else {
+            panic!("a monte-carlo study")
+        };
+        let amplitude = |setup: &crate::study::sample::PopulationSetup, d: usize| {
+            let ctx = DesignContext::new(&s, setup, &spec.designs[d], false).unwrap();
+            let mut scratch = Scratch::new(&ctx);
+            let row = evaluate_occupant(&ctx, 0, setup.population.median(), &mut scratch);
+            assert_eq!(row.status, crate::study::sample::Status::Ok, "{:?}", row.reason);
+            row.operating_point.strain_amplitude
+        };
+        let mut frequency_only = spec.setup.clone();
+        frequency_only.time_domain = None;
+        let (base, from_excitation) = (amplitude(&spec.setup, 0), amplitude(&frequency_only, 0));
+        assert!(
+            relative_change(base, from_excitation) < 0.02,
+            "signal {base} vs excitation {from_excitation}"
+        );
+        // At 0.5 and 2.0 m/s² (EM6 itself is 1.65 m/s² over the band).
+        let (low, high) = (amplitude(&spec.setup, 4), amplitude(&spec.setup, 5));
+        assert!(high > 2.0 * low, "amplitude at 2.0 m/s² {high} vs at 0.5 {low}");
+        assert!(low < base && base < high);
+        // Each iterate's amplitude came from the signal's lines: a different signal (a shock
+        // train) gives a different amplitude whatever the [excitation].
+        let shocks = format!(
+            "{auto}[signal]\nsource = \"half-sine\"\npeak_ms2 = 50.0\npulse_s = 0.04\nperiod_s = 2.0\n\
+             duration_s = 8.0\nsample_rate_hz = 200.0\n[simulation]\nfoam_model = \"linear\"\npreroll_s = 4.0\n\
+             max_step_s = 0.005\n"
+        );
+        let t = study(&shocks).unwrap();
+        let StudyKind::MonteCarlo(tspec) = &t.kind else {
+            panic!("a monte-carlo study")
+        };
+        let ctx = DesignContext::new(&t, &tspec.setup, &tspec.designs[0], false).unwrap();
+        let mut scratch = Scratch::new(&ctx);
+        let a = evaluate_occupant(&ctx, 0, tspec.setup.population.median(), &mut scratch)
+            .operating_point
+            .strain_amplitude;
+        assert!(relative_change(a, from_excitation) > 0.1, "shocks {a} vs EM6 {from_excitation}");
     }
 }

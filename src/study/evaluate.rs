@@ -5,7 +5,7 @@
 //! pre-strain on the static curve, foam constants interpolated and density-scaled), then evaluated
 //! with the batch kernel of [`crate::seat`].
 
-use super::amplitude::{self, AmplitudeError, AmplitudeScratch};
+use super::amplitude::{self, AmplitudeError, AmplitudeScratch, StrainInput};
 use super::{Amplitude, Case, ExcitationMetrics, PreStrain, Study, StudyError};
 use crate::body::ParallelBody;
 use crate::foam::FoamError;
@@ -53,6 +53,16 @@ pub fn resolve(study: &Study, spec: &EvaluateSpec) -> Result<Vec<ResolvedCase>, 
 }
 
 pub(crate) fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, StudyError> {
+    resolve_case_on(study, case, case.excitation.as_ref())
+}
+
+/// [`resolve_case`] with `strain_amplitude = "auto"` solved on `auto_input` (a simulate study: the
+/// lines of its signal, [`amplitude::SignalLines`]) instead of the case's excitation.
+pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
+    study: &Study,
+    case: &Case,
+    auto_input: Option<&I>,
+) -> Result<ResolvedCase, StudyError> {
     let occupant = study
         .occupant
         .as_ref()
@@ -100,10 +110,7 @@ pub(crate) fn resolve_case(study: &Study, case: &Case) -> Result<ResolvedCase, S
     let op = match design.strain_amplitude {
         Amplitude::Given(_) => resolve_operating_point(foam, load, &inputs, study.outside_table).map_err(foam_error)?,
         Amplitude::Auto => {
-            let excitation = case
-                .excitation
-                .as_ref()
-                .expect("checked at load: auto amplitude has an excitation");
+            let excitation = auto_input.expect("checked at load: auto amplitude has an excitation or a signal");
             let mut scratch = AmplitudeScratch::new(excitation);
             amplitude::solve(
                 foam,

@@ -521,7 +521,7 @@ impl Checker<'_> {
             }
             KindName::Evaluate => {
                 let seated = self.seated(&raw, kind)?;
-                let cases = self.cases(&raw, seated.foam.as_ref(), seated.excitation.as_ref())?;
+                let cases = self.cases(&raw, seated.foam.as_ref(), seated.excitation.as_ref(), false)?;
                 for (i, c) in raw.case.iter().enumerate() {
                     if c.foam_model.is_some() {
                         return Err(self.error(
@@ -535,10 +535,10 @@ impl Checker<'_> {
             KindName::Simulate => {
                 let seated = self.seated(&raw, kind)?;
                 let (signal, spectrum) = self.signal(&raw, seed)?;
-                // A case's "auto" amplitude and the frequency-domain SEAT use the signal's spectrum
-                // when the study has no [excitation] of its own.
+                // A case's "auto" amplitude is the r.m.s. strain of the response to the signal
+                // itself (its lines, whatever [excitation] the study has).
                 let excitation = seated.excitation.clone().or_else(|| spectrum.clone());
-                let cases = self.cases(&raw, seated.foam.as_ref(), excitation.as_ref())?;
+                let cases = self.cases(&raw, seated.foam.as_ref(), excitation.as_ref(), true)?;
                 let spec = self.simulate(&raw, cases, spectrum, signal)?;
                 (seated, StudyKind::Simulate(spec))
             }
@@ -548,6 +548,10 @@ impl Checker<'_> {
                 let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
                 setup.time_domain = self.time_domain(&raw, seed)?;
                 let designs = self.designs(raw.design.as_ref(), &base, seed, excitation.is_some())?;
+                self.design_reaches_every_objective(
+                    design::plate_mass_variation(raw.design.as_ref(), &designs),
+                    setup.time_domain.is_some(),
+                )?;
                 let write_samples = raw.monte_carlo.as_ref().and_then(|m| m.write_samples).unwrap_or(true);
                 let spec = montecarlo::MonteCarloSpec {
                     setup,
@@ -581,6 +585,15 @@ impl Checker<'_> {
                     &base,
                     seated.min_share,
                     setup,
+                )?;
+                let plate_mass_searched = match &spec.variables.plate_mass_kg {
+                    pareto::SearchVariable::Fixed(_) => false,
+                    pareto::SearchVariable::Real { .. } => true,
+                    pareto::SearchVariable::Choice(xs) => xs.iter().any(|x| *x != xs[0]),
+                };
+                self.design_reaches_every_objective(
+                    plate_mass_searched.then(|| root.key("design").key("plate_mass_kg")),
+                    spec.setup.time_domain.is_some(),
                 )?;
                 if !matches!(spec.variables.excitation_rms_ms2, pareto::SearchVariable::Fixed(_))
                     && excitation.is_none()
@@ -774,11 +787,15 @@ impl Checker<'_> {
         Foam::new(name, density, exponent, curve, table).map_err(|e| self.error(at, e.to_string()))
     }
 
+    /// The `[[case]]` tables (or the single case of `[seat]`) of an evaluate or simulate study.
+    /// With `auto_from_signal` (simulate), `strain_amplitude = "auto"` is solved on the study's
+    /// `[signal]`, so it needs no excitation.
     fn cases(
         &self,
         raw: &RawStudy,
         foam: Option<&Foam>,
         excitation: Option<&Excitation>,
+        auto_from_signal: bool,
     ) -> Result<Vec<Case>, StudyError> {
         let root = KeyPath::root();
         let Some(seat) = &raw.seat else {
@@ -868,7 +885,7 @@ impl Checker<'_> {
                 let strain_amplitude = match amp {
                     AutoOr::Value(v) => Amplitude::Given(self.positive(&k, v)?),
                     AutoOr::Auto => {
-                        if c.excitation.is_none() && excitation.is_none() {
+                        if c.excitation.is_none() && excitation.is_none() && !auto_from_signal {
                             return Err(self.error(
                                 &k,
                                 "\"auto\" is the r.m.s. strain under the excitation, so the study needs an [excitation]",

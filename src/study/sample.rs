@@ -18,6 +18,13 @@
 //!    strain and the time lifted off. Each worker keeps one record's buffers (memory is flat in
 //!    the population size), and nothing of the history is written, only these metrics.
 //!
+//! Every design variable reaches both families of objectives: `excitation_rms_ms2` rescales the
+//! `[excitation]` (over its band) and the `[signal]` (over its record) to that unweighted r.m.s.
+//! ([`design_signal`]). Under a `[signal]`, `strain_amplitude = "auto"` is the r.m.s. strain of the
+//! response to the design's signal itself, from its periodogram lines
+//! ([`super::amplitude::SignalLines`]), not of a different `[excitation]`; the frequency-domain
+//! objectives are then those of the cushion at that amplitude.
+//!
 //! The objectives of a sample are [`Objectives`]. Constraints (`[constraints]`) mark a sample
 //! `infeasible` with the reason; a numerical failure (non-convergent amplitude, invalid body) marks
 //! it `failed`. Each reason has a machine-readable code ([`ReasonCode`], the `reason_code` column)
@@ -31,7 +38,7 @@
 //! index), and blocks are reduced in index order, so results are bit-identical for any thread
 //! count, order or sharding.
 
-use super::amplitude::{self, AmplitudeScratch};
+use super::amplitude::{self, AmplitudeScratch, SignalLines};
 use super::design::Design;
 use super::objectives::{Objectives, PerObjective};
 use super::population::{OccupantSample, Population};
@@ -334,6 +341,11 @@ pub struct DesignContext<'a> {
     pub design: Design,
     pub excitation: Option<Excitation>,
     pub frequency_factor: f64,
+    /// The `[signal]` this design's samples are simulated under: the study's, rescaled to
+    /// `excitation_rms_ms2` when the design sets it ([`design_signal`]).
+    pub signal: Option<crate::signal::Signal>,
+    /// The lines of [`DesignContext::signal`] that `strain_amplitude = "auto"` is solved on.
+    pub signal_lines: Option<SignalLines>,
     /// Start of every sample's amplitude iteration (`"auto"`): the converged amplitude of the
     /// population's median occupant on this design, NaN when there is none. It changes the path
     /// of the iteration, not its answer beyond the tolerance, and it depends on the design alone,
@@ -396,6 +408,15 @@ impl<'a> DesignContext<'a> {
             (Some(s), Some(e)) => s.factor(e.unweighted_rms_m_per_s2()),
             _ => 1.0,
         };
+        let signal = setup
+            .time_domain
+            .as_ref()
+            .map(|td| design_signal(&td.signal, design))
+            .transpose()?;
+        let signal_lines = match (setup.strain_amplitude, &setup.time_domain, &signal) {
+            (Amplitude::Auto, Some(td), Some(s)) => Some(SignalLines::new(s, td.settings.weighting)),
+            _ => None,
+        };
         let mut ctx = Self {
             study,
             foam,
@@ -404,10 +425,12 @@ impl<'a> DesignContext<'a> {
             design: design.clone(),
             excitation,
             frequency_factor,
+            signal,
+            signal_lines,
             amplitude_start: f64::NAN,
             scratches: ScratchPool::default(),
         };
-        if let (Amplitude::Auto, Some(_)) = (setup.strain_amplitude, &ctx.excitation) {
+        if setup.strain_amplitude == Amplitude::Auto && (ctx.excitation.is_some() || ctx.signal_lines.is_some()) {
             let median = setup.population.median();
             let mut scratch = Scratch::new(&ctx);
             let row = evaluate_occupant(&ctx, 0, median, &mut scratch);
@@ -419,6 +442,32 @@ impl<'a> DesignContext<'a> {
     }
 }
 
+/// The study's `[signal]` as `design` sees it: rescaled to the design's `excitation_rms_ms2` (its
+/// unweighted r.m.s. over the whole record), else as it is. Every time-domain objective then
+/// scales with the level as the frequency-domain ones do (exactly, for the linear cushion at a
+/// fixed amplitude).
+pub fn design_signal(signal: &crate::signal::Signal, design: &Design) -> Result<crate::signal::Signal, RunError> {
+    let Some(target) = design.excitation_rms_ms2 else {
+        return Ok(signal.clone());
+    };
+    let rms = signal.rms_m_s2();
+    if !(rms.is_finite() && rms > 0.0) {
+        return Err(RunError::SignalRescale {
+            design: design.name.clone(),
+            target,
+            rms_m_s2: rms,
+        });
+    }
+    let factor = target / rms;
+    let mut scaled = signal.clone();
+    scaled.acceleration_m_s2.iter_mut().for_each(|a| *a *= factor);
+    scaled.label = format!("{} at {target} m/s2 r.m.s.", signal.label);
+    scaled
+        .notes
+        .push(format!("scaled by {factor:.6} to the design's excitation_rms_ms2 = {target} m/s² r.m.s."));
+    Ok(scaled)
+}
+
 /// Per-worker buffers.
 pub struct Scratch {
     kernel: CurveKernel,
@@ -427,6 +476,8 @@ pub struct Scratch {
     pub curve: Curve,
     keep_curve: bool,
     nodes: Option<AmplitudeScratch>,
+    /// The amplitude iteration's buffers on the signal's lines (`"auto"` under a `[signal]`).
+    lines: Option<AmplitudeScratch>,
     /// Buffers of the simulation in time, when the study has a `[signal]`.
     time: Option<TimeScratch>,
 }
@@ -448,8 +499,9 @@ impl Scratch {
             curve: Curve::default(),
             keep_curve: true,
             nodes: ctx.excitation.as_ref().map(AmplitudeScratch::new),
+            lines: ctx.signal_lines.as_ref().map(AmplitudeScratch::new),
             time: ctx.setup.time_domain.as_ref().and_then(|td| {
-                let s = &td.signal;
+                let s = ctx.signal.as_ref().unwrap_or(&td.signal);
                 // Checked at load: a signal has samples and a rate the weighting accepts.
                 crate::iso2631::time::PreparedWeighting::new(
                     s.acceleration_m_s2.len(),
@@ -545,14 +597,14 @@ pub fn evaluate_occupant(
             Amplitude::Auto => ctx.amplitude_start,
         },
     };
-    let resolved = match (ctx.setup.strain_amplitude, &ctx.excitation, &mut scratch.nodes) {
-        (Amplitude::Auto, Some(ex), Some(nodes)) => {
-            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, &body, ex, nodes)
+    let resolved = match auto_amplitude_input(ctx, scratch) {
+        Some((input, nodes, same_as_excitation)) => {
+            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, &body, input, nodes)
                 .map(|s| {
                     (
                         s.operating_point,
                         s.iterations as u32,
-                        Some(s.seat_weighted_rms_m_per_s2),
+                        same_as_excitation.then_some(s.seat_weighted_rms_m_per_s2),
                     )
                 })
                 .map_err(|e| match e {
@@ -707,6 +759,23 @@ pub fn evaluate_occupant(
     row
 }
 
+/// What `strain_amplitude = "auto"` is solved on, with its buffers: the design's signal lines under
+/// a `[signal]`, else its excitation (`true`: the excitation, whose a_wS the last pass gives);
+/// `None` for a fixed amplitude.
+fn auto_amplitude_input<'c, 's>(
+    ctx: &'c DesignContext,
+    scratch: &'s mut Scratch,
+) -> Option<(&'c dyn amplitude::StrainInput, &'s mut AmplitudeScratch, bool)> {
+    if ctx.setup.strain_amplitude != Amplitude::Auto {
+        return None;
+    }
+    match (&ctx.signal_lines, &mut scratch.lines, &ctx.excitation, &mut scratch.nodes) {
+        (Some(lines), Some(buffers), _, _) => Some((lines, buffers, false)),
+        (None, _, Some(ex), Some(buffers)) => Some((ex, buffers, true)),
+        _ => None,
+    }
+}
+
 /// Simulate one sample in time under the study's signal and set its time-domain objectives.
 fn simulate_in_time(
     ctx: &DesignContext,
@@ -718,7 +787,7 @@ fn simulate_in_time(
     obj: &mut Objectives,
 ) -> Result<(), String> {
     use crate::seat::{ContactSummary, Simulator, TransientCushion, run_signal};
-    let signal = &td.signal;
+    let signal = ctx.signal.as_ref().unwrap_or(&td.signal);
     let rate = signal.sample_rate_hz;
     let factor = ctx
         .foam
@@ -853,10 +922,11 @@ impl super::Checker<'_> {
         let strain_amplitude = match seat.strain_amplitude {
             None => return Err(self.error(&sk.key("strain_amplitude"), "is required (a number or \"auto\")")),
             Some(AutoOr::Value(v)) => Amplitude::Given(self.positive(&sk.key("strain_amplitude"), v)?),
-            Some(AutoOr::Auto) if excitation.is_none() => {
+            Some(AutoOr::Auto) if excitation.is_none() && raw.signal.is_none() => {
                 return Err(self.error(
                     &sk.key("strain_amplitude"),
-                    "\"auto\" is the r.m.s. strain under the excitation, so the study needs an [excitation]",
+                    "\"auto\" is the r.m.s. strain under the excitation (or the [signal]), so the study needs an \
+                     [excitation] or a [signal]",
                 ));
             }
             Some(AutoOr::Auto) => Amplitude::Auto,

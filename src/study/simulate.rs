@@ -19,11 +19,18 @@
 //!    VDV-SEAT = VDV_S/VDV_P;
 //! 4. the cushion's strain and contact give the lift-off and bottoming times.
 //!
+//! A case's `strain_amplitude = "auto"` is the r.m.s. dynamic strain of the response to the signal
+//! itself, solved on the signal's periodogram lines ([`super::amplitude::SignalLines`]), whatever
+//! `[excitation]` the study has; each case reports the simulated r.m.s. strain beside the amplitude
+//! used, and a fixed amplitude more than [`AMPLITUDE_MISMATCH_FACTOR`] off it is flagged.
+//!
 //! When the signal has a spectrum (`source = "spectrum"`, or the `base` of a shock train), the
 //! case's frequency-domain SEAT of Eq. 13 under that spectrum is reported beside the time-domain
 //! one: for the linear model and a multisine they agree to the weighting's and Newmark's accuracy.
 
-use super::evaluate::{ResolvedCase, resolve_case};
+use super::Amplitude;
+use super::amplitude::SignalLines;
+use super::evaluate::{ResolvedCase, resolve_case_on};
 use super::spec::{AutoOr, RawExcitation, RawSimulation, RawStudy};
 use super::{Case, Checker, Excitation, ExcitationMetrics, KeyPath, Study, StudyError};
 use crate::foam::{ModeBand, SmoothCurve};
@@ -42,11 +49,19 @@ pub const DEFAULT_MAX_STEP_S: f64 = 0.5e-3;
 /// Time constant of the running r.m.s. (ISO 2631-1 §6.3.1), s.
 pub const RUNNING_RMS_TAU_S: f64 = 1.0;
 
+/// A fixed strain amplitude further than this factor from the simulated r.m.s. dynamic strain
+/// (either way) is flagged (`amplitude_mismatch`): the foam constants were taken at an amplitude
+/// the cushion does not reach.
+pub const AMPLITUDE_MISMATCH_FACTOR: f64 = 2.0;
+
 /// The settings of a simulate study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateSpec {
     pub cases: Vec<SimulateCase>,
     pub signal: Signal,
+    /// The signal's periodogram lines: a case's `strain_amplitude = "auto"` is solved on them
+    /// ([`super::amplitude`]), the r.m.s. strain of the response to this very signal.
+    pub lines: SignalLines,
     /// The spectrum the signal was synthesised from, if any (for the frequency-domain SEAT).
     pub spectrum: Option<Excitation>,
     pub weighting: Weighting,
@@ -120,6 +135,9 @@ pub struct SimulateCaseResult {
     pub contact: ContactSummary,
     /// The frequency-domain metrics of Eq. 13 under the signal's spectrum, if it has one.
     pub frequency_domain: Option<ExcitationMetrics>,
+    /// R.m.s. of the simulated dynamic strain ε(t) − ε0 over the reported record (NaN on the
+    /// rigid seat): the amplitude the cushion actually reaches.
+    pub simulated_rms_strain: f64,
 }
 
 impl SimulateCaseResult {
@@ -131,6 +149,24 @@ impl SimulateCaseResult {
     /// VDV-based SEAT, VDV_S / VDV_P.
     pub fn vdv_seat_value(&self) -> f64 {
         self.seat.vdv_m_s1_75 / self.floor.vdv_m_s1_75
+    }
+
+    /// The case's fixed strain amplitude, if it has one (not `"auto"`; `None` on the rigid seat).
+    pub fn fixed_strain_amplitude(&self) -> Option<f64> {
+        match self.resolved.case.cushion.map(|c| c.strain_amplitude) {
+            Some(Amplitude::Given(a)) => Some(a),
+            _ => None,
+        }
+    }
+
+    /// Whether the case's fixed strain amplitude is more than [`AMPLITUDE_MISMATCH_FACTOR`] off the
+    /// simulated r.m.s. strain (`None` on the rigid seat; `false` for `"auto"`).
+    pub fn amplitude_mismatch(&self) -> Option<bool> {
+        self.resolved.case.cushion?;
+        Some(self.fixed_strain_amplitude().is_some_and(|a| {
+            let ratio = a / self.simulated_rms_strain;
+            !(ratio.is_finite() && (1.0 / AMPLITUDE_MISMATCH_FACTOR..=AMPLITUDE_MISMATCH_FACTOR).contains(&ratio))
+        }))
     }
 }
 
@@ -166,6 +202,7 @@ impl Checker<'_> {
         }
         Ok(SimulateSpec {
             cases: out,
+            lines: SignalLines::new(&signal, settings.weighting),
             signal,
             spectrum,
             weighting: settings.weighting,
@@ -478,7 +515,7 @@ pub fn run(study: &Study, spec: &SimulateSpec) -> Result<SimulateResult, StudyEr
 }
 
 fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<SimulateCaseResult, StudyError> {
-    let resolved = resolve_case(study, &case.case)?;
+    let resolved = resolve_case_on(study, &case.case, Some(&spec.lines))?;
     let signal = &spec.signal;
     let rate = signal.sample_rate_hz;
     let substeps = (TimeSettings {
@@ -523,6 +560,10 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         contact.push(s.in_contact);
     }
     let contact_summary = ContactSummary::of(states.iter().copied(), 1.0 / rate, end_strain);
+    let simulated_rms_strain = resolved
+        .operating_point
+        .as_ref()
+        .map_or(f64::NAN, |op| rms_dynamic_strain(&strain, op.pre_strain));
     let weigh = |x: &[f64]| {
         if signal.periodic {
             time::weight_periodic(x, rate, spec.weighting)
@@ -571,5 +612,12 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         seat_running_rms_ms2: running,
         contact: contact_summary,
         frequency_domain,
+        simulated_rms_strain,
     })
+}
+
+/// R.m.s. of ε − ε0 over a strain history ε (the cushion's total strain), NaN for none.
+pub fn rms_dynamic_strain(strain: &[f64], pre_strain: f64) -> f64 {
+    let sum: f64 = strain.iter().map(|e| (e - pre_strain).powi(2)).sum();
+    (sum / strain.len() as f64).sqrt()
 }
