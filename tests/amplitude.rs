@@ -45,7 +45,10 @@ fn shipped_simulate_studies_take_their_constants_at_the_amplitude_they_reach() {
     for name in ["simulate_em6", "pothole"] {
         let out = dir.path().join(name);
         let text = run_ok(&root().join(format!("studies/{name}.toml")), &out, QUIET);
-        assert!(!text.contains("strain_amplitude ="), "{name}: no amplitude warning expected: {text}");
+        assert!(
+            !text.contains("strain_amplitude ="),
+            "{name}: no amplitude warning expected: {text}"
+        );
         let s = frame(&out.join("summary.parquet"));
         let rigid = row_of(&s, "rigid seat");
         assert_eq!(f64_at(&s, "simulated_rms_strain", rigid), None);
@@ -91,7 +94,12 @@ fn a_fixed_amplitude_far_from_the_simulated_strain_is_flagged() {
     assert!(terminal.contains("strain_amplitude = \"auto\""), "{terminal}");
     assert_eq!(bool_at(&s, "amplitude_mismatch", row_of(&s, "rigid seat")), None);
     // Every former column is still there beside the new ones.
-    for c in ["strain_amplitude", "operating_point_clamped", "signal_notes", "frequency_domain_seat_value"] {
+    for c in [
+        "strain_amplitude",
+        "operating_point_clamped",
+        "signal_notes",
+        "frequency_domain_seat_value",
+    ] {
         assert!(s.column(c).is_ok(), "summary.parquet lacks {c}");
     }
     let o = bin().args(["check", study.to_str().unwrap()]).output().unwrap();
@@ -184,7 +192,11 @@ max_step_s = 0.005
     let d = frame(&out.join("designs.parquet"));
     let levels = column(&d, "excitation_rms_ms2");
     assert_eq!(levels, vec![0.5, 1.0, 2.0]);
-    for q in ["seat_vdv_m_s1_75_mean", "seat_mtvv_ms2_mean", "seat_weighted_rms_ms2_mean"] {
+    for q in [
+        "seat_vdv_m_s1_75_mean",
+        "seat_mtvv_ms2_mean",
+        "seat_weighted_rms_ms2_mean",
+    ] {
         let v = column(&d, q);
         assert!((v[2] / v[0] - 4.0).abs() < 1e-9, "{q}: {v:?}");
         assert!((v[1] / v[0] - 2.0).abs() < 1e-9, "{q}: {v:?}");

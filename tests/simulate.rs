@@ -165,7 +165,14 @@ fn potholes_flag_the_additional_methods_and_lift_the_occupant_off() {
 #[test]
 fn a_shock_past_the_static_curve_is_flagged_as_bottoming() {
     let dir = tempfile::tempdir().unwrap();
-    let text = study_text("pothole.toml", &[("peak_ms2 = 50.0", "peak_ms2 = 250.0")]);
+    // The "auto" amplitude of 25 g shocks (0.116) is beyond the table's 0.10: clamped and flagged.
+    let text = study_text(
+        "pothole.toml",
+        &[
+            ("peak_ms2 = 50.0", "peak_ms2 = 250.0"),
+            ("outside_table = \"error\"", "outside_table = \"clamp\""),
+        ],
+    );
     let study = write_study(dir.path(), "hard.toml", &text);
     let out = dir.path().join("out");
     run_ok(&study, &out);
@@ -435,7 +442,7 @@ fn pareto_minimises_a_time_domain_objective() {
     let front = frame(&out.join("front.parquet"));
     let v = front.column("seat_vdv_m_s1_75_p95").unwrap().f64().unwrap();
     assert!(!v.is_empty() && (0..v.len()).all(|i| v.get(i).is_some_and(|x| x.is_finite() && x > 0.0)));
-    let start = text.find("[signal]").unwrap();
+    let start = text.find("\n[signal]").unwrap();
     let end = text[start..].find("\n# ").map_or(text.len(), |e| start + e);
     let no_signal = text[..start].to_owned() + &text[end..];
     let no_signal = no_signal

@@ -155,10 +155,7 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
         ),
         Column::new("pre_strain".into(), op(&|o| o.pre_strain)),
         Column::new("strain_amplitude".into(), op(&|o| o.strain_amplitude)),
-        Column::new(
-            "simulated_rms_strain".into(),
-            cushion_f(&|c| c.simulated_rms_strain),
-        ),
+        Column::new("simulated_rms_strain".into(), cushion_f(&|c| c.simulated_rms_strain)),
         Column::new(
             "amplitude_mismatch".into(),
             cases.iter().map(|c| c.amplitude_mismatch()).collect::<Vec<_>>(),
@@ -316,7 +313,10 @@ pub fn check_text(study: &Study, spec: &SimulateSpec) -> Result<String, crate::s
             Some(op) => {
                 let amplitude = match c.case.cushion.map(|d| d.strain_amplitude) {
                     Some(crate::study::Amplitude::Auto) => {
-                        format!("{:.4} (auto: r.m.s. strain of the linear response to the signal)", op.strain_amplitude)
+                        format!(
+                            "{:.4} (auto: r.m.s. strain of the linear response to the signal)",
+                            op.strain_amplitude
+                        )
                     }
                     _ => format!("{} (fixed)", op.strain_amplitude),
                 };

@@ -42,8 +42,8 @@
 
 use crate::body::ParallelBody;
 use crate::foam::{Foam, FoamError, OutsideTable};
-use crate::seat::{CurveKernel, Cushion, CushionInputs, CushionOperatingPoint, resolve_operating_point};
 use crate::iso2631::Weighting;
+use crate::seat::{CurveKernel, Cushion, CushionInputs, CushionOperatingPoint, resolve_operating_point};
 use crate::signal::Signal;
 use crate::study::Excitation;
 
@@ -133,7 +133,10 @@ impl SignalLines {
             .map(|k| {
                 // The Nyquist line of an even N has no mirror image.
                 let both = if 2 * k == n { 1.0 } else { 2.0 };
-                (k as f64 * signal.sample_rate_hz / n as f64, both * bins[k].norm_sqr() * scale)
+                (
+                    k as f64 * signal.sample_rate_hz / n as f64,
+                    both * bins[k].norm_sqr() * scale,
+                )
             })
             .collect();
         let total: f64 = power.iter().map(|(_, p)| p).sum();
@@ -398,7 +401,11 @@ mod tests {
         .unwrap();
         let lines = SignalLines::new(&signal, Weighting::Wk);
         let ms = signal.rms_m_s2().powi(2);
-        assert!((lines.mean_square_m2_s4 / ms - 1.0).abs() < 1e-10, "{} vs {ms}", lines.mean_square_m2_s4);
+        assert!(
+            (lines.mean_square_m2_s4 / ms - 1.0).abs() < 1e-10,
+            "{} vs {ms}",
+            lines.mean_square_m2_s4
+        );
         let scaled = lines.scaled(3.0);
         assert!((scaled.mean_square_m2_s4 / lines.mean_square_m2_s4 - 9.0).abs() < 1e-12);
         assert!(lines.nodes_hz().iter().all(|&f| f > 0.0 && f <= 200.0));

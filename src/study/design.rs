@@ -19,7 +19,7 @@
 //! T, a_wS and SEAT under the `[excitation]`; time domain: the metrics of the `[signal]`):
 //! thickness, density and contact area through the cushion and its operating point,
 //! `excitation_rms_ms2` by rescaling both the `[excitation]` and the `[signal]`. The one that
-//! cannot is refused at load ([`Checker::design_reaches_every_objective`]): the plate mass under a
+//! cannot is refused at load (`Checker::design_reaches_every_objective`): the plate mass under a
 //! `[signal]`, since in time the plate moves with the floor (the signal is the plate's motion), so
 //! no time-domain objective depends on it.
 
@@ -432,11 +432,7 @@ pub(crate) fn plate_mass_variation(raw: Option<&RawDesign>, designs: &[Design]) 
         return None;
     }
     let at = KeyPath::root().key("design");
-    let point = raw.and_then(|r| {
-        r.point
-            .iter()
-            .position(|p| p.plate_mass_kg.is_some_and(|m| m != first))
-    });
+    let point = raw.and_then(|r| r.point.iter().position(|p| p.plate_mass_kg.is_some_and(|m| m != first)));
     Some(match point {
         Some(i) if raw.is_some_and(|r| r.plate_mass_kg.is_none()) => at.key("point").index(i).key("plate_mass_kg"),
         _ => at.key("plate_mass_kg"),
@@ -539,7 +535,13 @@ max_step_s = 0.005
                 let ctx = DesignContext::new(s, &spec.setup, d, false).unwrap();
                 let mut scratch = Scratch::new(&ctx);
                 let row = evaluate_occupant(&ctx, 0, spec.setup.population.median(), &mut scratch);
-                assert_eq!(row.status, crate::study::sample::Status::Ok, "{}: {:?}", d.name, row.reason);
+                assert_eq!(
+                    row.status,
+                    crate::study::sample::Status::Ok,
+                    "{}: {:?}",
+                    d.name,
+                    row.reason
+                );
                 (d.name.clone(), row.objectives)
             })
             .collect()
@@ -624,11 +626,7 @@ max_step_s = 0.005
         // The same as a range of a factorial design.
         let factorial = format!(
             "{}{SIGNAL}",
-            STUDY
-                .split("[design]")
-                .next()
-                .unwrap()
-                .to_owned()
+            STUDY.split("[design]").next().unwrap().to_owned()
                 + "[design]\nplate_mass_kg = { min = 6.0, max = 12.0, levels = 2 }\n"
         );
         let e = study(&factorial).unwrap_err().to_string();
@@ -682,6 +680,9 @@ max_step_s = 0.005
         let a = evaluate_occupant(&ctx, 0, tspec.setup.population.median(), &mut scratch)
             .operating_point
             .strain_amplitude;
-        assert!(relative_change(a, from_excitation) > 0.1, "shocks {a} vs EM6 {from_excitation}");
+        assert!(
+            relative_change(a, from_excitation) > 0.1,
+            "shocks {a} vs EM6 {from_excitation}"
+        );
     }
 }

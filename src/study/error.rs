@@ -44,7 +44,9 @@ pub enum RunError {
         source: crate::iso2631::IsoError,
     },
     /// A design's excitation level cannot be given to the `[signal]` (a signal of zero r.m.s.).
-    #[error("design \"{design}\": the [signal] cannot be rescaled to excitation_rms_ms2 = {target}: its r.m.s. is {rms_m_s2} m/s²")]
+    #[error(
+        "design \"{design}\": the [signal] cannot be rescaled to excitation_rms_ms2 = {target}: its r.m.s. is {rms_m_s2} m/s²"
+    )]
     SignalRescale { design: String, target: f64, rms_m_s2: f64 },
     /// The NSGA-II optimiser refused its settings or an evaluation.
     #[error("NSGA-II: {0}")]

@@ -462,9 +462,9 @@ pub fn design_signal(signal: &crate::signal::Signal, design: &Design) -> Result<
     let mut scaled = signal.clone();
     scaled.acceleration_m_s2.iter_mut().for_each(|a| *a *= factor);
     scaled.label = format!("{} at {target} m/s2 r.m.s.", signal.label);
-    scaled
-        .notes
-        .push(format!("scaled by {factor:.6} to the design's excitation_rms_ms2 = {target} m/s² r.m.s."));
+    scaled.notes.push(format!(
+        "scaled by {factor:.6} to the design's excitation_rms_ms2 = {target} m/s² r.m.s."
+    ));
     Ok(scaled)
 }
 
@@ -769,7 +769,12 @@ fn auto_amplitude_input<'c, 's>(
     if ctx.setup.strain_amplitude != Amplitude::Auto {
         return None;
     }
-    match (&ctx.signal_lines, &mut scratch.lines, &ctx.excitation, &mut scratch.nodes) {
+    match (
+        &ctx.signal_lines,
+        &mut scratch.lines,
+        &ctx.excitation,
+        &mut scratch.nodes,
+    ) {
         (Some(lines), Some(buffers), _, _) => Some((lines, buffers, false)),
         (None, _, Some(ex), Some(buffers)) => Some((ex, buffers, true)),
         _ => None,
