@@ -29,14 +29,23 @@ fn run_ok(study: &Path, out: &Path) {
 
 /// The linear cushion's SEAT from the time histories of studies/simulate_em6.toml agrees with the
 /// frequency-domain SEAT (Eq. 13, Gauss–Legendre over 0.5–80 Hz) of studies/paper.toml's case at
-/// the same amplitude to 1 % (the tolerance); the rigid seat's is 1.
+/// the same amplitude (the one simulate_em6 reaches, "auto") to 1 % (the tolerance); the
+/// rigid seat's is 1.
 #[test]
 fn em6_time_domain_seat_agrees_with_the_frequency_domain_seat_of_paper_toml() {
     let dir = tempfile::tempdir().unwrap();
     let (sim, paper) = (dir.path().join("sim"), dir.path().join("paper"));
     run_ok(&root().join("studies/simulate_em6.toml"), &sim);
-    run_ok(&root().join("studies/paper.toml"), &paper);
     let s = frame(&sim.join("summary.parquet"));
+    let amplitude = f64_at(&s, "strain_amplitude", row_of(&s, "foam cushion, linear"));
+    let text = study_text(
+        "paper.toml",
+        &[(
+            "name = \"foam cushion, amplitude 0.10\"\nstrain_amplitude = 0.10",
+            &format!("name = \"foam cushion, amplitude 0.10\"\nstrain_amplitude = {amplitude:?}"),
+        )],
+    );
+    run_ok(&write_study(dir.path(), "paper.toml", &text), &paper);
     let p = frame(&paper.join("summary.parquet"));
     let frequency = f64_at(&p, "seat_value", row_of(&p, "foam cushion, amplitude 0.10"));
     let linear = f64_at(&s, "seat_value", row_of(&s, "foam cushion, linear"));
@@ -156,7 +165,14 @@ fn potholes_flag_the_additional_methods_and_lift_the_occupant_off() {
 #[test]
 fn a_shock_past_the_static_curve_is_flagged_as_bottoming() {
     let dir = tempfile::tempdir().unwrap();
-    let text = study_text("pothole.toml", &[("peak_ms2 = 50.0", "peak_ms2 = 250.0")]);
+    // The "auto" amplitude of 25 g shocks (0.116) is beyond the table's 0.10: clamped and flagged.
+    let text = study_text(
+        "pothole.toml",
+        &[
+            ("peak_ms2 = 50.0", "peak_ms2 = 250.0"),
+            ("outside_table = \"error\"", "outside_table = \"clamp\""),
+        ],
+    );
     let study = write_study(dir.path(), "hard.toml", &text);
     let out = dir.path().join("out");
     run_ok(&study, &out);
@@ -426,7 +442,7 @@ fn pareto_minimises_a_time_domain_objective() {
     let front = frame(&out.join("front.parquet"));
     let v = front.column("seat_vdv_m_s1_75_p95").unwrap().f64().unwrap();
     assert!(!v.is_empty() && (0..v.len()).all(|i| v.get(i).is_some_and(|x| x.is_finite() && x > 0.0)));
-    let start = text.find("[signal]").unwrap();
+    let start = text.find("\n[signal]").unwrap();
     let end = text[start..].find("\n# ").map_or(text.len(), |e| start + e);
     let no_signal = text[..start].to_owned() + &text[end..];
     let no_signal = no_signal
