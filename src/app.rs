@@ -47,7 +47,7 @@ pub fn check_study(path: &Path) -> Result<String, AppError> {
     Ok(output::check::check_text(&study)?)
 }
 
-/// `seatopt run STUDY [--out DIR] [--quiet] [--resume] [--shard I/N] [--no-plots]`: run, print
+/// `seatopt run STUDY [--out DIR] [--quiet] [--resume] [--shard I/N] [--no-plots] [--force]`: run, print
 /// the summary and (unless quiet) the files written; returns the exit status.
 pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer) -> Result<u8, AppError> {
     let report = exec::run_study(path, options, observer)?;

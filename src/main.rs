@@ -43,6 +43,10 @@ enum Command {
         /// Do not write figures and report.html / report.md.
         #[arg(long)]
         no_plots: bool,
+        /// Run even when the output folder holds another study's results: every file an earlier
+        /// seatopt run wrote there is removed first.
+        #[arg(long)]
+        force: bool,
     },
     /// Write the figures (SVG + PNG) and report.html / report.md of a results folder.
     Plot {
@@ -166,6 +170,7 @@ fn run(cli: Cli) -> Result<u8> {
             resume,
             shard,
             no_plots,
+            force,
         } => {
             let options = RunOptions {
                 out,
@@ -173,6 +178,7 @@ fn run(cli: Cli) -> Result<u8> {
                 resume,
                 shard,
                 no_plots,
+                force,
                 keep_signal_handlers: false,
             };
             let mut progress = TerminalProgress::new(quiet);

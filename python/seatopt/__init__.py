@@ -205,13 +205,15 @@ def run(
     progress: bool = True,
     resume: bool = False,
     plots: bool = False,
+    force: bool = False,
 ) -> Results:
     """Run a study file as ``seatopt run`` does and return its :class:`Results`.
 
     out: the results folder (default ``results/<study name>/``, relative to the working folder).
     threads: worker threads (default: one per core). progress: the notices (and a bar when stderr is
     a terminal). resume: continue from the folder's checkpoint. plots: also write figures and
-    report.html (off by default: notebooks draw their own).
+    report.html (off by default: notebooks draw their own). force: run even when ``out`` holds
+    another study's results, removing the earlier run's files first (``seatopt run --force``).
 
     Ctrl-C (KeyboardInterrupt, also the notebook's interrupt button) stops the run at its next unit
     of work with a checkpoint, exactly as in a terminal, and is raised again; ``run(...,
@@ -224,6 +226,7 @@ def run(
         progress,
         resume,
         not plots,
+        force,
     )
     if progress and summary:
         print(summary)

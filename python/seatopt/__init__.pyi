@@ -72,8 +72,10 @@ def run(
     progress: bool = True,
     resume: bool = False,
     plots: bool = False,
+    force: bool = False,
 ) -> Results:
-    """Run a study file as `seatopt run` does (Ctrl-C checkpoints; resume=True continues)."""
+    """Run a study file as `seatopt run` does (Ctrl-C checkpoints; resume=True continues;
+    force=True replaces another study's results in `out`)."""
 
 def simulate(
     acceleration_m_s2: ArrayLike,

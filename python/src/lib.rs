@@ -368,7 +368,7 @@ fn fit_body<'py>(
 /// to stop at its next unit (it checkpoints, as Ctrl-C does in a terminal), then is raised again.
 /// Returns (outcome, results folder, exit status, summary text).
 #[pyfunction]
-#[pyo3(signature = (study_path, out=None, threads=None, progress=true, resume=false, no_plots=false))]
+#[pyo3(signature = (study_path, out=None, threads=None, progress=true, resume=false, no_plots=false, force=false))]
 fn run(
     py: Python<'_>,
     study_path: PathBuf,
@@ -377,6 +377,7 @@ fn run(
     progress: bool,
     resume: bool,
     no_plots: bool,
+    force: bool,
 ) -> PyResult<(String, PathBuf, u8, String)> {
     let study = py.detach(|| Study::load(&study_path)).map_err(study_error)?;
     let dir = out.clone().unwrap_or_else(|| exec::default_output_dir(&study));
@@ -385,6 +386,7 @@ fn run(
         quiet: !progress,
         resume,
         no_plots,
+        force,
         keep_signal_handlers: true,
         ..RunOptions::default()
     };

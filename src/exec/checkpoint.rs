@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! { "schema_version": 3, "kind": "monte-carlo", "study_sha256": "…", "shard": null | {index, count},
+//!   "inputs": [{ "key": "signal.path", "file": "data/rec.csv", "sha256": "…" }, …],
 //!   "next_unit": 17, "state": { …the kind's own state… } }
 //! ```
 //!
@@ -10,7 +11,9 @@
 //! synced, so after a kill at any instant the checkpoint on disk describes bytes that exist.
 //! Floating-point state goes through [`crate::algo::exact`] where it can be non-finite, so every
 //! value reads back bit for bit. A checkpoint is refused, with the reason, when its schema, study
-//! (SHA-256 of the study file's text) or shard differs from the run being resumed.
+//! (SHA-256 of the study file's text and of every file it reads) or shard differs from the run
+//! being resumed; when the study's text is the same, the message names the input file that
+//! changed (`inputs` keeps each one's SHA-256).
 
 use super::{ExecError, Shard};
 use crate::output::atomic::{Durability, write_atomic};
@@ -30,13 +33,43 @@ pub struct Envelope<S> {
     pub schema_version: u32,
     /// The study kind (`monte-carlo`, `sensitivity`, `pareto`).
     pub kind: String,
-    /// SHA-256 of the study file's text.
+    /// SHA-256 of the study file's text and of every file it reads.
     pub study_sha256: String,
+    /// Each file the study reads (included files and data files), with its SHA-256.
+    #[serde(default)]
+    pub inputs: Vec<InputHash>,
     pub shard: Option<Shard>,
     /// The first unit of work (block, chunk, generation) not yet in `state`.
     pub next_unit: u64,
     /// The kind's own state after `next_unit` units.
     pub state: S,
+}
+
+/// One file a study reads, as a checkpoint remembers it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputHash {
+    /// The study key that names it (`foam.from`, `signal.path`, `population.subjects`, ...).
+    pub key: String,
+    /// The file, as the study's folder resolves it.
+    pub file: String,
+    pub sha256: String,
+}
+
+impl InputHash {
+    /// The included and data files of `study`.
+    pub fn of(study: &Study) -> Vec<InputHash> {
+        let includes = study.source.includes.iter().map(|i| InputHash {
+            key: format!("{}.from", i.section),
+            file: i.path.display().to_string(),
+            sha256: i.sha256.clone(),
+        });
+        let inputs = study.source.inputs.iter().map(|i| InputHash {
+            key: i.key.clone(),
+            file: i.path.display().to_string(),
+            sha256: i.sha256.clone(),
+        });
+        includes.chain(inputs).collect()
+    }
 }
 
 /// Why a checkpoint cannot be resumed from.
@@ -54,6 +87,16 @@ pub enum CheckpointProblem {
         "it was written for a different version of {study} (study SHA-256 {found} there, {now} now); run without --resume to start again"
     )]
     DifferentStudy { study: String, found: String, now: String },
+    #[error(
+        "{file} (`{key}`) changed since the interrupted run (SHA-256 {found} then, {now} now); restore it, or run \
+         without --resume to start again"
+    )]
+    ChangedInput {
+        file: String,
+        key: String,
+        found: String,
+        now: String,
+    },
     #[error("it belongs to shard {found}, not {expected}")]
     OtherShard { found: String, expected: String },
     #[error("it names unit {next_unit}, outside this run's units {first}..{end}")]
@@ -99,6 +142,20 @@ pub fn read<S: DeserializeOwned>(
         }));
     }
     if envelope.study_sha256 != study.source.sha256 {
+        let short = |s: &str| s.chars().take(12).collect::<String>();
+        for now in InputHash::of(study) {
+            match envelope.inputs.iter().find(|i| i.key == now.key) {
+                Some(then) if then.sha256 != now.sha256 => {
+                    return Err(refuse(CheckpointProblem::ChangedInput {
+                        file: now.file,
+                        key: now.key,
+                        found: short(&then.sha256),
+                        now: short(&now.sha256),
+                    }));
+                }
+                _ => {}
+            }
+        }
         return Err(refuse(CheckpointProblem::DifferentStudy {
             study: study.source.path.display().to_string(),
             found: envelope.study_sha256.chars().take(12).collect(),
@@ -150,6 +207,7 @@ mod tests {
             schema_version: SCHEMA_VERSION,
             kind: study.kind.as_str().to_owned(),
             study_sha256: study.source.sha256.clone(),
+            inputs: InputHash::of(study),
             shard,
             next_unit: 3,
             state,

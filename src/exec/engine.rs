@@ -158,6 +158,7 @@ fn stop_after_units() -> Option<u64> {
 struct Header<'a> {
     kind: &'static str,
     study_sha256: &'a str,
+    inputs: Vec<checkpoint::InputHash>,
     shard: Option<Shard>,
 }
 
@@ -168,6 +169,7 @@ impl Header<'_> {
             schema_version: checkpoint::SCHEMA_VERSION,
             kind: self.kind.to_owned(),
             study_sha256: self.study_sha256.to_owned(),
+            inputs: self.inputs.clone(),
             shard: self.shard,
             next_unit,
             state,
@@ -189,6 +191,7 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
     let header = Header {
         kind: run.study.kind.as_str(),
         study_sha256: &run.study.source.sha256,
+        inputs: checkpoint::InputHash::of(run.study),
         shard: run.shard,
     };
     let resumed = if run.resume {

@@ -14,6 +14,7 @@ use super::sensitivity::{ShardRecord, finish_indices};
 use super::{ExecError, Outcome, Report};
 use crate::output::{self, OutputError};
 use crate::study::sensitivity::RowOutputs;
+use crate::study::inputs::InputFile;
 use crate::study::{Study, StudyKind};
 use std::path::{Path, PathBuf};
 
@@ -76,7 +77,7 @@ fn complete_parts(folder: &Path, ext: &str) -> Result<Vec<PathBuf>, ExecError> {
 fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
     let parts = complete_parts(&dir.join("samples"), ".parquet")?;
     // The study travels in every part's metadata; all parts must agree.
-    let mut study_text: Option<(String, String, String, Option<String>)> = None;
+    let mut study_text: Option<(String, String, String, Option<String>, Option<String>)> = None;
     for p in &parts {
         let metadata = output::parquet::key_value_metadata(p)?;
         let get = |k: &str| metadata.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
@@ -85,14 +86,23 @@ fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
         };
         let path = get("seatopt.study_path").unwrap_or_else(|| "study.toml".to_owned());
         match &study_text {
-            None => study_text = Some((sha, text, path, get("seatopt.study_includes"))),
-            Some((s, _, _, _)) if *s != sha => return Err(refuse(p, "written for another study (SHA-256 differs)")),
+            None => {
+                study_text = Some((
+                    sha,
+                    text,
+                    path,
+                    get("seatopt.study_includes"),
+                    get("seatopt.study_inputs"),
+                ))
+            }
+            Some((s, ..)) if *s != sha => return Err(refuse(p, "written for another study (SHA-256 differs)")),
             Some(_) => {}
         }
     }
-    let (_, text, path, includes) = study_text.expect("at least one part");
+    let (_, text, path, includes, inputs) = study_text.expect("at least one part");
     let includes = crate::study::include::from_metadata(includes.as_deref()).map_err(|e| refuse(&parts[0], e))?;
-    let study = Study::from_stored(Path::new(&path), &text, &includes)?;
+    let inputs = InputFile::from_metadata(inputs.as_deref()).map_err(|e| refuse(&parts[0], e))?;
+    let study = Study::from_results(dir, Path::new(&path), &text, &includes, &inputs)?;
     let StudyKind::MonteCarlo(spec) = &study.kind else {
         return Err(refuse(
             &parts[0],
@@ -125,7 +135,13 @@ fn merge_sensitivity(dir: &Path) -> Result<Finished, ExecError> {
         ));
     }
     let first = &metas[0].0;
-    let study = Study::from_stored(Path::new(&first.study_path), &first.study_toml, &first.includes)?;
+    let study = Study::from_results(
+        dir,
+        Path::new(&first.study_path),
+        &first.study_toml,
+        &first.includes,
+        &first.inputs,
+    )?;
     let StudyKind::Sensitivity(spec) = &study.kind else {
         return Err(refuse(
             &metas[0].1,

@@ -19,6 +19,7 @@
 
 pub mod checkpoint;
 pub mod engine;
+pub mod folder;
 pub mod interrupt;
 pub mod merge;
 pub mod montecarlo;
@@ -96,6 +97,9 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// Skip the figures and the report.
     pub no_plots: bool,
+    /// Run even when the output folder holds another study's results: every file of the earlier
+    /// run is removed first ([`folder::clean`]).
+    pub force: bool,
     /// Leave SIGINT to the embedding program (the Python module), which calls
     /// [`interrupt::request`] itself; `seatopt run` installs its own handler.
     pub keep_signal_handlers: bool,
@@ -178,12 +182,42 @@ pub enum ExecError {
     Encode { what: &'static str, reason: String },
     #[error("the I/O thread panicked")]
     IoThread,
+    /// Another process holds the output folder's lock.
+    #[error("another seatopt run ({}) is writing {}", pid.map_or_else(|| "pid unknown".to_owned(), |p| format!("pid {p}")), dir.display())]
+    Locked { dir: PathBuf, pid: Option<u32> },
+    /// The output folder holds the results of another study.
+    #[error(
+        "{} holds the results of study \"{found}\" ({found_kind}), not of study \"{study}\" ({kind}); \
+         choose another --out, or pass --force to remove the earlier results first",
+        dir.display()
+    )]
+    OtherStudy {
+        dir: PathBuf,
+        found: String,
+        found_kind: String,
+        study: String,
+        kind: String,
+    },
+    /// `--out` names something that is not a folder.
+    #[error("--out {}: is a file, not a folder; a run writes a results folder", path.display())]
+    NotAFolder { path: PathBuf },
+    /// A run that failed, with what it left in its folder.
+    #[error("{source}; {note}")]
+    Left {
+        #[source]
+        source: Box<ExecError>,
+        note: String,
+    },
 }
 
 impl ExecError {
     /// Whether this is a command-line usage error (exit status [`EXIT_USAGE`]).
     pub fn is_usage(&self) -> bool {
-        matches!(self, ExecError::Usage { .. })
+        match self {
+            ExecError::Usage { .. } => true,
+            ExecError::Left { source, .. } => source.is_usage(),
+            _ => false,
+        }
     }
 }
 
@@ -238,6 +272,19 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
             ),
         });
     }
+    if options.force && options.shard.is_some() {
+        return Err(ExecError::Usage {
+            option: "--force",
+            reason: "cannot be used with --shard (each shard would remove the others' parts); empty the folder first, \
+                     or choose another --out"
+                .to_owned(),
+        });
+    }
+    if dir.exists() && !dir.is_dir() {
+        return Err(ExecError::NotAFolder { path: dir });
+    }
+    let _lock = folder::FolderLock::take(&dir, &folder::lock_name(options.shard))?;
+    let kept = prepare_folder(&study, &dir, options, observer)?;
     if let Some(w) = output::evaluate::seated_mass_warning(&study) {
         observer.notice(&format!("warning: {w}"));
     }
@@ -247,40 +294,68 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
     if !options.keep_signal_handlers {
         interrupt::install();
     }
+    let result = run_kind(&study, &dir, options, observer, started);
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => return Err(left_behind(e, &study, &dir, options)),
+    };
+    if report.outcome != Outcome::AlreadyComplete && options.shard.is_none() {
+        let status = match report.outcome {
+            Outcome::Interrupted => "interrupted",
+            _ => "finished",
+        };
+        let files = folder::files_below(&dir)
+            .into_iter()
+            .filter(|f| !kept.contains(f))
+            .collect();
+        folder::write_manifest(&dir, &folder::manifest_of(&study, status, files))?;
+    }
+    Ok(report)
+}
+
+/// Run `study`'s kind into `dir`, then (finished, unsharded, with plots) write `run.json`, the
+/// figures and the report.
+fn run_kind(
+    study: &Study,
+    dir: &Path,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<Report, ExecError> {
     let mut report = match &study.kind {
-        StudyKind::Evaluate(spec) => short_run(&study, &dir, options, observer, "summary.parquet", |dir| {
-            let result = crate::study::evaluate::run(&study, spec)?;
+        StudyKind::Evaluate(spec) => short_run(study, dir, options, observer, "summary.parquet", |dir| {
+            let result = crate::study::evaluate::run(study, spec)?;
             Ok(Finished {
-                written: output::evaluate::write(&study, &result, dir)?,
+                written: output::evaluate::write(study, &result, dir)?,
                 summary: output::evaluate::summary_text(&result),
                 ..Finished::default()
             })
         })?,
-        StudyKind::Simulate(spec) => short_run(&study, &dir, options, observer, "summary.parquet", |dir| {
-            let result = crate::study::simulate::run(&study, spec)?;
+        StudyKind::Simulate(spec) => short_run(study, dir, options, observer, "summary.parquet", |dir| {
+            let result = crate::study::simulate::run(study, spec)?;
             Ok(Finished {
-                written: output::simulate::write(&study, spec, &result, dir)?,
+                written: output::simulate::write(study, spec, &result, dir)?,
                 summary: output::simulate::summary_text(spec, &result),
                 ..Finished::default()
             })
         })?,
-        StudyKind::Identify(spec) => short_run(&study, &dir, options, observer, "curves.parquet", |dir| {
-            identify(&study, spec, dir)
+        StudyKind::Identify(spec) => short_run(study, dir, options, observer, "curves.parquet", |dir| {
+            identify(study, spec, dir)
         })?,
         StudyKind::MonteCarlo(spec) => {
-            let job = montecarlo::MonteCarloJob::new(&study, spec, &dir, options.shard);
+            let job = montecarlo::MonteCarloJob::new(study, spec, dir, options.shard);
             let completion = job.completion_path();
-            engine::drive(&job, run(&study, &dir, options, completion, observer))?
+            engine::drive(&job, run(study, dir, options, completion, observer))?
         }
         StudyKind::Sensitivity(spec) => {
-            let job = sensitivity::SensitivityJob::new(&study, spec, &dir, options.shard);
+            let job = sensitivity::SensitivityJob::new(study, spec, dir, options.shard);
             let completion = job.completion_path();
-            engine::drive(&job, run(&study, &dir, options, completion, observer))?
+            engine::drive(&job, run(study, dir, options, completion, observer))?
         }
         StudyKind::Pareto(spec) => {
-            let job = pareto::ParetoJob::new(&study, spec, &dir);
+            let job = pareto::ParetoJob::new(study, spec, dir);
             let completion = dir.join("front.parquet");
-            engine::drive(&job, run(&study, &dir, options, completion, observer))?
+            engine::drive(&job, run(study, dir, options, completion, observer))?
         }
     };
     if report.outcome == Outcome::Finished && options.shard.is_none() && !options.no_plots {
@@ -290,10 +365,119 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
             reason: e.to_string(),
         })?;
         output::parquet::write_text_atomic(&dir.join("run.json"), &text)?;
-        let figures = output::figures::write_all(&dir)?;
+        let figures = output::figures::write_all(dir)?;
         report.finished.written.extend(figures);
     }
     Ok(report)
+}
+
+/// Make `dir` ready for a run of `study`: refuse another study's results (unless `--force`),
+/// remove those of an earlier run (another study's with `--force`; this study's unless
+/// `--resume`; never for a shard, whose folder its sibling shards share), write the manifest and
+/// store the inputs. Returns the files of the folder that are not the run's (kept out of its
+/// manifest).
+fn prepare_folder(
+    study: &Study,
+    dir: &Path,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<std::collections::BTreeSet<String>, ExecError> {
+    let owner = folder::owner(dir);
+    let mut cleaned = false;
+    if let Some(owner) = &owner {
+        let same = owner.study == study.name && owner.kind == study.kind.as_str();
+        if !same && !options.force {
+            return Err(ExecError::OtherStudy {
+                dir: dir.to_owned(),
+                found: owner.study.clone(),
+                found_kind: owner.kind.clone(),
+                study: study.name.clone(),
+                kind: study.kind.as_str().to_owned(),
+            });
+        }
+        if (!same || !options.resume) && options.shard.is_none() {
+            let removed = folder::clean(dir, owner)?;
+            cleaned = true;
+            if !same && removed > 0 {
+                observer.notice(&format!(
+                    "--force: removed {removed} files of study \"{}\" from {}",
+                    owner.study,
+                    dir.display()
+                ));
+            }
+        }
+    }
+    let listed: std::collections::BTreeSet<String> = owner
+        .as_ref()
+        .and_then(|o| o.manifest.as_ref())
+        .map(|m| m.files.iter().cloned().collect())
+        .unwrap_or_default();
+    let kept = folder::files_below(dir)
+        .into_iter()
+        .filter(|f| !listed.contains(f) && !folder::written_by_seatopt(f))
+        .collect();
+    // A resumed run keeps the manifest it finds until it ends; a finished one is not touched.
+    if cleaned || folder::manifest(dir).is_none() {
+        folder::write_manifest(dir, &folder::manifest_of(study, "running", Vec::new()))?;
+    }
+    folder::store_inputs(dir, study)?;
+    Ok(kept)
+}
+
+/// `e`, with what the failed run left in `dir`: an unfinished samples file is removed unless a
+/// checkpoint continues it (then `--resume` does).
+fn left_behind(e: ExecError, study: &Study, dir: &Path, options: &RunOptions) -> ExecError {
+    if !matches!(study.kind, StudyKind::MonteCarlo(_) | StudyKind::Sensitivity(_) | StudyKind::Pareto(_)) {
+        return e;
+    }
+    let checkpoint = dir.join(match options.shard {
+        None => CHECKPOINT.to_owned(),
+        Some(s) => format!("checkpoint-{}-of-{}.json", s.index, s.count),
+    });
+    let partials: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .chain(std::fs::read_dir(dir.join("samples")).into_iter().flatten())
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            // This run's own: a shard's carry its `I-of-N`, an unsharded run's none.
+            p.file_name().is_some_and(|n| {
+                let n = n.to_string_lossy();
+                n.ends_with(".partial")
+                    && match options.shard {
+                        Some(s) => n.contains(&format!("{}-of-{}", s.index, s.count)),
+                        None => !n.contains("-of-"),
+                    }
+            })
+        })
+        .collect();
+    if matches!(e, ExecError::Checkpoint { .. } | ExecError::Stream { .. } | ExecError::Usage { .. })
+        || partials.is_empty() && !checkpoint.exists()
+    {
+        return e;
+    }
+    let note = if checkpoint.exists() {
+        format!(
+            "the checkpoint {} is kept, with what it names: `seatopt run --resume` continues from it",
+            checkpoint.display()
+        )
+    } else {
+        let mut gone = Vec::new();
+        for p in &partials {
+            if std::fs::remove_file(p).is_ok() {
+                gone.push(p.display().to_string());
+            }
+        }
+        format!(
+            "no checkpoint had been written, so the unfinished {} was removed; run again to start over",
+            gone.join(", ")
+        )
+    };
+    ExecError::Left {
+        source: Box::new(e),
+        note,
+    }
 }
 
 fn run<'a>(
@@ -339,7 +523,10 @@ fn identify(study: &Study, spec: &crate::study::identify::IdentifySpec, dir: &Pa
     let meta = output::montecarlo::metadata(study);
     Ok(match spec {
         IdentifySpec::Body { data, options } => {
-            let d = crate::identify::BodyData::from_csv_file(data)?;
+            let d = match study.source.input("identify.data") {
+                Some(input) => crate::identify::BodyData::from_csv_str(&data.display().to_string(), &input.text)?,
+                None => crate::identify::BodyData::from_csv_file(data)?,
+            };
             let fit = crate::identify::fit_body(&d, options)?;
             Finished {
                 summary: fit.report(),
@@ -348,7 +535,10 @@ fn identify(study: &Study, spec: &crate::study::identify::IdentifySpec, dir: &Pa
             }
         }
         IdentifySpec::Foam { data, options } => {
-            let d = crate::identify::FoamData::from_csv_file(data)?;
+            let d = match study.source.input("identify.data") {
+                Some(input) => crate::identify::FoamData::from_csv_str(&data.display().to_string(), &input.text)?,
+                None => crate::identify::FoamData::from_csv_file(data)?,
+            };
             let fit = crate::identify::fit_foam(&d, options)?;
             Finished {
                 summary: fit.report(),

@@ -35,6 +35,10 @@ pub struct ShardRecord {
     /// The files the study included (absent in records written before includes existed).
     #[serde(default)]
     pub includes: Vec<crate::study::include::IncludedSource>,
+    /// The data files the study read, stored under the folder's `inputs/` (absent in records
+    /// written before inputs were stored).
+    #[serde(default)]
+    pub inputs: Vec<crate::study::inputs::InputFile>,
     pub shard: (u64, u64),
     pub first_chunk: u64,
     pub end_chunk: u64,
@@ -203,6 +207,7 @@ impl Job for SensitivityJob<'_> {
                     study_path: self.study.source.path.display().to_string(),
                     study_toml: self.study.source.text.clone(),
                     includes: self.study.source.includes.clone(),
+                    inputs: self.study.source.inputs.clone(),
                     shard: (s.index, s.count),
                     first_chunk: units.start,
                     end_chunk: units.end,

@@ -17,9 +17,12 @@ fn table_error(path: &Path, e: PolarsError) -> OutputError {
 
 /// Provenance written into every Parquet file's key-value metadata: the study's text and, as
 /// `seatopt.study_includes`, a JSON list of the files its `from` keys included (section, `from`,
-/// path, SHA-256 and text), so that the folder rebuilds its study ([`Study::from_stored`]).
+/// path, SHA-256 and text) and, as `seatopt.study_inputs`, one of the data files it read (key,
+/// `from`, path, SHA-256 and the copy under `inputs/`), so that the folder rebuilds its study
+/// ([`Study::from_results`]).
 pub fn provenance(study: &Study) -> Vec<(String, String)> {
     let includes = serde_json::to_string(&study.source.includes).expect("strings and paths serialise");
+    let inputs = serde_json::to_string(&study.source.inputs).expect("strings and paths serialise");
     vec![
         ("seatopt.version".into(), env!("CARGO_PKG_VERSION").into()),
         ("seatopt.study_name".into(), study.name.clone()),
@@ -28,6 +31,7 @@ pub fn provenance(study: &Study) -> Vec<(String, String)> {
         ("seatopt.study_path".into(), study.source.path.display().to_string()),
         ("seatopt.study_toml".into(), study.source.text.clone()),
         ("seatopt.study_includes".into(), includes),
+        ("seatopt.study_inputs".into(), inputs),
     ]
 }
 

@@ -23,7 +23,10 @@
 //!   `f64` bit for bit; `NaN`, `inf` and `-inf` spelled so; nulls empty; a field quoted when it
 //!   holds a comma, a quote or a line break, quotes doubled), `study.toml` (the study's text), each
 //!   included file under its `from` path (under `included/<section>/` when `from` leaves the
-//!   folder), and `provenance.txt`.
+//!   folder), each data file the study read (records, PSD and subject tables, lab data: the
+//!   copies under the results folder's `inputs/`) under its path as the study writes it (under
+//!   `outside/` when that leaves the folder), so that `seatopt run export-csv/study.toml` runs the
+//!   study again, and `provenance.txt`.
 //!
 //! Tables are read one at a time. Every file is written under a temporary name in its folder and
 //! renamed into place, so an interrupted export leaves no partial file under a final name (a CSV
@@ -38,6 +41,7 @@
 use super::atomic::temporary_path;
 use super::figures::RunRecord;
 use crate::study::include::IncludedSource;
+use crate::study::inputs::{InputFile, stored_name};
 use polars::prelude::*;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -184,6 +188,9 @@ pub struct Provenance {
     pub seed: Option<String>,
     pub study_toml: String,
     pub includes: Vec<IncludedSource>,
+    /// The data files the study read (`seatopt.study_inputs`), with their text from the folder's
+    /// `inputs/` (else from where the run read them; empty when neither is at hand).
+    pub inputs: Vec<InputFile>,
     /// `run.json`, when the folder has one.
     pub run: Option<RunRecord>,
 }
@@ -214,6 +221,10 @@ impl Provenance {
                 format!("{} ({})", inc.from, inc.path.display()),
             ));
             rows.push((format!("included [{}] SHA-256", inc.section), inc.sha256.clone()));
+        }
+        for input in &self.inputs {
+            rows.push((format!("input {} from", input.key), input.from.clone()));
+            rows.push((format!("input {} SHA-256", input.key), input.sha256.clone()));
         }
         rows
     }
@@ -252,6 +263,13 @@ pub fn provenance(dir: &Path, tables: &[PathBuf]) -> Result<Provenance, ExportEr
         let run = std::fs::read_to_string(dir.join("run.json"))
             .ok()
             .and_then(|t| serde_json::from_str::<RunRecord>(&t).ok());
+        let mut inputs =
+            InputFile::from_metadata(get("seatopt.study_inputs").as_deref()).map_err(|e| ExportError::read(table, e))?;
+        for input in &mut inputs {
+            input.text = std::fs::read_to_string(dir.join(&input.stored))
+                .or_else(|_| std::fs::read_to_string(&input.path))
+                .unwrap_or_default();
+        }
         return Ok(Provenance {
             kind,
             name: get("seatopt.study_name").unwrap_or_default(),
@@ -261,6 +279,7 @@ pub fn provenance(dir: &Path, tables: &[PathBuf]) -> Result<Provenance, ExportEr
             seed: get("seatopt.seed"),
             study_toml: get("seatopt.study_toml").unwrap_or_default(),
             includes,
+            inputs,
             run,
         });
     }
@@ -672,6 +691,16 @@ fn provenance_text(provenance: &Provenance, tables: &[ExportedTable]) -> String 
             );
         }
     }
+    if !provenance.inputs.is_empty() {
+        s.push_str("\nthe data files the study read are beside it too:\n");
+        for input in &provenance.inputs {
+            if input.text.is_empty() {
+                let _ = writeln!(s, "  {} {} (not in the results folder)", input.key, input.from);
+            } else {
+                let _ = writeln!(s, "  {} {} -> {}", input.key, input.from, stored_name(&input.from).display());
+            }
+        }
+    }
     s
 }
 
@@ -723,6 +752,11 @@ fn write_csv_folder(
     for inc in &provenance.includes {
         let path = out.join(included_file_path(inc));
         super::atomic::write_atomic(&path, inc.text.as_bytes(), super::atomic::Durability::Flushed)?;
+        written.push(path);
+    }
+    for input in provenance.inputs.iter().filter(|i| !i.text.is_empty()) {
+        let path = out.join(stored_name(&input.from));
+        super::atomic::write_atomic(&path, input.text.as_bytes(), super::atomic::Durability::Flushed)?;
         written.push(path);
     }
     let prov = out.join("provenance.txt");

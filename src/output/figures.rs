@@ -229,7 +229,9 @@ pub fn study_of(dir: &Path) -> Result<Study, OutputError> {
     let path = get("seatopt.study_path").unwrap_or_else(|| "study.toml".to_owned());
     let includes =
         crate::study::include::from_metadata(get("seatopt.study_includes").as_deref()).map_err(|e| err(&first, e))?;
-    Study::from_stored(Path::new(&path), &text, &includes).map_err(|e| err(&first, e))
+    let inputs = crate::study::inputs::InputFile::from_metadata(get("seatopt.study_inputs").as_deref())
+        .map_err(|e| err(&first, e))?;
+    Study::from_results(dir, Path::new(&path), &text, &includes, &inputs).map_err(|e| err(&first, e))
 }
 
 fn fmt(v: f64) -> String {

@@ -46,10 +46,20 @@ impl Default for RecordColumns {
 pub fn from_csv_file(path: &Path, columns: &RecordColumns, drift_cutoff_hz: f64) -> Result<Signal, SignalError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| SignalError::Record(format!("cannot read the record {}: {e}", path.display())))?;
+    from_csv_text(path, &text, columns, drift_cutoff_hz)
+}
+
+/// As [`from_csv_file`], with the file's text already read (a study reads its inputs once).
+pub fn from_csv_text(
+    path: &Path,
+    text: &str,
+    columns: &RecordColumns,
+    drift_cutoff_hz: f64,
+) -> Result<Signal, SignalError> {
     let name = path
         .file_name()
         .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
-    from_csv_str(&text, &name, columns, drift_cutoff_hz)
+    from_csv_str(text, &name, columns, drift_cutoff_hz)
         .map_err(|e| SignalError::Record(format!("{}: {e}", path.display())))
 }
 

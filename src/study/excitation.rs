@@ -249,8 +249,9 @@ impl Checker<'_> {
                         "is required with spectrum = \"csv\" (columns frequency_hz, psd_m2_s4_per_hz)",
                     ));
                 };
-                let resolved = self.relative_path(Path::new(path));
-                let table = TabulatedPsd::from_csv_file(&resolved).map_err(|e| iso("path", e))?;
+                let (resolved, text) = self.read_input(&at.key("path"), path)?;
+                let table =
+                    TabulatedPsd::from_csv_str(&text, &resolved.display().to_string()).map_err(|e| iso("path", e))?;
                 let label = Path::new(path)
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
@@ -316,14 +317,6 @@ impl Checker<'_> {
             .map_err(|e| iso("band_min_hz", e))
     }
 
-    /// A path in a study file, relative to the study file's folder.
-    pub(crate) fn relative_path(&self, p: &Path) -> std::path::PathBuf {
-        if p.is_absolute() {
-            p.to_owned()
-        } else {
-            self.path.parent().unwrap_or(Path::new(".")).join(p)
-        }
-    }
 }
 
 #[cfg(test)]

@@ -81,7 +81,9 @@ impl Checker<'_> {
     }
 
     fn identify(&self, r: &RawIdentify, kind: KindName, seed: u64, at: &KeyPath) -> Result<IdentifySpec, StudyError> {
-        let data = self.relative_path(std::path::Path::new(&r.data));
+        // Read now, so that the lab data is one of the study's inputs (hashed, stored with the
+        // results); it is parsed when the study runs.
+        let (data, _) = self.read_input(&at.key("data"), &r.data)?;
         let count = |key: &str, v: Option<i64>, default: usize, max: i64| -> Result<usize, StudyError> {
             match v {
                 None => Ok(default),

@@ -27,6 +27,7 @@ pub mod evaluate;
 pub mod excitation;
 pub mod identify;
 pub mod include;
+pub mod inputs;
 pub mod locate;
 pub mod montecarlo;
 pub mod objectives;
@@ -45,20 +46,31 @@ use crate::body::{Branch, ParallelBody};
 use crate::foam::{Foam, FractionalZener, OperatingTable, OutsideTable, StaticCurve, TableRow};
 use crate::seat::{FrequencyGrid, STANDARD_GRAVITY_M_PER_S2, Spacing};
 use include::{IncludedSource, Library};
+use inputs::{InputFile, InputLibrary, InputReader};
 use spec::{AutoOr, RawOccupant, RawStudy};
 use std::path::{Path, PathBuf};
 
-/// Where a study came from: its file, its text, the files it includes and the SHA-256 of them all
-/// (for provenance and resume).
+/// Where a study came from: its file, its text, the files it includes, the data files it reads and
+/// the SHA-256 of them all (for provenance and resume).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudySource {
     pub path: PathBuf,
     pub text: String,
-    /// SHA-256 of the text alone when nothing is included; else of the text and every included
-    /// file's hash, so that a changed foam file is a changed study.
+    /// SHA-256 of the text alone when nothing is included or read; else of the text and every
+    /// included and read file's hash, so that a changed foam file or record is a changed study.
     pub sha256: String,
     /// The files named by `from` keys ([`mod@include`]), in section order.
     pub includes: Vec<IncludedSource>,
+    /// The data files the study reads ([`mod@inputs`]): records, PSD tables, subject tables, lab
+    /// data.
+    pub inputs: Vec<InputFile>,
+}
+
+impl StudySource {
+    /// The data file read at `key` (e.g. `identify.data`).
+    pub fn input(&self, key: &str) -> Option<&InputFile> {
+        self.inputs.iter().find(|i| i.key == key)
+    }
 }
 
 /// The kind of a study, as `[study] kind` names it.
@@ -278,23 +290,43 @@ impl Study {
     /// Check a study given as text; `path` is used in messages and provenance, and `from` keys
     /// are read relative to it.
     pub fn from_toml(path: &Path, text: &str) -> Result<Self, StudyError> {
-        Self::from_toml_with(path, text, Library::Disk)
+        Self::from_toml_with(path, text, Library::Disk, InputLibrary::Disk)
     }
 
     /// Rebuild a study stored with its results: its text and the copies of the files it
     /// included (`seatopt.study_includes`), which stand in for the files on disk.
     pub fn from_stored(path: &Path, text: &str, includes: &[IncludedSource]) -> Result<Self, StudyError> {
-        Self::from_toml_with(path, text, Library::Stored(includes))
+        Self::from_toml_with(path, text, Library::Stored(includes), InputLibrary::Disk)
     }
 
-    fn from_toml_with(path: &Path, text: &str, library: Library<'_>) -> Result<Self, StudyError> {
+    /// Rebuild the study of the results folder `dir`: as [`Study::from_stored`], with the data
+    /// files read from the copies under `dir/inputs/` that `inputs` (`seatopt.study_inputs`)
+    /// lists, so that the folder needs nothing else (any working directory, moved folders).
+    pub fn from_results(
+        dir: &Path,
+        path: &Path,
+        text: &str,
+        includes: &[IncludedSource],
+        inputs: &[InputFile],
+    ) -> Result<Self, StudyError> {
+        Self::from_toml_with(path, text, Library::Stored(includes), InputLibrary::Stored { dir, inputs })
+    }
+
+    fn from_toml_with(
+        path: &Path,
+        text: &str,
+        library: Library<'_>,
+        input_library: InputLibrary<'_>,
+    ) -> Result<Self, StudyError> {
         let syntax = |path: &Path, text: &str, e: toml::de::Error| locate::syntax_error(path, text, &e);
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| syntax(path, text, e))?;
         let includes = include::resolve(path, text, &mut doc, library)?;
+        let reader = InputReader::new(path, input_library);
         let v = Checker {
             path,
             text,
             includes: &includes,
+            inputs: Some(&reader),
         };
         let raw: RawStudy = if includes.is_empty() {
             toml::from_str(text).map_err(|e| syntax(path, text, e))?
@@ -329,15 +361,12 @@ impl Study {
                 }
             })?
         };
-        let mut hashed = text.to_owned();
-        for inc in &includes {
-            hashed.push_str(&format!("\n\0{}\0{}\0{}", inc.section, inc.from, inc.sha256));
-        }
         let source = StudySource {
             path: path.to_owned(),
             text: text.to_owned(),
-            sha256: include::sha256_hex(&hashed),
+            sha256: String::new(),
             includes: includes.clone(),
+            inputs: Vec::new(),
         };
         let mut warnings = Vec::new();
         for found in plausible::implausible(&raw) {
@@ -356,6 +385,15 @@ impl Study {
         // the curve): the warnings go with it.
         let mut study = v.check(raw, source).map_err(|e| e.with_notes(&warnings))?;
         study.warnings = warnings;
+        // The hash is taken once every data file has been read by the checks.
+        let inputs = reader.into_inputs();
+        let mut hashed = text.to_owned();
+        for inc in &includes {
+            hashed.push_str(&format!("\n\0{}\0{}\0{}", inc.section, inc.from, inc.sha256));
+        }
+        hashed.push_str(&inputs::hashed_text(&inputs));
+        study.source.sha256 = include::sha256_hex(&hashed);
+        study.source.inputs = inputs;
         Ok(study)
     }
 }
@@ -367,6 +405,7 @@ impl Study {
             path: &self.source.path,
             text: &self.source.text,
             includes: &self.source.includes,
+            inputs: None,
         }
         .error(key, rule)
     }
@@ -417,9 +456,27 @@ pub(crate) struct Checker<'a> {
     pub text: &'a str,
     /// The files `from` keys included: a key that came from one is reported there.
     pub includes: &'a [IncludedSource],
+    /// Reads (and records) the data files the study names; `None` after the checks.
+    pub inputs: Option<&'a InputReader<'a>>,
 }
 
 impl Checker<'_> {
+    /// The text of the data file `from` that `key` names, recorded as one of the study's inputs;
+    /// returns the file's path (relative to the study's folder) and its text.
+    pub fn read_input(&self, key: &KeyPath, from: &str) -> Result<(PathBuf, String), StudyError> {
+        let fallback;
+        let reader = match self.inputs {
+            Some(r) => r,
+            None => {
+                fallback = InputReader::new(self.path, InputLibrary::Disk);
+                &fallback
+            }
+        };
+        reader
+            .read(&key.to_string(), from)
+            .map_err(|e| self.error(key, e.to_string()))
+    }
+
     pub fn error(&self, key: &KeyPath, rule: impl Into<String>) -> StudyError {
         let (path, _, line) = self.locate(key);
         StudyError::Invalid {

@@ -564,9 +564,8 @@ impl Checker<'_> {
                 ));
             }
         }
-        let path = self.relative_path(std::path::Path::new(file));
+        let (path, text) = self.read_input(&key, file)?;
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| self.error(&key, format!("cannot read {shown}: {e}")))?;
         let mut lines = csv_text::data_lines(&text);
         let Some((_, header)) = lines.next() else {
             return Err(self.error(&key, format!("{shown} is empty")));

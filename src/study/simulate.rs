@@ -30,7 +30,7 @@ use crate::foam::{ModeBand, SmoothCurve};
 use crate::iso2631::Weighting;
 use crate::iso2631::time::{self, TimeMetrics};
 use crate::seat::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
-use crate::signal::record::{RecordColumns, from_csv_file};
+use crate::signal::record::{RecordColumns, from_csv_text};
 use crate::signal::shock::HalfSineTrain;
 use crate::signal::{Signal, multisine::multisine};
 use rayon::prelude::*;
@@ -322,7 +322,7 @@ impl Checker<'_> {
                         "is required with source = \"csv\" (the record, relative to the study file)",
                     ));
                 };
-                let path = self.path.parent().unwrap_or(std::path::Path::new(".")).join(rel);
+                let (path, text) = self.read_input(&at.key("path"), rel)?;
                 let columns = RecordColumns {
                     time: s.time_column.clone().unwrap_or_else(|| RecordColumns::default().time),
                     acceleration: s
@@ -332,8 +332,8 @@ impl Checker<'_> {
                 };
                 // Drift below the band: half the weighting's band-limiting high-pass corner.
                 let cutoff = weighting.parameters().f1_hz / 2.0;
-                let mut signal =
-                    from_csv_file(&path, &columns, cutoff).map_err(|e| self.error(&at.key("path"), e.to_string()))?;
+                let mut signal = from_csv_text(&path, &text, &columns, cutoff)
+                    .map_err(|e| self.error(&at.key("path"), e.to_string()))?;
                 if let Some(name) = &s.name {
                     signal.label = name.trim().to_owned();
                 }
