@@ -25,11 +25,7 @@ fn stderr(o: &std::process::Output) -> String {
 /// copied beside it (`data/subjects.csv`, as the study names it).
 fn subjects_study(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir.join("data")).unwrap();
-    std::fs::copy(
-        root().join("studies/data/subjects.csv"),
-        dir.join("data/subjects.csv"),
-    )
-    .unwrap();
+    std::fs::copy(root().join("studies/data/subjects.csv"), dir.join("data/subjects.csv")).unwrap();
     let text = study_text(
         "population_subjects.toml",
         &[
@@ -151,7 +147,10 @@ fn a_moved_results_folder_plots_and_exports_and_its_export_runs_again() {
     let again = dir.path().join("again");
     let o = run(&export.join("study.toml"), &again, QUIET);
     assert_exit(&o, 0, "the exported study");
-    let (a, b) = (frame(&moved.join("summary.parquet")), frame(&again.join("summary.parquet")));
+    let (a, b) = (
+        frame(&moved.join("summary.parquet")),
+        frame(&again.join("summary.parquet")),
+    );
     for column in ["seat_value", "seat_vdv_m_s1_75"] {
         let (x, y) = (a.column(column).unwrap(), b.column(column).unwrap());
         assert_eq!(x, y, "{column} of the exported study's run");
@@ -184,14 +183,25 @@ fn another_study_into_a_used_folder_is_refused_and_force_replaces_it_cleanly() {
 
     let o = run(&paper, &out, &["--quiet", "--force"]);
     assert_exit(&o, 0, "paper.toml with --force");
-    for gone in ["front.parquet", "archive.parquet", "generations.parquet", "figures/front.svg"] {
+    for gone in [
+        "front.parquet",
+        "archive.parquet",
+        "generations.parquet",
+        "figures/front.svg",
+    ] {
         assert!(!out.join(gone).exists(), "{gone} of the pareto run is left");
     }
     assert!(out.join("summary.parquet").exists() && out.join("report.html").exists());
     assert_eq!(std::fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
     let manifest = std::fs::read_to_string(out.join(".seatopt-run.json")).unwrap();
-    assert!(manifest.contains("\"paper\"") && manifest.contains("summary.parquet"), "{manifest}");
-    let o = bin().args(["export", out.to_str().unwrap(), "--format", "csv", "--quiet"]).output().unwrap();
+    assert!(
+        manifest.contains("\"paper\"") && manifest.contains("summary.parquet"),
+        "{manifest}"
+    );
+    let o = bin()
+        .args(["export", out.to_str().unwrap(), "--format", "csv", "--quiet"])
+        .output()
+        .unwrap();
     assert_exit(&o, 0, "export");
     let provenance = std::fs::read_to_string(out.join("export-csv/provenance.txt")).unwrap();
     assert!(provenance.contains("kind: evaluate"), "{provenance}");
@@ -233,7 +243,10 @@ fn a_second_concurrent_run_refuses_at_once_naming_the_first() {
     let lock = out.join(".seatopt.lock");
     let t0 = Instant::now();
     while std::fs::read_to_string(&lock).map_or(true, |t| t.trim().is_empty()) {
-        assert!(t0.elapsed() < Duration::from_secs(60), "the first run never took its lock");
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the first run never took its lock"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     let t1 = Instant::now();
@@ -247,8 +260,14 @@ fn a_second_concurrent_run_refuses_at_once_naming_the_first() {
         err.contains(&format!("another seatopt run (pid {pid}) is writing")),
         "the refusal must name the first run's pid {pid}: {err}"
     );
-    assert!(err.contains(out.to_str().unwrap()), "the refusal must name the folder: {err}");
-    assert!(took < Duration::from_secs(10), "the refusal must come at once, took {took:?}");
+    assert!(
+        err.contains(out.to_str().unwrap()),
+        "the refusal must name the folder: {err}"
+    );
+    assert!(
+        took < Duration::from_secs(10),
+        "the refusal must come at once, took {took:?}"
+    );
     assert_exit(&first, EXIT_INTERRUPTED, "the first run, stopped by Ctrl-C");
     assert!(!lock.exists(), "the first run's lock goes with it");
 }

@@ -79,9 +79,7 @@ impl FolderLock {
             match file.try_lock() {
                 Ok(()) => {}
                 Err(std::fs::TryLockError::WouldBlock) => {
-                    let pid = std::fs::read_to_string(&path)
-                        .ok()
-                        .and_then(|t| t.trim().parse().ok());
+                    let pid = std::fs::read_to_string(&path).ok().and_then(|t| t.trim().parse().ok());
                     return Err(ExecError::Locked {
                         dir: dir.to_owned(),
                         pid,
@@ -154,7 +152,10 @@ pub fn owner(dir: &Path) -> Option<Owner> {
             .flatten()
             .map(|e| e.path())
             .filter(|p| {
-                let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
                 name.ends_with(".parquet") && !name.starts_with('.') && p.is_file()
             })
             .collect();
@@ -204,7 +205,7 @@ pub fn files_below(dir: &Path) -> BTreeSet<String> {
                 let rel = rel.to_string_lossy().replace('\\', "/");
                 let name = rel.rsplit('/').next().unwrap_or_default();
                 let ours = name == MANIFEST || (name.starts_with(".seatopt") && name.ends_with(".lock"));
-                if !(ours && !rel.contains('/')) {
+                if !ours || rel.contains('/') {
                     out.insert(rel);
                 }
             }
@@ -243,6 +244,17 @@ pub fn clean(dir: &Path, owner: &Owner) -> Result<usize, ExecError> {
         std::fs::remove_file(&manifest).map_err(|e| OutputError::io(&manifest, e))?;
     }
     Ok(removed)
+}
+
+/// Remove `dir` when it holds nothing but a run's bookkeeping (its manifest and stored inputs):
+/// the folder a failed run created, so that a refused study leaves nothing behind.
+pub fn remove_if_only_bookkeeping(dir: &Path) {
+    let files = files_below(dir);
+    if files.iter().all(|f| f.starts_with(&format!("{INPUTS_DIR}/"))) {
+        let _ = std::fs::remove_dir_all(dir.join(INPUTS_DIR));
+        let _ = std::fs::remove_file(dir.join(MANIFEST));
+        let _ = std::fs::remove_dir(dir);
+    }
 }
 
 /// Write `manifest` to `dir`.
@@ -332,7 +344,13 @@ mod tests {
     fn clean_removes_listed_and_known_files_and_keeps_the_others() {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path();
-        for f in ["summary.parquet", "figures/a.svg", "extra/listed.txt", "notes.txt", "extra/mine.txt"] {
+        for f in [
+            "summary.parquet",
+            "figures/a.svg",
+            "extra/listed.txt",
+            "notes.txt",
+            "extra/mine.txt",
+        ] {
             let p = d.join(f);
             std::fs::create_dir_all(p.parent().unwrap()).unwrap();
             std::fs::write(p, "x").unwrap();

@@ -13,8 +13,8 @@ use super::engine::Finished;
 use super::sensitivity::{ShardRecord, finish_indices};
 use super::{ExecError, Outcome, Report};
 use crate::output::{self, OutputError};
-use crate::study::sensitivity::RowOutputs;
 use crate::study::inputs::InputFile;
+use crate::study::sensitivity::RowOutputs;
 use crate::study::{Study, StudyKind};
 use std::path::{Path, PathBuf};
 
@@ -77,31 +77,32 @@ fn complete_parts(folder: &Path, ext: &str) -> Result<Vec<PathBuf>, ExecError> {
 fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
     let parts = complete_parts(&dir.join("samples"), ".parquet")?;
     // The study travels in every part's metadata; all parts must agree.
-    let mut study_text: Option<(String, String, String, Option<String>, Option<String>)> = None;
+    let lookup =
+        |metadata: &[(String, String)], k: &str| metadata.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
+    let mut first: Option<Vec<(String, String)>> = None;
     for p in &parts {
         let metadata = output::parquet::key_value_metadata(p)?;
-        let get = |k: &str| metadata.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
-        let (Some(sha), Some(text)) = (get("seatopt.study_sha256"), get("seatopt.study_toml")) else {
+        let (Some(sha), Some(_)) = (
+            lookup(&metadata, "seatopt.study_sha256"),
+            lookup(&metadata, "seatopt.study_toml"),
+        ) else {
             return Err(refuse(p, "no seatopt study metadata"));
         };
-        let path = get("seatopt.study_path").unwrap_or_else(|| "study.toml".to_owned());
-        match &study_text {
-            None => {
-                study_text = Some((
-                    sha,
-                    text,
-                    path,
-                    get("seatopt.study_includes"),
-                    get("seatopt.study_inputs"),
-                ))
+        match &first {
+            None => first = Some(metadata),
+            Some(f) if lookup(f, "seatopt.study_sha256").as_deref() != Some(sha.as_str()) => {
+                return Err(refuse(p, "written for another study (SHA-256 differs)"));
             }
-            Some((s, ..)) if *s != sha => return Err(refuse(p, "written for another study (SHA-256 differs)")),
             Some(_) => {}
         }
     }
-    let (_, text, path, includes, inputs) = study_text.expect("at least one part");
-    let includes = crate::study::include::from_metadata(includes.as_deref()).map_err(|e| refuse(&parts[0], e))?;
-    let inputs = InputFile::from_metadata(inputs.as_deref()).map_err(|e| refuse(&parts[0], e))?;
+    let first = first.expect("at least one part");
+    let get = |k: &str| lookup(&first, k);
+    let text = get("seatopt.study_toml").unwrap_or_default();
+    let path = get("seatopt.study_path").unwrap_or_else(|| "study.toml".to_owned());
+    let includes = crate::study::include::from_metadata(get("seatopt.study_includes").as_deref())
+        .map_err(|e| refuse(&parts[0], e))?;
+    let inputs = InputFile::from_metadata(get("seatopt.study_inputs").as_deref()).map_err(|e| refuse(&parts[0], e))?;
     let study = Study::from_results(dir, Path::new(&path), &text, &includes, &inputs)?;
     let StudyKind::MonteCarlo(spec) = &study.kind else {
         return Err(refuse(

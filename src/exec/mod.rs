@@ -185,19 +185,14 @@ pub enum ExecError {
     /// Another process holds the output folder's lock.
     #[error("another seatopt run ({}) is writing {}", pid.map_or_else(|| "pid unknown".to_owned(), |p| format!("pid {p}")), dir.display())]
     Locked { dir: PathBuf, pid: Option<u32> },
-    /// The output folder holds the results of another study.
+    /// The output folder holds the results of another study (`found` and `study` name each as
+    /// `"name" (kind)`).
     #[error(
-        "{} holds the results of study \"{found}\" ({found_kind}), not of study \"{study}\" ({kind}); \
-         choose another --out, or pass --force to remove the earlier results first",
+        "{} holds the results of study {found}, not of study {study}; choose another --out, or pass --force to \
+         remove the earlier results first",
         dir.display()
     )]
-    OtherStudy {
-        dir: PathBuf,
-        found: String,
-        found_kind: String,
-        study: String,
-        kind: String,
-    },
+    OtherStudy { dir: PathBuf, found: String, study: String },
     /// `--out` names something that is not a folder.
     #[error("--out {}: is a file, not a folder; a run writes a results folder", path.display())]
     NotAFolder { path: PathBuf },
@@ -283,8 +278,28 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
     if dir.exists() && !dir.is_dir() {
         return Err(ExecError::NotAFolder { path: dir });
     }
-    let _lock = folder::FolderLock::take(&dir, &folder::lock_name(options.shard))?;
-    let kept = prepare_folder(&study, &dir, options, observer)?;
+    // The folders this run creates (the results folder and any missing parent, `results/`).
+    let created: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_owned)
+        .collect();
+    let lock = folder::FolderLock::take(&dir, &folder::lock_name(options.shard))?;
+    // A run that fails leaves no folder it created and wrote no result in.
+    let undo = |lock: folder::FolderLock, e: ExecError| {
+        drop(lock);
+        if !created.is_empty() {
+            folder::remove_if_only_bookkeeping(&dir);
+            for parent in &created[1..] {
+                let _ = std::fs::remove_dir(parent);
+            }
+        }
+        e
+    };
+    let kept = match prepare_folder(&study, &dir, options, observer) {
+        Ok(kept) => kept,
+        Err(e) => return Err(undo(lock, e)),
+    };
     if let Some(w) = output::evaluate::seated_mass_warning(&study) {
         observer.notice(&format!("warning: {w}"));
     }
@@ -297,7 +312,7 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
     let result = run_kind(&study, &dir, options, observer, started);
     let report = match result {
         Ok(r) => r,
-        Err(e) => return Err(left_behind(e, &study, &dir, options)),
+        Err(e) => return Err(undo(lock, left_behind(e, &study, &dir, options))),
     };
     if report.outcome != Outcome::AlreadyComplete && options.shard.is_none() {
         let status = match report.outcome {
@@ -310,6 +325,7 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
             .collect();
         folder::write_manifest(&dir, &folder::manifest_of(&study, status, files))?;
     }
+    drop(lock);
     Ok(report)
 }
 
@@ -389,10 +405,8 @@ fn prepare_folder(
         if !same && !options.force {
             return Err(ExecError::OtherStudy {
                 dir: dir.to_owned(),
-                found: owner.study.clone(),
-                found_kind: owner.kind.clone(),
-                study: study.name.clone(),
-                kind: study.kind.as_str().to_owned(),
+                found: format!("\"{}\" ({})", owner.study, owner.kind),
+                study: format!("\"{}\" ({})", study.name, study.kind.as_str()),
             });
         }
         if (!same || !options.resume) && options.shard.is_none() {
@@ -427,7 +441,10 @@ fn prepare_folder(
 /// `e`, with what the failed run left in `dir`: an unfinished samples file is removed unless a
 /// checkpoint continues it (then `--resume` does).
 fn left_behind(e: ExecError, study: &Study, dir: &Path, options: &RunOptions) -> ExecError {
-    if !matches!(study.kind, StudyKind::MonteCarlo(_) | StudyKind::Sensitivity(_) | StudyKind::Pareto(_)) {
+    if !matches!(
+        study.kind,
+        StudyKind::MonteCarlo(_) | StudyKind::Sensitivity(_) | StudyKind::Pareto(_)
+    ) {
         return e;
     }
     let checkpoint = dir.join(match options.shard {
@@ -452,8 +469,10 @@ fn left_behind(e: ExecError, study: &Study, dir: &Path, options: &RunOptions) ->
             })
         })
         .collect();
-    if matches!(e, ExecError::Checkpoint { .. } | ExecError::Stream { .. } | ExecError::Usage { .. })
-        || partials.is_empty() && !checkpoint.exists()
+    if matches!(
+        e,
+        ExecError::Checkpoint { .. } | ExecError::Stream { .. } | ExecError::Usage { .. }
+    ) || partials.is_empty() && !checkpoint.exists()
     {
         return e;
     }

@@ -263,8 +263,8 @@ pub fn provenance(dir: &Path, tables: &[PathBuf]) -> Result<Provenance, ExportEr
         let run = std::fs::read_to_string(dir.join("run.json"))
             .ok()
             .and_then(|t| serde_json::from_str::<RunRecord>(&t).ok());
-        let mut inputs =
-            InputFile::from_metadata(get("seatopt.study_inputs").as_deref()).map_err(|e| ExportError::read(table, e))?;
+        let mut inputs = InputFile::from_metadata(get("seatopt.study_inputs").as_deref())
+            .map_err(|e| ExportError::read(table, e))?;
         for input in &mut inputs {
             input.text = std::fs::read_to_string(dir.join(&input.stored))
                 .or_else(|_| std::fs::read_to_string(&input.path))
@@ -697,7 +697,13 @@ fn provenance_text(provenance: &Provenance, tables: &[ExportedTable]) -> String 
             if input.text.is_empty() {
                 let _ = writeln!(s, "  {} {} (not in the results folder)", input.key, input.from);
             } else {
-                let _ = writeln!(s, "  {} {} -> {}", input.key, input.from, stored_name(&input.from).display());
+                let _ = writeln!(
+                    s,
+                    "  {} {} -> {}",
+                    input.key,
+                    input.from,
+                    stored_name(&input.from).display()
+                );
             }
         }
     }

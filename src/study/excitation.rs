@@ -316,7 +316,6 @@ impl Checker<'_> {
         Excitation::build(label, spectrum, weighting, (band_min, band_max), duration_s, panels)
             .map_err(|e| iso("band_min_hz", e))
     }
-
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! subject table (`[population] subjects`) and the lab data of an identification study
 //! (`[identify] data`).
 //!
-//! Each is read once, while the study is checked, through [`InputLibrary::read`], which records it
+//! Each is read once, while the study is checked, through [`InputReader::read`], which records it
 //! as an [`InputFile`]: the study key that names it, the path as the study writes it, its text and
 //! the text's SHA-256. The study's SHA-256 covers each input's hash (so a changed record is a
 //! changed study, and `--resume` refuses it, naming the file: the per-file hashes travel in the
@@ -78,7 +78,11 @@ pub enum InputProblem {
     /// The file cannot be read (missing, unreadable, not UTF-8).
     Read { path: PathBuf, reason: String },
     /// A results folder's copy is not the file the run read.
-    Changed { path: PathBuf, expected: String, found: String },
+    Changed {
+        path: PathBuf,
+        expected: String,
+        found: String,
+    },
 }
 
 impl std::fmt::Display for InputProblem {
@@ -185,8 +189,14 @@ fn unique_stored_name(taken: &[InputFile], from: &str, sha256: &str) -> String {
         if other.sha256 == sha256 {
             break;
         }
-        let stem = base.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let ext = base.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+        let stem = base
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ext = base
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
         candidate = shown(&base.with_file_name(format!("{stem}-{n}{ext}")));
         n += 1;
     }
@@ -255,7 +265,10 @@ mod tests {
             stored: "inputs/outside/psd.csv".into(),
             text: String::new(),
         };
-        assert_eq!(unique_stored_name(&[a.clone()], "../psd.csv", "2"), "inputs/outside/psd-2.csv");
+        assert_eq!(
+            unique_stored_name(std::slice::from_ref(&a), "../psd.csv", "2"),
+            "inputs/outside/psd-2.csv"
+        );
         assert_eq!(unique_stored_name(&[a], "../psd.csv", "1"), "inputs/outside/psd.csv");
     }
 }

@@ -309,7 +309,12 @@ impl Study {
         includes: &[IncludedSource],
         inputs: &[InputFile],
     ) -> Result<Self, StudyError> {
-        Self::from_toml_with(path, text, Library::Stored(includes), InputLibrary::Stored { dir, inputs })
+        Self::from_toml_with(
+            path,
+            text,
+            Library::Stored(includes),
+            InputLibrary::Stored { dir, inputs },
+        )
     }
 
     fn from_toml_with(
