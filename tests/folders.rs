@@ -284,3 +284,28 @@ fn out_naming_a_file_says_so() {
     assert!(err.contains("results.txt") && err.contains("not a folder"), "{err}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
 }
+
+/// A monte-carlo run whose samples file cannot be written (a full disk: the partial file is
+/// `/dev/full`) fails before any checkpoint, removes the unfinished partial file and says so.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_run_that_fails_on_a_full_disk_says_what_it_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = subjects_study(dir.path());
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let partial = out.join(".samples.parquet.partial");
+    std::os::unix::fs::symlink("/dev/full", &partial).unwrap();
+    let o = run(&study, &out, QUIET);
+    assert_exit(&o, 1, "a run on a full disk");
+    let err = stderr(&o);
+    assert!(
+        err.contains(".samples.parquet.partial") && err.contains("was removed") && err.contains("no checkpoint"),
+        "the message must say what was left: {err}"
+    );
+    assert!(
+        std::fs::symlink_metadata(&partial).is_err(),
+        "the partial file is removed"
+    );
+    assert!(!out.join("checkpoint.json").exists());
+}

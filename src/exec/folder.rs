@@ -40,7 +40,8 @@ pub struct Manifest {
     pub study: String,
     pub kind: String,
     pub study_sha256: String,
-    /// `running` (started, or stopped by an error or a kill), `finished` or `interrupted`.
+    /// `running` (while it goes, or after a kill), `finished`, `interrupted` (Ctrl-C, with a
+    /// checkpoint) or `failed` (an error).
     pub status: String,
     /// Every file the run wrote, relative to the folder, sorted.
     pub files: Vec<String>,

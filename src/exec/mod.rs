@@ -197,12 +197,8 @@ pub enum ExecError {
     #[error("--out {}: is a file, not a folder; a run writes a results folder", path.display())]
     NotAFolder { path: PathBuf },
     /// A run that failed, with what it left in its folder.
-    #[error("{source}; {note}")]
-    Left {
-        #[source]
-        source: Box<ExecError>,
-        note: String,
-    },
+    #[error("{error}; {note}")]
+    Left { error: Box<ExecError>, note: String },
 }
 
 impl ExecError {
@@ -210,7 +206,7 @@ impl ExecError {
     pub fn is_usage(&self) -> bool {
         match self {
             ExecError::Usage { .. } => true,
-            ExecError::Left { source, .. } => source.is_usage(),
+            ExecError::Left { error, .. } => error.is_usage(),
             _ => false,
         }
     }
@@ -312,7 +308,18 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
     let result = run_kind(&study, &dir, options, observer, started);
     let report = match result {
         Ok(r) => r,
-        Err(e) => return Err(undo(lock, left_behind(e, &study, &dir, options))),
+        Err(e) => {
+            let e = left_behind(e, &study, &dir, options);
+            if options.shard.is_none() {
+                let files = folder::files_below(&dir)
+                    .into_iter()
+                    .filter(|f| !kept.contains(f))
+                    .collect();
+                // Best effort: the error being reported matters more than the manifest.
+                let _ = folder::write_manifest(&dir, &folder::manifest_of(&study, "failed", files));
+            }
+            return Err(undo(lock, e));
+        }
     };
     if report.outcome != Outcome::AlreadyComplete && options.shard.is_none() {
         let status = match report.outcome {
@@ -494,7 +501,7 @@ fn left_behind(e: ExecError, study: &Study, dir: &Path, options: &RunOptions) ->
         )
     };
     ExecError::Left {
-        source: Box::new(e),
+        error: Box::new(e),
         note,
     }
 }
