@@ -369,6 +369,7 @@ fn fit_body<'py>(
 /// Returns (outcome, results folder, exit status, summary text).
 #[pyfunction]
 #[pyo3(signature = (study_path, out=None, threads=None, progress=true, resume=false, no_plots=false, force=false))]
+#[allow(clippy::too_many_arguments)] // one per keyword of `seatopt.run`, as Python passes them
 fn run(
     py: Python<'_>,
     study_path: PathBuf,
