@@ -21,13 +21,44 @@ const CODES: [&str; 11] = [
     "strain_amplitude_above_max",
 ];
 
+/// The shipped foam's table before it was widened: model.md §4 (pre-strain 0.3–0.5, amplitude
+/// 0.02–0.10) and the constructed rows at 0.005, so that the population's heavier occupants
+/// leave it.
+const NARROW_TABLE: &str = r#"dynamic = [
+    { pre_strain = 0.3, strain_amplitude = 0.005, k_pa = 32000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 12500.0, c2_pa_s_alpha = 3750.0 },
+    { pre_strain = 0.4, strain_amplitude = 0.005, k_pa = 40500.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 14500.0, c2_pa_s_alpha = 4350.0 },
+    { pre_strain = 0.5, strain_amplitude = 0.005, k_pa = 55000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 18500.0, c2_pa_s_alpha = 5350.0 },
+    { pre_strain = 0.3, strain_amplitude = 0.02, k_pa = 30000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 12000.0, c2_pa_s_alpha = 3600.0 },
+    { pre_strain = 0.3, strain_amplitude = 0.06, k_pa = 25000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 11000.0, c2_pa_s_alpha = 3300.0 },
+    { pre_strain = 0.3, strain_amplitude = 0.10, k_pa = 22000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 10000.0, c2_pa_s_alpha = 3100.0 },
+    { pre_strain = 0.4, strain_amplitude = 0.02, k_pa = 38000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 14000.0, c2_pa_s_alpha = 4200.0 },
+    { pre_strain = 0.4, strain_amplitude = 0.06, k_pa = 32000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 13000.0, c2_pa_s_alpha = 3900.0 },
+    { pre_strain = 0.4, strain_amplitude = 0.10, k_pa = 28000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 12000.0, c2_pa_s_alpha = 3700.0 },
+    { pre_strain = 0.5, strain_amplitude = 0.02, k_pa = 52000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 18000.0, c2_pa_s_alpha = 5200.0 },
+    { pre_strain = 0.5, strain_amplitude = 0.06, k_pa = 45000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 17000.0, c2_pa_s_alpha = 4900.0 },
+    { pre_strain = 0.5, strain_amplitude = 0.10, k_pa = 40000.0, alpha = 0.40, b_s_alpha = 0.020, c1_pa = 16000.0, c2_pa_s_alpha = 4603.0 },
+]"#;
+
+/// `studies/<name>` with the narrow table, `policy` (a whole `outside_table = ..` line, or "")
+/// and `extra` replacements.
+fn narrow_study(name: &str, policy: &str, extra: &[(&str, &str)]) -> String {
+    let foam = format!("foams/pu40.toml\"\n{policy}\n{NARROW_TABLE}");
+    let mut replacements = vec![("foams/pu40.toml\"", foam.as_str())];
+    replacements.extend_from_slice(extra);
+    study_text(name, &replacements)
+}
+
 #[test]
 fn samples_carry_reason_codes_and_clamped_flags_and_designs_their_share() {
     let dir = tempfile::tempdir().unwrap();
     let study = write_study(
         dir.path(),
         "p.toml",
-        &study_text("population.toml", &[("size = 2000", "size = 600")]),
+        &narrow_study(
+            "population.toml",
+            "outside_table = \"clamp\"",
+            &[("size = 2000", "size = 600")],
+        ),
     );
     let out = dir.path().join("out");
     let o = run(&study, &out, &["--no-plots"]);
@@ -99,6 +130,146 @@ fn samples_carry_reason_codes_and_clamped_flags_and_designs_their_share() {
         stdout.contains(&format!("clamped to the foam table's edge: {n_clamped} of 600 samples")),
         "{stdout}"
     );
+}
+
+/// Under the default policy the same occupants are continued, not clamped: `extrapolated` marks
+/// exactly the samples past the table (pre-strain outside 0.3–0.5), `table_distance` is 0 inside
+/// and the distance past the edge over the axis's span (0.2) outside, the design counts them in `extrapolated_share`, and the
+/// summary says so. Their constants are stiffer than the clamped edge's (densification).
+#[test]
+fn extrapolated_samples_are_flagged_with_their_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = narrow_study("population.toml", "", &[("size = 2000", "size = 400")]);
+    assert!(!text.contains("outside_table"));
+    let study = write_study(dir.path(), "x.toml", &text);
+    let o = run(&study, &dir.path().join("x"), &["--no-plots"]);
+    assert_exit(&o, 0, "population run, extrapolated");
+    let clamp = write_study(
+        dir.path(),
+        "c.toml",
+        &narrow_study(
+            "population.toml",
+            "outside_table = \"clamp\"",
+            &[("size = 2000", "size = 400")],
+        ),
+    );
+    assert_exit(
+        &run(&clamp, &dir.path().join("c"), &["--no-plots"]),
+        0,
+        "population run, clamped",
+    );
+    let x = frame(&dir.path().join("x/samples.parquet"));
+    let c = frame(&dir.path().join("c/samples.parquet"));
+    let f = |df: &polars::prelude::DataFrame, name: &str| -> Vec<Option<f64>> {
+        df.column(name).unwrap().f64().unwrap().iter().collect()
+    };
+    let flag = x.column("extrapolated").unwrap().bool().unwrap().clone();
+    let (pre, distance, k_x, k_c) = (
+        f(&x, "pre_strain"),
+        f(&x, "table_distance"),
+        f(&x, "k_pa"),
+        f(&c, "k_pa"),
+    );
+    let status = x.column("status").unwrap().str().unwrap().clone();
+    let mut n = 0u64;
+    for i in 0..x.height() {
+        let Some(e) = pre[i] else { continue };
+        if status.get(i) == Some("failed") || !e.is_finite() {
+            continue;
+        }
+        let beyond = !(0.3..=0.5).contains(&e);
+        assert_eq!(flag.get(i), Some(beyond), "row {i}: pre-strain {e}");
+        let d = distance[i].unwrap();
+        if beyond {
+            n += 1;
+            let past = if e > 0.5 { e - 0.5 } else { 0.3 - e };
+            assert!((d - past / 0.2).abs() < 1e-12, "row {i}: distance {d} at {e}");
+            if e > 0.5 {
+                assert!(
+                    k_x[i].unwrap() > k_c[i].unwrap(),
+                    "row {i}: continued k not above the edge's"
+                );
+            }
+        } else {
+            assert_eq!(d, 0.0, "row {i}");
+            // The same law inside; the "auto" amplitude iteration starts from the design's median
+            // occupant, whose converged amplitude differs by its tolerance (1e-6) between policies.
+            let (a, b) = (k_x[i].unwrap(), k_c[i].unwrap());
+            assert!(
+                (a - b).abs() <= 1e-5 * b,
+                "row {i}: inside the table both policies agree: {a} vs {b}"
+            );
+        }
+    }
+    assert!(n > 0, "the population has samples past the table");
+    let designs = frame(&dir.path().join("x/designs.parquet"));
+    let count = designs.column("extrapolated").unwrap().u64().unwrap().get(0).unwrap();
+    let share = designs
+        .column("extrapolated_share")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .get(0)
+        .unwrap();
+    assert_eq!(count, n);
+    assert!((share - n as f64 / 400.0).abs() < 1e-15);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!("outside the foam table: {n} of 400 samples")),
+        "{stdout}"
+    );
+}
+
+/// `[constraints] max_extrapolated_share` keeps a pareto front to designs the data support: on the
+/// narrow table the unbounded front has members with more than 30 % of the occupants outside it,
+/// the bounded one none; a monte-carlo design that breaks a bound is named in the summary.
+#[test]
+fn max_extrapolated_share_bounds_the_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let front_shares = |name: &str, bound: &str| -> Vec<f64> {
+        let text = narrow_study(
+            "pareto.toml",
+            "",
+            &[
+                (
+                    "min_feasible_share = 0.95",
+                    &format!("min_feasible_share = 0.95\n{bound}"),
+                ),
+                ("size = 200", "size = 60"),
+            ],
+        );
+        let study = write_study(dir.path(), &format!("{name}.toml"), &text);
+        let o = run(&study, &dir.path().join(name), &["--no-plots"]);
+        assert_exit(&o, 0, name);
+        frame(&dir.path().join(name).join("front.parquet"))
+            .column("extrapolated_share")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    let free = front_shares("free", "");
+    assert!(free.iter().any(|s| *s > 0.3), "{free:?}");
+    let bounded = front_shares("bounded", "max_extrapolated_share = 0.3");
+    assert!(!bounded.is_empty() && bounded.iter().all(|s| *s <= 0.3), "{bounded:?}");
+
+    let text = narrow_study(
+        "population.toml",
+        "",
+        &[
+            ("size = 2000", "size = 200"),
+            (
+                "max_pre_strain = 0.55",
+                "max_pre_strain = 0.55\nmax_extrapolated_share = 0.01",
+            ),
+        ],
+    );
+    let study = write_study(dir.path(), "m.toml", &text);
+    let o = run(&study, &dir.path().join("m"), &["--no-plots"]);
+    assert_exit(&o, 0, "monte-carlo with a share bound");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("breaks max_extrapolated_share 0.01"), "{stdout}");
 }
 
 #[test]
