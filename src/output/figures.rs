@@ -613,7 +613,35 @@ fn evaluate(
         })
         .collect();
     report.table("Summary (summary.parquet)", &headers, &rows);
+    foam_table_note(report, &summary, &cases);
     Ok(())
+}
+
+/// A paragraph naming the cases whose operating point left the foam's table (the
+/// `operating_point_extrapolated` and `operating_point_clamped` columns of an evaluate or simulate
+/// summary; folders written before them have neither and get no paragraph).
+fn foam_table_note(report: &mut Report, summary: &DataFrame, cases: &[String]) {
+    let (x, c) = (
+        strs(summary, "operating_point_extrapolated"),
+        strs(summary, "operating_point_clamped"),
+    );
+    let mut lines = Vec::new();
+    for (i, case) in cases.iter().enumerate() {
+        if let Some(why) = x.get(i).filter(|w| !w.is_empty()) {
+            lines.push(format!(
+                "\"{case}\": outside the foam's dynamic table, constants continued by the continuation law ({why})"
+            ));
+        }
+        if let Some(why) = c.get(i).filter(|w| !w.is_empty()) {
+            lines.push(format!("\"{case}\": outside the foam's dynamic table, constants clamped to its edge ({why})"));
+        }
+    }
+    if !lines.is_empty() {
+        report.paragraph(format!(
+            "Not on measured foam data: {}.",
+            lines.join("; ")
+        ));
+    }
 }
 
 fn monte_carlo(
@@ -1145,6 +1173,14 @@ fn sensitivity(
         &["output", "input", "S1", "S1 95 %", "ST", "ST 95 %"],
         &rows,
     );
+    let outside = f64s(&sobol, "rows_outside_table").first().copied().unwrap_or(0.0);
+    let clamped = f64s(&sobol, "rows_clamped").first().copied().unwrap_or(0.0);
+    if outside > 0.0 || clamped > 0.0 {
+        report.paragraph(format!(
+            "{outside} of {} Saltelli rows had their operating point outside the foam's dynamic table (constants continued by the continuation law) and {clamped} were clamped to its edge: the indices rest on the continuation there, not on measured rows.",
+            spec.rows()
+        ));
+    }
     Ok(())
 }
 
@@ -1460,6 +1496,7 @@ fn simulate(
         })
         .collect();
     report.table("ISO 2631-1 metrics from the time histories", &headers, &rows);
+    foam_table_note(report, &summary, &strs(&summary, "case"));
     let notes = strs(&summary, "signal_notes");
     if let Some(n) = notes.first() {
         report.paragraph(format!("Signal: {}. {}", strs(&summary, "signal")[0], n));
