@@ -374,3 +374,39 @@ fn check_reports_what_the_first_occupants_would_meet() {
     let feasible = designs.column("feasible").unwrap().u64().unwrap().get(0).unwrap();
     assert_eq!(numbers[1], feasible, "{line}");
 }
+
+/// The committed results of every shipped population study rest on the foam's table: no design of
+/// a monte-carlo study and no member of a pareto front has more than 5 % of its occupants outside
+/// it (continued or clamped), and at most 5 % of a sensitivity study's rows.
+#[test]
+fn committed_population_results_rest_on_the_foam_table() {
+    let results = root().join("results");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&results).unwrap() {
+        let dir = entry.unwrap().path();
+        for table in ["designs.parquet", "front.parquet"] {
+            let path = dir.join(table);
+            if !path.exists() {
+                continue;
+            }
+            let df = frame(&path);
+            for column in ["extrapolated_share", "clamped_share"] {
+                let shares = df.column(column).unwrap_or_else(|_| panic!("{}: no {column}", path.display()));
+                for (i, s) in shares.f64().unwrap().into_no_null_iter().enumerate() {
+                    assert!(s <= 0.05, "{} row {i}: {column} {s}", path.display());
+                }
+            }
+            checked += 1;
+        }
+        let sobol = dir.join("sobol.parquet");
+        if sobol.exists() {
+            let df = frame(&sobol);
+            let rows = |c: &str| df.column(c).unwrap().u64().unwrap().get(0).unwrap();
+            let outside = rows("rows_outside_table") + rows("rows_clamped");
+            // studies/sensitivity.toml: 1024 base samples × (12 inputs + 2) rows.
+            assert!(outside * 20 <= 1024 * 14, "{}: {outside} rows outside the table", sobol.display());
+            checked += 1;
+        }
+    }
+    assert!(checked >= 7, "every shipped population study's table was found ({checked})");
+}
