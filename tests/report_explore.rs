@@ -43,16 +43,31 @@ fn browser_program() -> Option<&'static str> {
     found
 }
 
-/// A copy of `results/<name>` (its Parquet files and run record) with figures and report written
-/// by this build's `seatopt plot`.
+/// A copy of `results/<name>` (its Parquet files, run record and the input files stored under
+/// `inputs/`) with figures and report written by this build's `seatopt plot`.
 fn replotted(name: &str, into: &Path) -> PathBuf {
+    fn copy_tree(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                copy_tree(&p, &to.join(e.file_name()));
+            } else {
+                std::fs::copy(&p, to.join(e.file_name())).unwrap();
+            }
+        }
+    }
     let dir = into.join(name);
     std::fs::create_dir_all(&dir).unwrap();
-    for e in std::fs::read_dir(root().join("results").join(name)).unwrap().flatten() {
+    let source = root().join("results").join(name);
+    for e in std::fs::read_dir(&source).unwrap().flatten() {
         let p = e.path();
         if p.extension().is_some_and(|x| x == "parquet" || x == "json") {
             std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
         }
+    }
+    if source.join("inputs").is_dir() {
+        copy_tree(&source.join("inputs"), &dir.join("inputs"));
     }
     let o = Command::new(env!("CARGO_BIN_EXE_seatopt"))
         .args(["plot", dir.to_str().unwrap()])
