@@ -174,21 +174,7 @@ pub struct Extrapolated {
 
 impl fmt::Display for Extrapolated {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut sep = "";
-        for (quantity, axis) in [
-            ("pre_strain", self.pre_strain),
-            ("strain_amplitude", self.strain_amplitude),
-        ] {
-            if let Some((x, edge)) = axis {
-                write!(
-                    f,
-                    "{sep}{quantity} {} continued from table edge {}",
-                    crate::number::Short(x),
-                    crate::number::Short(edge)
-                )?;
-                sep = "; ";
-            }
-        }
+        super::table::write_departures(f, self.pre_strain, self.strain_amplitude, "continued from")?;
         write!(f, " (distance {})", crate::number::Short(self.distance))
     }
 }
@@ -270,18 +256,10 @@ pub(crate) fn factors(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::foam::StaticCurve;
     use approx::assert_relative_eq;
 
     fn paper_curve() -> SmoothCurve {
-        let c = StaticCurve::new(
-            vec![0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80],
-            vec![
-                0.0, 1500.0, 2300.0, 3000.0, 3600.0, 4300.0, 5500.0, 8000.0, 13000.0, 26000.0,
-            ],
-        )
-        .unwrap();
-        SmoothCurve::new(&c, 1.0)
+        SmoothCurve::new(&crate::foam::static_curve::representative(), 1.0)
     }
 
     #[test]

@@ -141,16 +141,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn representative() -> StaticCurve {
-        // model.md §4.
-        StaticCurve::new(
-            vec![0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80],
-            vec![
-                0.0, 1500.0, 2300.0, 3000.0, 3600.0, 4300.0, 5500.0, 8000.0, 13000.0, 26000.0,
-            ],
-        )
-        .unwrap()
-    }
+    use crate::foam::static_curve::representative;
 
     #[test]
     fn passes_through_every_point_scaled_by_density() {

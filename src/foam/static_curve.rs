@@ -118,21 +118,26 @@ impl StaticCurve {
     }
 }
 
+/// The representative static curve of model.md §4, for the foam's tests.
+#[cfg(test)]
+pub(crate) fn representative() -> StaticCurve {
+    StaticCurve::new(
+        vec![0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80],
+        vec![
+            0.0, 1500.0, 2300.0, 3000.0, 3600.0, 4300.0, 5500.0, 8000.0, 13000.0, 26000.0,
+        ],
+    )
+    .unwrap()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    /// Representative curve of model.md §4.
     fn curve() -> StaticCurve {
-        StaticCurve::new(
-            vec![0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80],
-            vec![
-                0.0, 1500.0, 2300.0, 3000.0, 3600.0, 4300.0, 5500.0, 8000.0, 13000.0, 26000.0,
-            ],
-        )
-        .unwrap()
+        representative()
     }
 
     #[test]

@@ -81,23 +81,31 @@ pub struct Clamped {
 
 impl fmt::Display for Clamped {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut sep = "";
-        for (quantity, axis) in [
-            ("pre_strain", self.pre_strain),
-            ("strain_amplitude", self.strain_amplitude),
-        ] {
-            if let Some((x, edge)) = axis {
-                write!(
-                    f,
-                    "{sep}{quantity} {} clamped to table edge {}",
-                    crate::number::Short(x),
-                    crate::number::Short(edge)
-                )?;
-                sep = "; ";
-            }
-        }
-        Ok(())
+        write_departures(f, self.pre_strain, self.strain_amplitude, "clamped to")
     }
+}
+
+/// "pre_strain 0.55 `how` table edge 0.5; strain_amplitude 0.2 `how` table edge 0.1", naming each
+/// axis the point left: (requested, edge) per axis.
+pub(crate) fn write_departures(
+    f: &mut fmt::Formatter<'_>,
+    pre_strain: Option<(f64, f64)>,
+    strain_amplitude: Option<(f64, f64)>,
+    how: &str,
+) -> fmt::Result {
+    let mut sep = "";
+    for (quantity, axis) in [("pre_strain", pre_strain), ("strain_amplitude", strain_amplitude)] {
+        if let Some((x, edge)) = axis {
+            write!(
+                f,
+                "{sep}{quantity} {} {how} table edge {}",
+                crate::number::Short(x),
+                crate::number::Short(edge)
+            )?;
+            sep = "; ";
+        }
+    }
+    Ok(())
 }
 
 /// A rectangular grid of fractional Zener constants over (pre-strain, amplitude).

@@ -220,6 +220,22 @@ fn pareto(study: &Study, spec: &ParetoSpec) -> String {
         objectives.join(", "),
         100.0 * spec.min_feasible_share
     );
+    for (key, what, limit) in [
+        (
+            "max_extrapolated_share",
+            "outside the foam's table",
+            setup.constraints.max_extrapolated_share,
+        ),
+        (
+            "max_clamped_share",
+            "clamped to the foam table's edge",
+            setup.constraints.max_clamped_share,
+        ),
+    ] {
+        if let Some(m) = limit {
+            let _ = writeln!(s, "and when at most {:.0} % of them are {what} ({key})", 100.0 * m);
+        }
+    }
     population(study, setup, &mut s);
     trial(study, setup, std::iter::once(&spec.centre_design()), &mut s);
     s

@@ -757,6 +757,21 @@ impl Checker<'_> {
                 ));
             }
         }
+        if kind == KindName::Sensitivity
+            && let Some(c) = &raw.constraints
+        {
+            for (key, set) in [
+                ("max_extrapolated_share", c.max_extrapolated_share.is_some()),
+                ("max_clamped_share", c.max_clamped_share.is_some()),
+            ] {
+                if set {
+                    return Err(self.error(
+                        &root.key("constraints").key(key),
+                        "bounds a design's share of occupants, and a sensitivity study has no designs (it reports rows_outside_table)",
+                    ));
+                }
+            }
+        }
         let min_share = raw.constraints.as_ref().and_then(|c| c.min_feasible_share);
         if min_share.is_some() && kind != KindName::Pareto {
             return Err(self.error(
