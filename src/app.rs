@@ -176,8 +176,43 @@ pub fn fit_body_command(data: &Path, branches: usize, out: Option<&Path>) -> Res
     Ok(text)
 }
 
-/// `seatopt fit-foam DATA.csv [--weighting W] [--c1-pa C1] [--out FILE.toml]`.
-pub fn fit_foam_command(data: &Path, weighting: &str, c1_pa: f64, out: Option<&Path>) -> Result<String, AppError> {
+/// The `[foam] static_curve` of a foam library or study file, for `fit-foam --static-curve`.
+fn static_curve_of(path: &Path) -> Result<crate::foam::StaticCurve, AppError> {
+    let bad = |reason: String| AppError::Usage {
+        option: "--static-curve",
+        reason: format!("{}: {reason}", path.display()),
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let value: toml::Value = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let curve = value
+        .get("foam")
+        .and_then(|f| f.get("static_curve"))
+        .ok_or_else(|| bad("has no [foam] static_curve".to_owned()))?;
+    let numbers = |key: &str| -> Result<Vec<f64>, AppError> {
+        curve
+            .get(key)
+            .and_then(|v| v.as_array())
+            .ok_or_else(|| bad(format!("key `foam.static_curve.{key}`: needs an array of numbers")))?
+            .iter()
+            .map(|v| {
+                v.as_float()
+                    .or_else(|| v.as_integer().map(|i| i as f64))
+                    .ok_or_else(|| bad(format!("key `foam.static_curve.{key}`: {v} is not a number")))
+            })
+            .collect()
+    };
+    crate::foam::StaticCurve::new(numbers("strain")?, numbers("stress_pa")?)
+        .map_err(|e| bad(format!("key `foam.static_curve`: {e}")))
+}
+
+/// `seatopt fit-foam DATA.csv [--weighting W] [--c1-pa C1 | --static-curve FOAM.toml] [--out FILE.toml]`.
+pub fn fit_foam_command(
+    data: &Path,
+    weighting: &str,
+    c1_pa: Option<f64>,
+    static_curve: Option<&Path>,
+    out: Option<&Path>,
+) -> Result<String, AppError> {
     use crate::identify::{FoamFitOptions, FoamFix, FoamWeighting};
     let weighting = match weighting {
         "per-component" => FoamWeighting::PerComponent,
@@ -190,16 +225,29 @@ pub fn fit_foam_command(data: &Path, weighting: &str, c1_pa: f64, out: Option<&P
             });
         }
     };
-    if !(c1_pa.is_finite() && c1_pa >= 0.0) {
-        return Err(AppError::Usage {
-            option: "--c1-pa",
-            reason: format!("must be a finite number >= 0, got {c1_pa}"),
-        });
-    }
+    let fix = match (c1_pa, static_curve) {
+        (Some(_), Some(_)) => {
+            return Err(AppError::Usage {
+                option: "--static-curve",
+                reason: "takes k from the curve's tangent; --c1-pa fixes C1 instead: give one of them".to_owned(),
+            });
+        }
+        (_, Some(path)) => FoamFix::KFromStaticCurve(static_curve_of(path)?),
+        (c1, None) => {
+            let c1_pa = c1.unwrap_or(0.0);
+            if !(c1_pa.is_finite() && c1_pa >= 0.0) {
+                return Err(AppError::Usage {
+                    option: "--c1-pa",
+                    reason: format!("must be a finite number >= 0, got {c1_pa}"),
+                });
+            }
+            FoamFix::C1(c1_pa)
+        }
+    };
     let d = crate::identify::FoamData::from_csv_file(data)?;
     let options = FoamFitOptions {
         weighting,
-        fix: FoamFix::C1(c1_pa),
+        fix,
         ..Default::default()
     };
     let fit = crate::identify::fit_foam(&d, &options)?;

@@ -117,9 +117,14 @@ enum Command {
         /// Objective weighting: per-component, relative or absolute (the paper's Eq. 6).
         #[arg(long, default_value = "per-component")]
         weighting: String,
-        /// The fixed C1 (Pa) that splits G(0) = k + C1 (not identifiable at one operating point).
-        #[arg(long, default_value_t = 0.0)]
-        c1_pa: f64,
+        /// The fixed C1 (Pa) that splits G(0) = k + C1 (not identifiable at one operating point;
+        /// default 0).
+        #[arg(long)]
+        c1_pa: Option<f64>,
+        /// A foam library or study file whose `[foam] static_curve` gives k (its tangent at each
+        /// pre-strain) and the continuation law outside the fitted rows; instead of --c1-pa.
+        #[arg(long)]
+        static_curve: Option<PathBuf>,
         /// Write the [[foam.dynamic]] rows here, and foam_fit_curves.parquet beside them.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -212,9 +217,13 @@ fn run(cli: Cli) -> Result<u8> {
             data,
             weighting,
             c1_pa,
+            static_curve,
             out,
         } => {
-            print!("{}", app::fit_foam_command(&data, &weighting, c1_pa, out.as_deref())?);
+            print!(
+                "{}",
+                app::fit_foam_command(&data, &weighting, c1_pa, static_curve.as_deref(), out.as_deref())?
+            );
             Ok(0)
         }
         Command::Weighting { name, freq, csv } => {

@@ -104,3 +104,63 @@ fn bad_data_is_an_error_naming_file_and_line() {
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
 }
+
+/// With `--static-curve`, fit-foam takes k from the curve's tangent and fits the continuation law
+/// to the fitted rows: the report gives each parameter with its standard error, and the commented
+/// `[foam.continuation]` block in the rows' file parses once uncommented. `--c1-pa` beside it is a
+/// usage error.
+#[test]
+fn fit_foam_with_a_static_curve_fits_the_continuation() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("dynamic.toml");
+    let data = root().join("studies/data/foam_dynamic.csv");
+    let curve = root().join("studies/foams/pu40.toml");
+    let args = [
+        "fit-foam",
+        data.to_str().unwrap(),
+        "--static-curve",
+        curve.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (ok, stdout, stderr) = seatopt(&args);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("Continuation outside the fitted rows"), "{stdout}");
+    assert!(
+        stdout.contains("pre-strain exponent beta") && stdout.contains(" ± "),
+        "{stdout}"
+    );
+    assert!(stdout.contains("Kraus critical amplitude"), "{stdout}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("# [foam.continuation]"), "{text}");
+    let uncommented: String = text
+        .lines()
+        .map(|l| {
+            let block = ["# [foam.continuation]", "# k = ", "# c1 = ", "# excess = "];
+            if block.iter().any(|b| l.starts_with(b)) {
+                &l[2..]
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let v: toml::Value = toml::from_str(&uncommented).unwrap();
+    let k = &v["foam"]["continuation"]["k"];
+    let beta = k["pre_strain_exponent"].as_float().unwrap();
+    assert!(beta.is_finite(), "{k}");
+    assert!(k.get("kraus_critical_amplitude").is_some(), "{k}");
+
+    let (ok, _, stderr) = seatopt(&[
+        "fit-foam",
+        data.to_str().unwrap(),
+        "--static-curve",
+        curve.to_str().unwrap(),
+        "--c1-pa",
+        "100",
+    ]);
+    assert!(
+        !ok && stderr.contains("--static-curve") && stderr.contains("give one of them"),
+        "{stderr}"
+    );
+}
