@@ -25,6 +25,7 @@
 //!   ISO 5007 AG1–AG3), ISO 8608 road classes A–H, tabulated PSDs from CSV, and scaling by a gain;
 //! - [`metrics`]: the integration grid, weighted and unweighted r.m.s., SEAT, the ISO 2631-1 comfort
 //!   scale and the estimated vibration dose value;
+//! - [`welch`]: Welch's one-sided PSD of a sampled record (a measured record as an `[excitation]`);
 //! - `scaling` (private): scaling a spectrum to a target unweighted or weighted r.m.s.
 //!   ([`Spectrum::scaled_to_unweighted_rms`], [`Spectrum::scaled_to_weighted_rms`]), which measures
 //!   the spectrum with [`metrics`].
@@ -67,6 +68,7 @@ mod scaling;
 pub mod spectrum;
 pub mod time;
 pub mod weighting;
+pub mod welch;
 
 pub use metrics::{
     COMFORT_BAND_HZ, ComfortAssessment, ComfortLevel, IntegrationGrid, SeatValue, comfort_assessment, estimated_vdv,
