@@ -257,7 +257,9 @@ mod tests {
     fn a_sine_puts_its_mean_square_at_its_frequency() {
         // 10 Hz on a bin (L = 2000 at 200 Hz: Δf = 0.1 Hz), amplitude 2: mean square 2.
         let fs = 200.0;
-        let x: Vec<f64> = (0..20_000).map(|n| 2.0 * (2.0 * PI * 10.0 * n as f64 / fs).sin()).collect();
+        let x: Vec<f64> = (0..20_000)
+            .map(|n| 2.0 * (2.0 * PI * 10.0 * n as f64 / fs).sin())
+            .collect();
         let p = welch(&x, fs, WelchWindow::Hann, 2000, 0.5).unwrap();
         assert_eq!(p.segments, 19);
         assert_relative_eq!(p.resolution_hz(), 0.1, max_relative = 1e-12);

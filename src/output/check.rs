@@ -72,6 +72,9 @@ fn population(study: &Study, setup: &PopulationSetup, s: &mut String) {
             e.band_hz.1,
             e.floor_weighted_rms_m_per_s2()
         );
+        if let Some(line) = e.record_line() {
+            let _ = writeln!(s, "  {line}");
+        }
     }
     if let Some(td) = &setup.time_domain {
         let sig = &td.signal;

@@ -247,6 +247,29 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
                 .collect::<Vec<_>>(),
         ),
     ]);
+    // A measured record as the excitation: its a_w from the Welch PSD and from the time history.
+    let records: Vec<Option<&crate::study::excitation::RecordSpectrum>> = result
+        .cases
+        .iter()
+        .map(|c| c.resolved.case.excitation.as_ref().and_then(|e| e.record.as_ref()))
+        .collect();
+    if records.iter().any(Option::is_some) {
+        let record = |f: &dyn Fn(&crate::study::excitation::RecordSpectrum) -> f64| -> Vec<Option<f64>> {
+            records.iter().map(|r| r.map(f)).collect()
+        };
+        cols.extend([
+            Column::new(
+                "record_weighted_rms_frequency_ms2".into(),
+                record(&|r| r.weighted_rms_frequency_ms2),
+            ),
+            Column::new(
+                "record_weighted_rms_time_ms2".into(),
+                record(&|r| r.weighted_rms_time_ms2),
+            ),
+            Column::new("record_weighted_rms_ratio".into(), record(&|r| r.ratio())),
+            Column::new("record_psd_resolution_hz".into(), record(&|r| r.resolution_hz)),
+        ]);
+    }
     DataFrame::new(n, cols)
 }
 
@@ -313,7 +336,21 @@ pub fn summary_text(result: &EvaluateResult) -> String {
         }
         s.push('\n');
     }
+    for line in record_lines(result.cases.iter().map(|c| c.resolved.case.excitation.as_ref())) {
+        let _ = writeln!(s, "{line}");
+    }
     s
+}
+
+/// The record line of every distinct measured-record excitation among `excitations`, in order.
+pub fn record_lines<'a>(excitations: impl Iterator<Item = Option<&'a crate::study::Excitation>>) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for line in excitations.flatten().filter_map(|e| e.record_line()) {
+        if !lines.contains(&line) {
+            lines.push(line);
+        }
+    }
+    lines
 }
 
 /// What `seatopt check` prints: the study and the resolved operating point of every case.
@@ -403,6 +440,9 @@ pub fn check_text(study: &Study, resolved: &[crate::study::evaluate::ResolvedCas
                 e.nodes_hz().len(),
                 e.floor_weighted_rms_m_per_s2()
             );
+            if let Some(line) = e.record_line() {
+                let _ = writeln!(s, "  {line}");
+            }
         }
     }
     s

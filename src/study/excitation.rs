@@ -20,14 +20,92 @@
 //!
 //! A `[[case]]` may carry its own `excitation = { ... }` (same keys), replacing the study's for that
 //! case, so one study can compare seats under several inputs.
+//!
+//! `spectrum = "record"` takes a measured floor record (`path`, columns `time_s` and
+//! `acceleration_m_s2`), read and detrended exactly as a `[signal]` record (mean and linear trend,
+//! then the zero-phase drift high pass at half the weighting's band-limiting corner; see
+//! [`crate::signal::record`]), and turns it into G(f) by Welch's method ([`crate::iso2631::welch`]):
+//! `welch_window` (default "hann"), `welch_segment_s` (default [`DEFAULT_SEGMENT_S`] = 10 s, i.e.
+//! 0.1 Hz bins, shortened to the record's length) and `welch_overlap` (default 0.5). The bins above
+//! 0 Hz are a tabulated PSD (log-log between bins, as a `spectrum = "csv"` table). The record's
+//! weighted r.m.s. is then known twice, and both are kept ([`RecordSpectrum`]):
+//!
+//! ```text
+//!     a_w,freq = √( ∫ G_welch(f) W(f)² df )   over band_min_hz–band_max_hz
+//!     a_w,time = √( mean a_w(t)² )             the record weighted in time (iso2631::time), all frequencies
+//! ```
+//!
+//! Their ratio shows what the spectrum loses or adds: leakage of the window, bins outside the
+//! band, a record too short for its lowest frequencies. A table (`"csv"`) or a record PSD whose
+//! frequencies do not reach both ends of the band is zero where they do not: the check warns,
+//! naming the file, the range covered and the band.
 
 use super::spec::{RawExcitation, RawRmsKind};
 use super::{Checker, KeyPath, StudyError};
+use crate::iso2631::welch::{DEFAULT_OVERLAP, DEFAULT_SEGMENT_S, WelchError, WelchWindow, welch};
 use crate::iso2631::{
     COMFORT_BAND_HZ, IntegrationGrid, RoadClass, SeatTestClass, SeatValue, Spectrum, TabulatedPsd, Weighting,
-    comfort_assessment, estimated_vdv, seat_value,
+    comfort_assessment, estimated_vdv, floor_weighted_rms, seat_value,
 };
+use crate::signal::record::{RecordColumns, from_csv_text};
 use std::path::Path;
+
+/// A measured record used as an excitation (`spectrum = "record"`): how its PSD was estimated and
+/// its weighted r.m.s. from the PSD and from the time history.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordSpectrum {
+    /// The record's file, as the study names it.
+    pub file: String,
+    pub samples: usize,
+    pub sample_rate_hz: f64,
+    pub window: WelchWindow,
+    /// Welch segment length, s.
+    pub segment_s: f64,
+    /// Overlap of consecutive segments as used (whole samples), fraction of a segment.
+    pub overlap: f64,
+    /// Segments averaged.
+    pub segments: usize,
+    /// Bin spacing, Hz.
+    pub resolution_hz: f64,
+    /// Mean square of the detrended record, (m/s²)².
+    pub mean_square_m2_s4: f64,
+    /// Σ P_k Δf over every bin of the PSD, (m/s²)² (Parseval: ≈ the mean square).
+    pub psd_mean_square_m2_s4: f64,
+    /// a_w of the record weighted in time (ISO 2631-1 §6.1), m/s².
+    pub weighted_rms_time_ms2: f64,
+    /// a_w from the PSD over the excitation's band, before any `rms_ms2` rescaling, m/s².
+    pub weighted_rms_frequency_ms2: f64,
+}
+
+impl RecordSpectrum {
+    /// Frequency-domain over time-domain a_w.
+    pub fn ratio(&self) -> f64 {
+        self.weighted_rms_frequency_ms2 / self.weighted_rms_time_ms2
+    }
+
+    /// One line for summaries and `seatopt check`.
+    pub fn describe(&self, weighting: Weighting, band_hz: (f64, f64)) -> String {
+        format!(
+            "record {}: {} samples at {} Hz ({:.1} s); Welch PSD ({} window, {} s segments, overlap {}, {} segments, \
+             {:.4} Hz bins); {weighting} a_w from the PSD over {}-{} Hz {:.4} m/s², from the time history {:.4} m/s² \
+             (ratio {:.4})",
+            self.file,
+            self.samples,
+            self.sample_rate_hz,
+            self.samples as f64 / self.sample_rate_hz,
+            self.window,
+            self.segment_s,
+            self.overlap,
+            self.segments,
+            self.resolution_hz,
+            band_hz.0,
+            band_hz.1,
+            self.weighted_rms_frequency_ms2,
+            self.weighted_rms_time_ms2,
+            self.ratio()
+        )
+    }
+}
 
 /// Default Gauss–Legendre panels per decade of an excitation's integration grid.
 pub const DEFAULT_PANELS_PER_DECADE: usize = 12;
@@ -53,6 +131,8 @@ pub struct Excitation {
     displacement_weights: Vec<f64>,
     /// Unweighted r.m.s. of the floor acceleration over the band, m/s².
     unweighted_rms_m_per_s2: f64,
+    /// The measured record behind a `spectrum = "record"`.
+    pub record: Option<RecordSpectrum>,
 }
 
 /// The ISO metrics of one case under its excitation.
@@ -95,14 +175,16 @@ impl Excitation {
                 .clone()
                 .scaled_to_unweighted_rms(target_m_per_s2, self.band_hz.0, self.band_hz.1)?;
         let label = format!("{} at {target_m_per_s2} m/s2 r.m.s.", self.label);
-        Self::build(
+        let mut e = Self::build(
             label,
             spectrum,
             self.weighting,
             self.band_hz,
             self.duration_s,
             self.panels_per_decade,
-        )
+        )?;
+        e.record = self.record.clone();
+        Ok(e)
     }
 
     fn build(
@@ -133,7 +215,14 @@ impl Excitation {
             weighted_psd_weights,
             displacement_weights,
             unweighted_rms_m_per_s2,
+            record: None,
         })
+    }
+
+    /// The line that sets a record's frequency- and time-domain a_w side by side
+    /// (`spectrum = "record"` only).
+    pub fn record_line(&self) -> Option<String> {
+        self.record.as_ref().map(|r| r.describe(self.weighting, self.band_hz))
     }
 
     /// Floor weighted r.m.s. a_wP, m/s².
@@ -172,6 +261,16 @@ impl Checker<'_> {
             ));
         }
         let weighting: Weighting = raw.weighting.parse().map_err(|e| iso("weighting", e))?;
+        let panels = match raw.panels_per_decade {
+            None => DEFAULT_PANELS_PER_DECADE,
+            Some(p) if (1..=10_000).contains(&p) => p as usize,
+            Some(p) => {
+                return Err(self.error(
+                    &at.key("panels_per_decade"),
+                    format!("must be between 1 and 10000, got {p}"),
+                ));
+            }
+        };
 
         let kind = raw.spectrum.trim();
         let unused = |keys: &[(&str, bool)], what: &str| -> Result<(), StudyError> {
@@ -185,6 +284,7 @@ impl Checker<'_> {
             }
             Ok(())
         };
+        let mut record = None;
         let (spectrum, label) = match kind.to_ascii_lowercase().as_str() {
             "flat" => {
                 unused(
@@ -192,6 +292,9 @@ impl Checker<'_> {
                         ("road_class", raw.road_class.is_some()),
                         ("speed_m_per_s", raw.speed_m_per_s.is_some()),
                         ("path", raw.path.is_some()),
+                        ("welch_window", raw.welch_window.is_some()),
+                        ("welch_segment_s", raw.welch_segment_s.is_some()),
+                        ("welch_overlap", raw.welch_overlap.is_some()),
                     ],
                     "flat takes min_hz, max_hz, psd_m2_s4_per_hz",
                 )?;
@@ -214,6 +317,9 @@ impl Checker<'_> {
                         ("max_hz", raw.max_hz.is_some()),
                         ("psd_m2_s4_per_hz", raw.psd_m2_s4_per_hz.is_some()),
                         ("path", raw.path.is_some()),
+                        ("welch_window", raw.welch_window.is_some()),
+                        ("welch_segment_s", raw.welch_segment_s.is_some()),
+                        ("welch_overlap", raw.welch_overlap.is_some()),
                     ],
                     "road takes road_class and speed_m_per_s",
                 )?;
@@ -240,6 +346,9 @@ impl Checker<'_> {
                         ("psd_m2_s4_per_hz", raw.psd_m2_s4_per_hz.is_some()),
                         ("road_class", raw.road_class.is_some()),
                         ("speed_m_per_s", raw.speed_m_per_s.is_some()),
+                        ("welch_window", raw.welch_window.is_some()),
+                        ("welch_segment_s", raw.welch_segment_s.is_some()),
+                        ("welch_overlap", raw.welch_overlap.is_some()),
                     ],
                     "csv takes path",
                 )?;
@@ -252,11 +361,30 @@ impl Checker<'_> {
                 let (resolved, text) = self.read_input(&at.key("path"), path)?;
                 let table =
                     TabulatedPsd::from_csv_str(&text, &resolved.display().to_string()).map_err(|e| iso("path", e))?;
-                let label = Path::new(path)
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| path.clone());
-                (Spectrum::Table(table), label)
+                let f = table.frequencies_hz();
+                self.warn_coverage(&at.key("path"), path, (f[0], f[f.len() - 1]), (band_min, band_max));
+                (Spectrum::Table(table), file_label(path))
+            }
+            "record" => {
+                unused(
+                    &[
+                        ("min_hz", raw.min_hz.is_some()),
+                        ("max_hz", raw.max_hz.is_some()),
+                        ("psd_m2_s4_per_hz", raw.psd_m2_s4_per_hz.is_some()),
+                        ("road_class", raw.road_class.is_some()),
+                        ("speed_m_per_s", raw.speed_m_per_s.is_some()),
+                    ],
+                    "record takes path, welch_window, welch_segment_s, welch_overlap",
+                )?;
+                let Some(path) = &raw.path else {
+                    return Err(self.error(
+                        &at.key("path"),
+                        "is required with spectrum = \"record\" (columns time_s, acceleration_m_s2)",
+                    ));
+                };
+                let (spectrum, found) = self.record_spectrum(raw, at, path, weighting, (band_min, band_max), panels)?;
+                record = Some(found);
+                (spectrum, file_label(path))
             }
             other => {
                 unused(
@@ -267,6 +395,9 @@ impl Checker<'_> {
                         ("road_class", raw.road_class.is_some()),
                         ("speed_m_per_s", raw.speed_m_per_s.is_some()),
                         ("path", raw.path.is_some()),
+                        ("welch_window", raw.welch_window.is_some()),
+                        ("welch_segment_s", raw.welch_segment_s.is_some()),
+                        ("welch_overlap", raw.welch_overlap.is_some()),
                     ],
                     "a seat-test class is fully defined by its standard",
                 )?;
@@ -274,7 +405,7 @@ impl Checker<'_> {
                     self.error(
                         &at.key("spectrum"),
                         format!(
-                            "unknown spectrum \"{kind}\"; expected \"flat\", \"road\", \"csv\" or a seat-test class \
+                            "unknown spectrum \"{kind}\"; expected \"flat\", \"road\", \"csv\", \"record\" or a seat-test class \
                              EM1..EM9, IT1..IT4, AG1..AG3"
                         ),
                     )
@@ -303,19 +434,140 @@ impl Checker<'_> {
             .map(|d| self.positive(&at.key("duration_s"), d))
             .transpose()?;
         let label = raw.name.clone().filter(|n| !n.trim().is_empty()).unwrap_or(label);
-        let panels = match raw.panels_per_decade {
-            None => DEFAULT_PANELS_PER_DECADE,
-            Some(p) if (1..=10_000).contains(&p) => p as usize,
-            Some(p) => {
+        let mut e = Excitation::build(label, spectrum, weighting, (band_min, band_max), duration_s, panels)
+            .map_err(|e| iso("band_min_hz", e))?;
+        e.record = record;
+        Ok(e)
+    }
+
+    /// The Welch PSD of the record at `path` and what it gives (see the module docs).
+    fn record_spectrum(
+        &self,
+        raw: &RawExcitation,
+        at: &KeyPath,
+        path: &str,
+        weighting: Weighting,
+        band_hz: (f64, f64),
+        panels: usize,
+    ) -> Result<(Spectrum, RecordSpectrum), StudyError> {
+        let path_key = at.key("path");
+        let (resolved, text) = self.read_input(&path_key, path)?;
+        // The drift filter of a [signal] record: half the weighting's band-limiting corner.
+        let cutoff = weighting.parameters().f1_hz / 2.0;
+        let signal = from_csv_text(&resolved, &text, &RecordColumns::default(), cutoff)
+            .map_err(|e| self.error(&path_key, e.to_string()))?;
+        let (x, fs) = (&signal.acceleration_m_s2, signal.sample_rate_hz);
+        let window: WelchWindow = match &raw.welch_window {
+            None => WelchWindow::Hann,
+            Some(w) => w
+                .parse()
+                .map_err(|e: WelchError| self.error(&at.key("welch_window"), e.to_string()))?,
+        };
+        let record_s = x.len() as f64 / fs;
+        let segment_samples = match raw.welch_segment_s {
+            None => ((DEFAULT_SEGMENT_S * fs).round() as usize).min(x.len()),
+            Some(seg) => {
+                let key = at.key("welch_segment_s");
+                let seg = self.positive(&key, seg)?;
+                let n = (seg * fs).round() as usize;
+                if n > x.len() {
+                    return Err(self.error(
+                        &key,
+                        format!(
+                            "{seg} s is longer than the record {path} ({record_s} s, {} samples at {fs} Hz); a segment \
+                             is at most the record's length",
+                            x.len()
+                        ),
+                    ));
+                }
+                n
+            }
+        };
+        let overlap = match raw.welch_overlap {
+            None => DEFAULT_OVERLAP,
+            Some(o) if o.is_finite() && (0.0..1.0).contains(&o) => o,
+            Some(o) => {
                 return Err(self.error(
-                    &at.key("panels_per_decade"),
-                    format!("must be between 1 and 10000, got {p}"),
+                    &at.key("welch_overlap"),
+                    format!("must be at least 0 and below 1, got {o}"),
                 ));
             }
         };
-        Excitation::build(label, spectrum, weighting, (band_min, band_max), duration_s, panels)
-            .map_err(|e| iso("band_min_hz", e))
+        let psd = welch(x, fs, window, segment_samples, overlap).map_err(|e| {
+            let key = match e {
+                WelchError::InvalidOverlap { .. } => "welch_overlap",
+                _ => "welch_segment_s",
+            };
+            self.error(&at.key(key), format!("{path}: {e}"))
+        })?;
+        let table = TabulatedPsd::new(
+            format!("{} (Welch PSD)", resolved.display()),
+            psd.frequencies_hz[1..].to_vec(),
+            psd.psd_m2_s4_per_hz[1..].to_vec(),
+        )
+        .map_err(|e| self.error(&path_key, e.to_string()))?;
+        let f = table.frequencies_hz();
+        self.warn_coverage(&path_key, path, (f[0], f[f.len() - 1]), band_hz);
+        let spectrum = Spectrum::Table(table);
+
+        let located = |e: &dyn std::fmt::Display| self.error(&path_key, format!("{path}: {e}"));
+        let weighted = crate::iso2631::time::weight(x, fs, weighting).map_err(|e| located(&e))?;
+        let time = crate::iso2631::time::metrics(&weighted, fs).map_err(|e| located(&e))?;
+        let grid = IntegrationGrid::with_panels_per_decade(band_hz.0, band_hz.1, &spectrum, panels)
+            .map_err(|e| located(&e))?;
+        let record = RecordSpectrum {
+            file: path.to_owned(),
+            samples: x.len(),
+            sample_rate_hz: fs,
+            window,
+            segment_s: psd.segment_s(),
+            overlap: psd.overlap_samples as f64 / psd.segment_samples as f64,
+            segments: psd.segments,
+            resolution_hz: psd.resolution_hz(),
+            mean_square_m2_s4: x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64,
+            psd_mean_square_m2_s4: psd.mean_square(),
+            weighted_rms_time_ms2: time.weighted_rms_ms2,
+            weighted_rms_frequency_ms2: floor_weighted_rms(&spectrum, weighting, &grid),
+        };
+        Ok((spectrum, record))
     }
+
+    /// Warn when a PSD given at `covered_hz` does not reach both ends of the integration band.
+    fn warn_coverage(&self, key: &KeyPath, file: &str, covered_hz: (f64, f64), band_hz: (f64, f64)) {
+        // A point within 0.1 % of a band edge covers it.
+        let short_low = covered_hz.0 > band_hz.0 * (1.0 + 1e-3);
+        let short_high = covered_hz.1 < band_hz.1 * (1.0 - 1e-3);
+        if !(short_low || short_high) {
+            return;
+        }
+        let mut gaps = Vec::new();
+        if short_low {
+            gaps.push(format!("{}-{} Hz", band_hz.0, covered_hz.0.min(band_hz.1)));
+        }
+        if short_high {
+            gaps.push(format!("{}-{} Hz", covered_hz.1.max(band_hz.0), band_hz.1));
+        }
+        self.warn(
+            key,
+            format!(
+                "the PSD of {file} covers {}-{} Hz, but the integration band is {}-{} Hz: the spectrum is zero in {} \
+                 (extend the table or the record, or set band_min_hz / band_max_hz)",
+                covered_hz.0,
+                covered_hz.1,
+                band_hz.0,
+                band_hz.1,
+                gaps.join(" and ")
+            ),
+        );
+    }
+}
+
+/// The file name of `path`, for tables.
+fn file_label(path: &str) -> String {
+    Path::new(path)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.to_owned())
 }
 
 #[cfg(test)]

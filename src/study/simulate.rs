@@ -400,6 +400,9 @@ impl Checker<'_> {
                     band_min_hz: s.band_min_hz,
                     band_max_hz: s.band_max_hz,
                     panels_per_decade: s.panels_per_decade,
+                    welch_window: None,
+                    welch_segment_s: None,
+                    welch_overlap: None,
                 };
                 let excitation = self.excitation(&raw_excitation, &at)?;
                 let label = s

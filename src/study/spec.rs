@@ -219,7 +219,7 @@ fn yes() -> bool {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawExcitation {
-    /// "flat" | "EM1".."EM9" | "IT1".."IT4" | "AG1".."AG3" | "road" | "csv".
+    /// "flat" | "EM1".."EM9" | "IT1".."IT4" | "AG1".."AG3" | "road" | "csv" | "record".
     pub spectrum: String,
     /// A label for tables (default: derived from the spectrum).
     pub name: Option<String>,
@@ -238,6 +238,12 @@ pub struct RawExcitation {
     pub band_max_hz: Option<f64>,
     /// Gauss–Legendre panels per decade of the integration grid.
     pub panels_per_decade: Option<i64>,
+    /// `spectrum = "record"`: the window of Welch's estimate ("hann", "hamming", "rectangular").
+    pub welch_window: Option<String>,
+    /// `spectrum = "record"`: Welch segment length, s.
+    pub welch_segment_s: Option<f64>,
+    /// `spectrum = "record"`: overlap of consecutive segments, in [0, 1).
+    pub welch_overlap: Option<f64>,
 }
 
 fn default_weighting() -> String {
