@@ -74,7 +74,9 @@ pub use metrics::{
     COMFORT_BAND_HZ, ComfortAssessment, ComfortLevel, IntegrationGrid, SeatValue, comfort_assessment, estimated_vdv,
     floor_weighted_rms, seat_value, seat_weighted_rms, unweighted_rms, unweighted_rms_in_band,
 };
-pub use spectrum::{FlatBand, RoadClass, RoadInput, SeatTestClass, SeatTestDefinition, Spectrum, TabulatedPsd};
+pub use spectrum::{
+    BinnedPsd, FlatBand, RoadClass, RoadInput, SeatTestClass, SeatTestDefinition, Spectrum, TabulatedPsd,
+};
 pub use weighting::{Weighting, WeightingParameters, third_octave_centre_hz, third_octave_centres_hz};
 
 use thiserror::Error;

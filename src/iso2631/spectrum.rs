@@ -37,6 +37,11 @@
 //! - **Tabulated** ([`TabulatedPsd`]): points read from a CSV file with header
 //!   `frequency_hz,psd_m2_s4_per_hz`, interpolated log-log between points (linearly where a point is
 //!   zero) and zero outside the table.
+//! - **Binned** ([`BinnedPsd`]): a PSD estimated on equally spaced bins f_k = f_0 + kΔf (a Welch
+//!   estimate of a measured record), constant over each bin [f_k − Δf/2, f_k + Δf/2) and zero
+//!   outside them, so that its integral over the bins is Σ P_k Δf, the estimate's mean square
+//!   (interpolating between bins would not keep it: log-log between a line's peak bin and its
+//!   neighbours loses most of the line's power).
 //! - **Scaled**: any of the above times a gain, e.g. to reach a target unweighted or weighted r.m.s.
 //!   ([`Spectrum::scaled_to_unweighted_rms`], [`Spectrum::scaled_to_weighted_rms`]).
 //!
@@ -70,6 +75,8 @@ pub enum Spectrum {
     Road(RoadInput),
     /// Tabulated PSD.
     Table(TabulatedPsd),
+    /// A PSD on equally spaced bins, constant over each.
+    Bins(BinnedPsd),
     /// Another spectrum times a gain.
     Scaled(ScaledSpectrum),
 }
@@ -119,6 +126,7 @@ impl Spectrum {
             Spectrum::SeatTest(class) => class.psd(frequency_hz),
             Spectrum::Road(road) => road.acceleration_psd(frequency_hz),
             Spectrum::Table(table) => table.psd(frequency_hz),
+            Spectrum::Bins(bins) => bins.psd(frequency_hz),
             Spectrum::Scaled(scaled) => scaled.gain * scaled.base.psd(frequency_hz),
         }
     }
@@ -153,6 +161,7 @@ impl Spectrum {
             }
             Spectrum::Road(_) => Vec::new(),
             Spectrum::Table(table) => table.frequencies_hz.clone(),
+            Spectrum::Bins(bins) => (0..=bins.values.len()).map(|k| bins.edge_hz(k)).collect(),
             Spectrum::Scaled(scaled) => scaled.base.breakpoints_hz(),
         }
     }
@@ -164,6 +173,7 @@ impl Spectrum {
             Spectrum::Flat(band) => Some((band.min_hz, band.max_hz)),
             Spectrum::SeatTest(_) | Spectrum::Road(_) => Some((0.0, f64::INFINITY)),
             Spectrum::Table(table) => table.support_hz(),
+            Spectrum::Bins(bins) => bins.support_hz(),
             Spectrum::Scaled(scaled) => scaled.base.support_hz(),
         }
     }
@@ -776,6 +786,93 @@ impl TabulatedPsd {
         let lo = first.saturating_sub(1);
         let hi = (last + 1).min(g.len() - 1);
         Some((self.frequencies_hz[lo], self.frequencies_hz[hi]))
+    }
+}
+
+/// A PSD on bins f_k = first + k·Δf (k = 0 … n−1), P_k over [f_k − Δf/2, f_k + Δf/2), zero
+/// outside; see the module docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BinnedPsd {
+    source: String,
+    first_hz: f64,
+    resolution_hz: f64,
+    values: Vec<f64>,
+}
+
+impl BinnedPsd {
+    /// Bins from `first_hz` (> Δf/2, so that every bin lies above 0 Hz) every `resolution_hz`,
+    /// values ≥ 0 and finite; `source` names it in errors (the "line" is the 1-based bin).
+    pub fn new(source: impl Into<String>, first_hz: f64, resolution_hz: f64, values: Vec<f64>) -> Result<Self> {
+        let source = source.into();
+        if values.is_empty() {
+            return Err(IsoError::TableTooFewPoints {
+                file: source,
+                frequencies: 0,
+                values: 0,
+            });
+        }
+        if !(resolution_hz.is_finite()
+            && resolution_hz > 0.0
+            && first_hz.is_finite()
+            && first_hz >= resolution_hz / 2.0)
+        {
+            return Err(IsoError::TableNonPositiveFrequency {
+                file: source,
+                line: 1,
+                frequency_hz: first_hz - resolution_hz / 2.0,
+            });
+        }
+        for (k, &v) in values.iter().enumerate() {
+            check_point(&source, k + 1, first_hz + k as f64 * resolution_hz, v, None)?;
+        }
+        Ok(Self {
+            source,
+            first_hz,
+            resolution_hz,
+            values,
+        })
+    }
+
+    /// Where the bins came from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Bin centres, Hz.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        (0..self.values.len())
+            .map(|k| self.first_hz + k as f64 * self.resolution_hz)
+            .collect()
+    }
+
+    /// Bin values, (m/s²)²/Hz.
+    pub fn psd_values_m2_s4_per_hz(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Bin width Δf, Hz.
+    pub fn resolution_hz(&self) -> f64 {
+        self.resolution_hz
+    }
+
+    /// Lower edge of bin k (k = n: the upper edge of the last bin), Hz.
+    fn edge_hz(&self, k: usize) -> f64 {
+        self.first_hz + (k as f64 - 0.5) * self.resolution_hz
+    }
+
+    /// P_k of the bin holding `frequency_hz`, 0 outside the bins.
+    pub fn psd(&self, frequency_hz: f64) -> f64 {
+        let u = (frequency_hz - self.first_hz) / self.resolution_hz + 0.5;
+        if !(u >= 0.0) {
+            return 0.0;
+        }
+        self.values.get(u.floor() as usize).copied().unwrap_or(0.0)
+    }
+
+    fn support_hz(&self) -> Option<(f64, f64)> {
+        let first = self.values.iter().position(|&v| v > 0.0)?;
+        let last = self.values.iter().rposition(|&v| v > 0.0)?;
+        Some((self.edge_hz(first), self.edge_hz(last + 1)))
     }
 }
 

@@ -27,7 +27,8 @@
 //! [`crate::signal::record`]), and turns it into G(f) by Welch's method ([`crate::iso2631::welch`]):
 //! `welch_window` (default "hann"), `welch_segment_s` (default [`DEFAULT_SEGMENT_S`] = 10 s, i.e.
 //! 0.1 Hz bins, shortened to the record's length) and `welch_overlap` (default 0.5). The bins above
-//! 0 Hz are a tabulated PSD (log-log between bins, as a `spectrum = "csv"` table). The record's
+//! 0 Hz are the spectrum, constant over each bin ([`BinnedPsd`]), so that the quadrature
+//! integrates Σ_k P_k ∫_bin W² df and the spectrum's mean square is the estimate's. The record's
 //! weighted r.m.s. is then known twice, and both are kept ([`RecordSpectrum`]):
 //!
 //! ```text
@@ -44,8 +45,8 @@ use super::spec::{RawExcitation, RawRmsKind};
 use super::{Checker, KeyPath, StudyError};
 use crate::iso2631::welch::{DEFAULT_OVERLAP, DEFAULT_SEGMENT_S, WelchError, WelchWindow, welch};
 use crate::iso2631::{
-    COMFORT_BAND_HZ, IntegrationGrid, RoadClass, SeatTestClass, SeatValue, Spectrum, TabulatedPsd, Weighting,
-    comfort_assessment, estimated_vdv, floor_weighted_rms, seat_value,
+    BinnedPsd, COMFORT_BAND_HZ, IntegrationGrid, RoadClass, SeatTestClass, SeatValue, Spectrum, TabulatedPsd,
+    Weighting, comfort_assessment, estimated_vdv, floor_weighted_rms, seat_value,
 };
 use crate::signal::record::{RecordColumns, from_csv_text};
 use std::path::Path;
@@ -500,15 +501,18 @@ impl Checker<'_> {
             };
             self.error(&at.key(key), format!("{path}: {e}"))
         })?;
-        let table = TabulatedPsd::new(
+        // The bins above 0 Hz (the DC bin of a detrended record holds next to nothing).
+        let df = psd.resolution_hz();
+        let bins = BinnedPsd::new(
             format!("{} (Welch PSD)", resolved.display()),
-            psd.frequencies_hz[1..].to_vec(),
+            df,
+            df,
             psd.psd_m2_s4_per_hz[1..].to_vec(),
         )
         .map_err(|e| self.error(&path_key, e.to_string()))?;
-        let f = table.frequencies_hz();
-        self.warn_coverage(&path_key, path, (f[0], f[f.len() - 1]), band_hz);
-        let spectrum = Spectrum::Table(table);
+        let top = psd.frequencies_hz[psd.frequencies_hz.len() - 1];
+        self.warn_coverage(&path_key, path, (df, top), band_hz);
+        let spectrum = Spectrum::Bins(bins);
 
         let located = |e: &dyn std::fmt::Display| self.error(&path_key, format!("{path}: {e}"));
         let weighted = crate::iso2631::time::weight(x, fs, weighting).map_err(|e| located(&e))?;
