@@ -1235,4 +1235,29 @@ mod tests {
         assert_eq!(String::from(RoadClass::D), "D");
         assert_eq!(RoadClass::try_from("d".to_string()).unwrap(), RoadClass::D);
     }
+
+    #[test]
+    fn bins_are_constant_over_each_bin_and_integrate_to_their_sum() {
+        let b = BinnedPsd::new("w", 0.5, 0.5, vec![1.0, 0.0, 4.0, 2.0]).unwrap();
+        // Bins [0.25, 0.75), [0.75, 1.25), [1.25, 1.75), [1.75, 2.25).
+        assert_eq!(b.psd(0.2), 0.0);
+        assert_eq!(b.psd(0.25), 1.0);
+        assert_eq!(b.psd(0.74), 1.0);
+        assert_eq!(b.psd(1.0), 0.0);
+        assert_eq!(b.psd(1.3), 4.0);
+        assert_eq!(b.psd(2.2), 2.0);
+        assert_eq!(b.psd(2.25), 0.0);
+        let s = Spectrum::Bins(b);
+        assert_eq!(s.support_hz(), Some((0.25, 2.25)));
+        assert_eq!(s.breakpoints_hz(), vec![0.25, 0.75, 1.25, 1.75, 2.25]);
+        // Panel edges at the bin edges: the unweighted mean square is Σ P Δf = 3.5 exactly.
+        let grid = crate::iso2631::IntegrationGrid::new(0.1, 10.0, &s).unwrap();
+        let ms = crate::iso2631::unweighted_rms(&s, &grid).powi(2);
+        assert!((ms - 3.5).abs() < 1e-12, "{ms}");
+        assert!(
+            BinnedPsd::new("w", 0.1, 0.5, vec![1.0]).is_err(),
+            "a bin reaching below 0 Hz"
+        );
+        assert!(BinnedPsd::new("w", 1.0, 0.5, vec![-1.0]).is_err(), "a negative PSD");
+    }
 }

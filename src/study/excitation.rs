@@ -711,4 +711,87 @@ cushion = false
             assert!(msg.contains(key) && msg.contains(rule), "{ex}: {msg}");
         }
     }
+
+    /// A record of `seconds` at 200 Hz from `f(t)`, written to a temporary file.
+    fn record(dir: &Path, seconds: f64, f: impl Fn(f64) -> f64) -> std::path::PathBuf {
+        let path = dir.join("record.csv");
+        let mut text = String::from("time_s,acceleration_m_s2\n");
+        for i in 0..(seconds * 200.0) as usize {
+            let t = i as f64 / 200.0;
+            text.push_str(&format!("{t},{}\n", f(t)));
+        }
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_record_spectrum_keeps_the_records_mean_square_and_weighted_rms() {
+        // Sines at 2, 5 and 16 Hz: a_w = √(Σ (A_i W(f_i))² / 2) both ways.
+        let dir = tempfile::tempdir().unwrap();
+        let lines = [(2.0, 1.0), (5.0, 0.5), (16.0, 0.8)];
+        let path = record(dir.path(), 60.0, |t| {
+            lines
+                .iter()
+                .map(|&(f, a)| a * (2.0 * std::f64::consts::PI * f * t).sin())
+                .sum()
+        });
+        let s = study_with(&format!(
+            "[excitation]\nspectrum = \"record\"\npath = \"{}\"",
+            path.display()
+        ))
+        .unwrap();
+        let e = s.excitation.unwrap();
+        let r = e.record.as_ref().unwrap();
+        assert_eq!((r.segments, r.window.name()), (11, "hann"));
+        assert!((r.resolution_hz - 0.1).abs() < 1e-12 && (r.segment_s - 10.0).abs() < 1e-12);
+        // Parseval: the PSD over every bin holds the record's mean square (Σ A²/2 = 0.945).
+        let expected_ms: f64 = lines.iter().map(|&(_, a)| a * a / 2.0).sum();
+        assert!((r.mean_square_m2_s4 - expected_ms).abs() < 1e-3 * expected_ms);
+        assert!((r.psd_mean_square_m2_s4 - r.mean_square_m2_s4).abs() < 1e-3 * r.mean_square_m2_s4);
+        let w = crate::iso2631::Weighting::Wk;
+        let exact: f64 = lines
+            .iter()
+            .map(|&(f, a)| (a * w.factor(f)).powi(2) / 2.0)
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            (r.weighted_rms_time_ms2 - exact).abs() < 5e-3 * exact,
+            "{} vs {exact}",
+            r.weighted_rms_time_ms2
+        );
+        assert!(
+            (r.weighted_rms_frequency_ms2 - exact).abs() < 5e-3 * exact,
+            "{} vs {exact}",
+            r.weighted_rms_frequency_ms2
+        );
+        assert!((e.floor_weighted_rms_m_per_s2() - r.weighted_rms_frequency_ms2).abs() < 1e-12);
+        assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    }
+
+    #[test]
+    fn a_table_short_of_the_band_is_warned_about() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("psd.csv");
+        std::fs::write(&path, "frequency_hz,psd_m2_s4_per_hz\n1,1\n50,1\n").unwrap();
+        let s = study_with(&format!(
+            "[excitation]\nspectrum = \"csv\"\npath = \"{}\"",
+            path.display()
+        ))
+        .unwrap();
+        assert_eq!(s.warnings.len(), 1);
+        let w = &s.warnings[0];
+        assert_eq!(w.key, "excitation.path");
+        assert!(
+            w.message.contains("covers 1-50 Hz") && w.message.contains("0.5-80 Hz"),
+            "{}",
+            w.message
+        );
+        // Inside the band it is silent.
+        let s = study_with(&format!(
+            "[excitation]\nspectrum = \"csv\"\npath = \"{}\"\nband_min_hz = 1.0\nband_max_hz = 50.0",
+            path.display()
+        ))
+        .unwrap();
+        assert!(s.warnings.is_empty());
+    }
 }
