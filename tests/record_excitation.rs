@@ -50,7 +50,7 @@ fn f64_column(df: &polars::prelude::DataFrame, name: &str) -> Vec<Option<f64>> {
 
 /// studies/paper.toml under a record: every case gets ISO metrics from the record's Welch PSD, a
 /// cushion case solves its "auto" amplitude on it, and the record's two a_w (from the PSD over
-/// 0.5–80 Hz and from the time history) agree to 2 % and are reported side by side.
+/// 0.5–80 Hz and from the time history) agree to 0.5 % and are reported side by side.
 #[test]
 fn evaluate_study_runs_on_a_record_and_reports_both_weighted_rms() {
     let dir = tempfile::tempdir().unwrap();
@@ -102,7 +102,7 @@ fn evaluate_study_runs_on_a_record_and_reports_both_weighted_rms() {
             "floor a_w {fl} is the record's a_w from its PSD {fr}"
         );
         assert!((ra - fr / ti).abs() < 1e-12, "{ra}");
-        assert!((ra - 1.0).abs() < 0.02, "PSD a_w {fr} vs time a_w {ti}");
+        assert!((ra - 1.0).abs() < 0.005, "PSD a_w {fr} vs time a_w {ti}");
     }
     for column in ["seat_value", "seat_weighted_rms_ms2"] {
         assert!(f64_column(&s, column).iter().all(Option::is_some), "{column}");

@@ -863,7 +863,8 @@ impl BinnedPsd {
     /// P_k of the bin holding `frequency_hz`, 0 outside the bins.
     pub fn psd(&self, frequency_hz: f64) -> f64 {
         let u = (frequency_hz - self.first_hz) / self.resolution_hz + 0.5;
-        if !(u >= 0.0) {
+        // NaN and frequencies below the first bin are outside.
+        if u.is_nan() || u < 0.0 {
             return 0.0;
         }
         self.values.get(u.floor() as usize).copied().unwrap_or(0.0)
