@@ -633,14 +633,13 @@ fn foam_table_note(report: &mut Report, summary: &DataFrame, cases: &[String]) {
             ));
         }
         if let Some(why) = c.get(i).filter(|w| !w.is_empty()) {
-            lines.push(format!("\"{case}\": outside the foam's dynamic table, constants clamped to its edge ({why})"));
+            lines.push(format!(
+                "\"{case}\": outside the foam's dynamic table, constants clamped to its edge ({why})"
+            ));
         }
     }
     if !lines.is_empty() {
-        report.paragraph(format!(
-            "Not on measured foam data: {}.",
-            lines.join("; ")
-        ));
+        report.paragraph(format!("Not on measured foam data: {}.", lines.join("; ")));
     }
 }
 

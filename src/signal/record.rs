@@ -65,23 +65,196 @@ pub fn from_csv_text(
 
 /// As [`from_csv_file`], from text; `label` names the signal.
 pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cutoff_hz: f64) -> Result<Signal, String> {
+    read_csv_str(text, label, columns, drift_cutoff_hz).map(|r| r.signal)
+}
+
+/// A record read from CSV, with what looks like a unit slip.
+#[derive(Debug, Clone)]
+pub struct Record {
+    pub signal: Signal,
+    /// Suspected slips (a record in g under a m/s² header), each a sentence naming the column.
+    pub warnings: Vec<String>,
+}
+
+/// As [`from_csv_text`], with the record's unit warnings.
+pub fn record_from_csv_text(
+    path: &Path,
+    text: &str,
+    columns: &RecordColumns,
+    drift_cutoff_hz: f64,
+) -> Result<Record, SignalError> {
+    let name = path
+        .file_name()
+        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    read_csv_str(text, &name, columns, drift_cutoff_hz)
+        .map_err(|e| SignalError::Record(format!("{}: {e}", path.display())))
+}
+
+/// A column's unit, read from its name's suffix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Unit {
+    /// As written in the suffix (`ms`, `g`, `mm_s2`).
+    suffix: &'static str,
+    /// Multiplies a value into s or m/s².
+    factor: f64,
+}
+
+const TIME_UNITS: &[Unit] = &[
+    Unit {
+        suffix: "s",
+        factor: 1.0,
+    },
+    Unit {
+        suffix: "sec",
+        factor: 1.0,
+    },
+    Unit {
+        suffix: "ms",
+        factor: 1e-3,
+    },
+    Unit {
+        suffix: "us",
+        factor: 1e-6,
+    },
+];
+const TIME_REFUSED: &[&str] = &["min", "h", "hr", "ns"];
+const ACCELERATION_UNITS: &[Unit] = &[
+    Unit {
+        suffix: "m_s2",
+        factor: 1.0,
+    },
+    Unit {
+        suffix: "ms2",
+        factor: 1.0,
+    },
+    Unit {
+        suffix: "mm_s2",
+        factor: 1e-3,
+    },
+    Unit {
+        suffix: "cm_s2",
+        factor: 1e-2,
+    },
+    Unit {
+        suffix: "g",
+        factor: crate::seat::STANDARD_GRAVITY_M_PER_S2,
+    },
+    Unit {
+        suffix: "mg",
+        factor: crate::seat::STANDARD_GRAVITY_M_PER_S2 * 1e-3,
+    },
+];
+const ACCELERATION_REFUSED: &[&str] = &["ft_s2", "in_s2", "gal", "km_h_s"];
+
+/// The unit a column name ends in (`_ms`, `_g`, ...); `Ok(None)` when it names none of these
+/// (read in s or m/s², as always); an error for a unit seatopt recognises but does not convert.
+fn unit_of(name: &str, units: &[Unit], refused: &[&str], what: &str, accepted: &str) -> Result<Option<Unit>, String> {
+    let lower = name.to_ascii_lowercase();
+    let ends = |suffix: &str| lower.ends_with(&format!("_{suffix}"));
+    if let Some(r) = refused.iter().find(|r| ends(r)) {
+        return Err(format!(
+            "the {what} column \"{name}\" is in {r}, a unit seatopt does not convert; give it in {accepted}"
+        ));
+    }
+    // The longest matching suffix: `_mm_s2` before `_m_s2` cannot clash (the underscore), but
+    // `_mg` and `_g` are told apart by it.
+    Ok(units
+        .iter()
+        .filter(|u| ends(u.suffix))
+        .max_by_key(|u| u.suffix.len())
+        .copied())
+}
+
+/// The header index of a wanted column; a default name that is missing falls back to the one
+/// header name of the same stem with a known unit (`time_ms` for `time_s`).
+fn find_column(
+    names: &[std::borrow::Cow<'_, str>],
+    want: &str,
+    default: &str,
+    stem: &str,
+    units: &[Unit],
+) -> Option<usize> {
+    if let Some(i) = names.iter().position(|n| n == want) {
+        return Some(i);
+    }
+    if want != default {
+        return None;
+    }
+    let candidates: Vec<usize> = names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| {
+            n.strip_prefix(stem)
+                .and_then(|rest| rest.strip_prefix('_'))
+                .is_some_and(|suffix| units.iter().any(|u| u.suffix == suffix.to_ascii_lowercase()))
+        })
+        .map(|(i, _)| i)
+        .collect();
+    match candidates[..] {
+        [i] => Some(i),
+        _ => None,
+    }
+}
+
+/// The peak |a − mean| below which a record under a m/s² header is likely in g, m/s².
+pub const G_SLIP_PEAK_M_S2: f64 = 0.05;
+
+/// A mean |a| within this of 1 (and a spread about it below [`G_SLIP_SPREAD`]) reads as gravity
+/// in g.
+pub const G_SLIP_OFFSET_TOLERANCE: f64 = 0.1;
+
+/// The largest r.m.s. about the mean for the 1 g offset rule.
+pub const G_SLIP_SPREAD: f64 = 0.5;
+
+/// Read, check and condition a record from text; `label` names the signal.
+pub fn read_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cutoff_hz: f64) -> Result<Record, String> {
+    let dialect = csv_text::Dialect::detect(text).map_err(|e| e.to_string())?;
     let mut lines = csv_text::data_lines(text);
     let Some((header_line, header)) = lines.next() else {
         return Err("the file is empty: it needs a header line naming its columns, then one sample per line".into());
     };
-    let names = csv_text::cells(header);
-    let find = |want: &str| names.iter().position(|n| *n == want);
-    let (Some(ti), Some(ai)) = (find(&columns.time), find(&columns.acceleration)) else {
+    let names = dialect.cells(header);
+    let defaults = RecordColumns::default();
+    let ti = find_column(&names, &columns.time, &defaults.time, "time", TIME_UNITS);
+    let ai = find_column(
+        &names,
+        &columns.acceleration,
+        &defaults.acceleration,
+        "acceleration",
+        ACCELERATION_UNITS,
+    );
+    let (Some(ti), Some(ai)) = (ti, ai) else {
         return Err(format!(
             "line {header_line}: the header names the columns {names:?}, but a record needs \"{}\" and \"{}\" \
-             (time_column / acceleration_column to use others)",
+             (time_column / acceleration_column to use others; a unit suffix such as time_ms or acceleration_g \
+             is converted)",
             columns.time, columns.acceleration
         ));
     };
+    let (time_name, acc_name) = (names[ti].to_string(), names[ai].to_string());
+    let at = |e: String| format!("line {header_line}: {e}");
+    let time_unit = unit_of(
+        &time_name,
+        TIME_UNITS,
+        TIME_REFUSED,
+        "time",
+        "s, ms or us (time_s, time_ms, time_us)",
+    )
+    .map_err(at)?;
+    let acc_unit = unit_of(
+        &acc_name,
+        ACCELERATION_UNITS,
+        ACCELERATION_REFUSED,
+        "acceleration",
+        "m/s², mm/s², cm/s², g or mg (acceleration_m_s2, _mm_s2, _cm_s2, _g, _mg)",
+    )
+    .map_err(at)?;
+    let time_factor = time_unit.map_or(1.0, |u| u.factor);
+    let acc_factor = acc_unit.map_or(1.0, |u| u.factor);
     // The file line of each sample, for messages about the time step.
     let (mut time, mut acc, mut sample_lines) = (Vec::new(), Vec::new(), Vec::new());
     for (line, l) in lines {
-        let cells = csv_text::cells(l);
+        let cells = dialect.cells(l);
         let cell = |i: usize, what: &str| -> Result<f64, String> {
             let c = cells
                 .get(i)
@@ -95,8 +268,8 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
                 Err(format!("line {line}: {what} is {v}; every value must be finite"))
             }
         };
-        let t = cell(ti, &columns.time)?;
-        let a = cell(ai, &columns.acceleration)?;
+        let t = cell(ti, &time_name)? * time_factor;
+        let a = cell(ai, &acc_name)? * acc_factor;
         if let Some(&last) = time.last()
             && t <= last
         {
@@ -134,6 +307,22 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
         ));
     }
     let mut notes = Vec::new();
+    notes.extend(dialect.note().map(|n| format!("{label}: {n}")));
+    for (name, unit, into) in [(&time_name, time_unit, "s"), (&acc_name, acc_unit, "m/s2")] {
+        if let Some(u) = unit.filter(|u| u.factor != 1.0) {
+            notes.push(format!(
+                "column \"{name}\" read in {}: multiplied by {} into {into}",
+                u.suffix.replace("_s2", "/s2"),
+                u.factor
+            ));
+        }
+    }
+    let warnings = if acc_factor == 1.0 {
+        g_slip(&acc, &acc_name)
+    } else {
+        Vec::new()
+    };
+    notes.extend(warnings.iter().map(|w| format!("warning: {w}")));
     let (mean, slope) = detrend(&mut acc, dt);
     notes.push(format!(
         "record of {n} samples at {rate:.6} Hz; mean {mean:.6} m/s2 and linear trend {slope:.6} m/s3 removed"
@@ -145,13 +334,44 @@ pub fn from_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
         ));
     }
     notes.push("simulated from rest (zero state), no pre-roll".to_owned());
-    Ok(Signal {
-        label: label.to_owned(),
-        sample_rate_hz: rate,
-        acceleration_m_s2: acc,
-        periodic: false,
-        notes,
+    Ok(Record {
+        signal: Signal {
+            label: label.to_owned(),
+            sample_rate_hz: rate,
+            acceleration_m_s2: acc,
+            periodic: false,
+            notes,
+        },
+        warnings,
     })
+}
+
+/// A record read as m/s² whose values look like g: a mean |a| within
+/// [`G_SLIP_OFFSET_TOLERANCE`] of 1 with a spread below [`G_SLIP_SPREAD`] (gravity, 1 g, in the
+/// signal), or a peak |a − mean| below [`G_SLIP_PEAK_M_S2`] (a vehicle floor in m/s² moves more).
+fn g_slip(acc: &[f64], column: &str) -> Vec<String> {
+    let n = acc.len() as f64;
+    let mean = acc.iter().sum::<f64>() / n;
+    let spread = (acc.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let peak = acc.iter().map(|a| (a - mean).abs()).fold(0.0, f64::max);
+    let short = crate::number::Short;
+    if (mean.abs() - 1.0).abs() <= G_SLIP_OFFSET_TOLERANCE && spread < G_SLIP_SPREAD {
+        vec![format!(
+            "the column \"{column}\" is read in m/s², but its mean is {} with an r.m.s. of {} about it: \
+             a record in g with gravity's 1 g offset? (name the column acceleration_g to read it in g)",
+            short(mean),
+            short(spread)
+        )]
+    } else if peak < G_SLIP_PEAK_M_S2 {
+        vec![format!(
+            "the column \"{column}\" is read in m/s², but its peak about the mean is {} m/s², implausibly small \
+             for a vehicle floor (below {G_SLIP_PEAK_M_S2} m/s²): a record in g? (name the column acceleration_g \
+             to read it in g; 0.05 g is 0.49 m/s²)",
+            short(peak)
+        )]
+    } else {
+        Vec::new()
+    }
 }
 
 /// Remove the least-squares line a + b·t; returns (mean, slope).

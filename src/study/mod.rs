@@ -332,6 +332,7 @@ impl Study {
             text,
             includes: &includes,
             inputs: Some(&reader),
+            found: Default::default(),
         };
         let raw: RawStudy = if includes.is_empty() {
             toml::from_str(text).map_err(|e| syntax(path, text, e))?
@@ -389,6 +390,7 @@ impl Study {
         // A unit slip often causes an error itself (stresses in kPa put the seat stress beyond
         // the curve): the warnings go with it.
         let mut study = v.check(raw, source).map_err(|e| e.with_notes(&warnings))?;
+        warnings.extend(v.found.take());
         study.warnings = warnings;
         // The hash is taken once every data file has been read by the checks.
         let inputs = reader.into_inputs();
@@ -411,6 +413,7 @@ impl Study {
             text: &self.source.text,
             includes: &self.source.includes,
             inputs: None,
+            found: Default::default(),
         }
         .error(key, rule)
     }
@@ -463,6 +466,8 @@ pub(crate) struct Checker<'a> {
     pub includes: &'a [IncludedSource],
     /// Reads (and records) the data files the study names; `None` after the checks.
     pub inputs: Option<&'a InputReader<'a>>,
+    /// Warnings the checks find in the data files (a record in g under a m/s² header).
+    pub found: std::cell::RefCell<Vec<StudyWarning>>,
 }
 
 impl Checker<'_> {
@@ -480,6 +485,17 @@ impl Checker<'_> {
         reader
             .read(&key.to_string(), from)
             .map_err(|e| self.error(key, e.to_string()))
+    }
+
+    /// Record a warning about `key`, located like an error.
+    pub fn warn(&self, key: &KeyPath, message: impl Into<String>) {
+        let (path, _, line) = self.locate(key);
+        self.found.borrow_mut().push(StudyWarning {
+            path: path.to_owned(),
+            line,
+            key: key.to_string(),
+            message: message.into(),
+        });
     }
 
     pub fn error(&self, key: &KeyPath, rule: impl Into<String>) -> StudyError {

@@ -12,7 +12,9 @@
 //! The ranges are deliberately wide (a seat engineer studying an unusual seat should not be
 //! nagged): cushion thickness 5 mm – 0.3 m, contact area ≤ 0.5 m², body mass 20–250 kg, foam
 //! density 10–300 kg/m³, static-curve stresses reaching 100 Pa – 10 MPa, fractional Zener moduli
-//! 100 Pa – 100 MPa, plate mass ≤ 100 kg.
+//! 100 Pa – 100 MPa, plate mass ≤ 100 kg. An exposure (`[excitation] duration_s`, the time the
+//! estimated VDV is taken over) of at most [`SHORTEST_EXPOSURE_S`] is likely hours written as
+//! seconds.
 
 use super::KeyPath;
 use super::spec::{RawDist, RawStudy, RawVariable};
@@ -174,6 +176,25 @@ fn dist(range: &Range, key: KeyPath, d: &Option<RawDist>, out: &mut Vec<Implausi
     }
 }
 
+/// An exposure at or below this (s) warns: 8 meant as hours reads as 8 s.
+pub const SHORTEST_EXPOSURE_S: f64 = 24.0;
+
+fn exposure(key: KeyPath, excitation: &Option<super::spec::RawExcitation>, out: &mut Vec<Implausible>) {
+    let Some(d) = excitation.as_ref().and_then(|e| e.duration_s) else {
+        return;
+    };
+    if d.is_finite() && d > 0.0 && d <= SHORTEST_EXPOSURE_S {
+        out.push(Implausible {
+            key: key.key("duration_s"),
+            message: format!(
+                "{} s is implausibly short for a daily exposure (at most {SHORTEST_EXPOSURE_S} s): hours? (8 h = 28800 s)",
+                crate::number::Short(d)
+            ),
+            refuse: false,
+        });
+    }
+}
+
 fn option(range: &Range, key: KeyPath, v: Option<f64>, out: &mut Vec<Implausible>) {
     if let Some(v) = v {
         check(range, key, v, out);
@@ -223,8 +244,10 @@ pub fn implausible(raw: &RawStudy) -> Vec<Implausible> {
         option(&DENSITY, at.key("density_kg_per_m3"), s.density_kg_per_m3, &mut out);
         check(&PLATE_MASS, at.key("plate_mass_kg"), s.plate_mass_kg, &mut out);
     }
+    exposure(root.key("excitation"), &raw.excitation, &mut out);
     for (i, c) in raw.case.iter().enumerate() {
         let at = root.key("case").index(i);
+        exposure(at.key("excitation"), &c.excitation, &mut out);
         option(&THICKNESS, at.key("thickness_m"), c.thickness_m, &mut out);
         option(&AREA, at.key("contact_area_m2"), c.contact_area_m2, &mut out);
         option(&DENSITY, at.key("density_kg_per_m3"), c.density_kg_per_m3, &mut out);
@@ -282,5 +305,26 @@ mod tests {
         assert!(found(165.0 * 1000.0, &BODY_MASS).unwrap().refuse);
         assert!(!found(300.0, &BODY_MASS).unwrap().refuse);
         assert_eq!(found(-1.0, &THICKNESS), None, "left to the model's rules");
+    }
+
+    #[test]
+    fn an_exposure_of_hours_written_as_seconds_warns() {
+        let at = |d: f64| {
+            let raw: RawStudy = toml::from_str(&format!(
+                "[study]\nname = \"x\"\nkind = \"evaluate\"\n[excitation]\nspectrum = \"flat\"\nduration_s = {d:?}\n"
+            ))
+            .unwrap();
+            implausible(&raw)
+        };
+        let w = at(8.0);
+        assert_eq!(w.len(), 1);
+        assert_eq!(w[0].key.to_string(), "excitation.duration_s");
+        assert!(!w[0].refuse);
+        assert_eq!(
+            w[0].message,
+            "8 s is implausibly short for a daily exposure (at most 24 s): hours? (8 h = 28800 s)"
+        );
+        assert!(at(28800.0).is_empty());
+        assert!(at(25.0).is_empty());
     }
 }

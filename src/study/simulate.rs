@@ -37,7 +37,7 @@ use crate::foam::{ModeBand, SmoothCurve};
 use crate::iso2631::Weighting;
 use crate::iso2631::time::{self, TimeMetrics};
 use crate::seat::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
-use crate::signal::record::{RecordColumns, from_csv_text};
+use crate::signal::record::{RecordColumns, record_from_csv_text};
 use crate::signal::shock::HalfSineTrain;
 use crate::signal::{Signal, multisine::multisine};
 use rayon::prelude::*;
@@ -369,8 +369,12 @@ impl Checker<'_> {
                 };
                 // Drift below the band: half the weighting's band-limiting high-pass corner.
                 let cutoff = weighting.parameters().f1_hz / 2.0;
-                let mut signal = from_csv_text(&path, &text, &columns, cutoff)
+                let record = record_from_csv_text(&path, &text, &columns, cutoff)
                     .map_err(|e| self.error(&at.key("path"), e.to_string()))?;
+                for w in &record.warnings {
+                    self.warn(&at.key("path"), format!("{}: {w}", path.display()));
+                }
+                let mut signal = record.signal;
                 if let Some(name) = &s.name {
                     signal.label = name.trim().to_owned();
                 }
