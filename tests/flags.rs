@@ -391,7 +391,9 @@ fn committed_population_results_rest_on_the_foam_table() {
             }
             let df = frame(&path);
             for column in ["extrapolated_share", "clamped_share"] {
-                let shares = df.column(column).unwrap_or_else(|_| panic!("{}: no {column}", path.display()));
+                let shares = df
+                    .column(column)
+                    .unwrap_or_else(|_| panic!("{}: no {column}", path.display()));
                 for (i, s) in shares.f64().unwrap().into_no_null_iter().enumerate() {
                     assert!(s <= 0.05, "{} row {i}: {column} {s}", path.display());
                 }
@@ -404,9 +406,16 @@ fn committed_population_results_rest_on_the_foam_table() {
             let rows = |c: &str| df.column(c).unwrap().u64().unwrap().get(0).unwrap();
             let outside = rows("rows_outside_table") + rows("rows_clamped");
             // studies/sensitivity.toml: 1024 base samples × (12 inputs + 2) rows.
-            assert!(outside * 20 <= 1024 * 14, "{}: {outside} rows outside the table", sobol.display());
+            assert!(
+                outside * 20 <= 1024 * 14,
+                "{}: {outside} rows outside the table",
+                sobol.display()
+            );
             checked += 1;
         }
     }
-    assert!(checked >= 7, "every shipped population study's table was found ({checked})");
+    assert!(
+        checked >= 7,
+        "every shipped population study's table was found ({checked})"
+    );
 }

@@ -476,6 +476,105 @@ mod tests {
     }
 
     #[test]
+    fn a_european_export_reads_like_the_plain_file_and_says_so() {
+        let plain = csv(1000.0, 200, |t| (2.0 * std::f64::consts::PI * 5.0 * t).sin());
+        let european = plain.replace(',', ";").replace('.', ",");
+        let (a, b) = (read(&plain).unwrap(), read(&european).unwrap());
+        assert_eq!(a.acceleration_m_s2, b.acceleration_m_s2);
+        assert!(!a.notes.iter().any(|n| n.contains("delimiter")));
+        assert_eq!(
+            b.notes[0],
+            "test.csv: delimiter ';' and decimal comma detected; read as ';'-separated cells with ',' as the decimal mark"
+        );
+    }
+
+    #[test]
+    fn unit_suffixes_are_converted_found_without_keys_and_stated() {
+        let plain = csv(1000.0, 200, |t| (2.0 * std::f64::consts::PI * 5.0 * t).sin());
+        let mut in_units = String::from("time_ms,acceleration_mg\n");
+        for i in 0..200 {
+            let t = i as f64 / 1000.0;
+            let a = (2.0 * std::f64::consts::PI * 5.0 * t).sin();
+            in_units.push_str(&format!(
+                "{},{}\n",
+                i,
+                a / (crate::seat::STANDARD_GRAVITY_M_PER_S2 * 1e-3)
+            ));
+        }
+        let (a, b) = (read(&plain).unwrap(), read(&in_units).unwrap());
+        assert_relative_eq!(b.sample_rate_hz, 1000.0, max_relative = 1e-12);
+        for (x, y) in a.acceleration_m_s2.iter().zip(&b.acceleration_m_s2) {
+            assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+        }
+        assert!(
+            b.notes
+                .contains(&"column \"time_ms\" read in ms: multiplied by 0.001 into s".to_owned())
+        );
+        assert!(
+            b.notes
+                .iter()
+                .any(|n| n.starts_with("column \"acceleration_mg\" read in mg: multiplied by 0.0098"))
+        );
+        // Two candidates for the default: neither is guessed.
+        let two = in_units.replacen("time_ms,acceleration_mg", "time_ms,acceleration_mg,acceleration_g", 1);
+        assert!(
+            read(&two)
+                .unwrap_err()
+                .contains("needs \"time_s\" and \"acceleration_m_s2\"")
+        );
+        // Named by a key, a unit seatopt does not convert is refused.
+        let minutes = in_units.replacen("time_ms", "time_min", 1);
+        let columns = RecordColumns {
+            time: "time_min".into(),
+            acceleration: "acceleration_mg".into(),
+        };
+        let e = from_csv_str(&minutes, "x", &columns, 0.0).unwrap_err();
+        assert!(
+            e.starts_with("line 1: the time column \"time_min\" is in min, a unit seatopt does not convert"),
+            "{e}"
+        );
+        // A name without a unit is read in s and m/s², as always, with nothing stated.
+        let s = from_csv_str(
+            &plain.replacen("time_s,acceleration_m_s2", "t,az", 1),
+            "x",
+            &RecordColumns {
+                time: "t".into(),
+                acceleration: "az".into(),
+            },
+            0.0,
+        )
+        .unwrap();
+        assert!(!s.notes.iter().any(|n| n.contains("column")));
+    }
+
+    #[test]
+    fn a_record_in_g_under_a_m_s2_header_warns() {
+        let record =
+            |f: &dyn Fn(f64) -> f64| read_csv_str(&csv(1000.0, 2000, f), "x", &RecordColumns::default(), 0.2).unwrap();
+        let sine = |t: f64| (2.0 * std::f64::consts::PI * 5.0 * t).sin();
+        assert!(record(&sine).warnings.is_empty());
+        assert!(
+            record(&|t| 9.81 + sine(t)).warnings.is_empty(),
+            "gravity in m/s² is no slip"
+        );
+        let w = record(&|t| -1.0 + 0.05 * sine(t)).warnings;
+        assert_eq!(w.len(), 1);
+        assert!(w[0].contains("its mean is -1 with an r.m.s. of 0.03536"), "{}", w[0]);
+        let w = record(&|t| 0.03 * sine(t)).warnings;
+        assert!(w[0].contains("peak about the mean is 0.03 m/s²"), "{}", w[0]);
+        let s = record(&|t| 0.03 * sine(t)).signal;
+        assert!(s.notes.iter().any(|n| n.starts_with("warning: the column")));
+        // In g by its name: converted, no warning.
+        let text = csv(1000.0, 2000, |t| 0.03 * sine(t)).replacen("acceleration_m_s2", "acceleration_g", 1);
+        assert!(
+            read_csv_str(&text, "x", &RecordColumns::default(), 0.2)
+                .unwrap()
+                .warnings
+                .is_empty()
+        );
+    }
+
+    #[test]
     fn bad_records_are_clear_errors_naming_the_line() {
         let cases: Vec<(String, &str)> = vec![
             (String::new(), "empty"),

@@ -389,8 +389,10 @@ impl Study {
         }
         // A unit slip often causes an error itself (stresses in kPa put the seat stress beyond
         // the curve): the warnings go with it.
-        let mut study = v.check(raw, source).map_err(|e| e.with_notes(&warnings))?;
+        // So does a slip in a data file (a record in g gives a strain below the foam's table).
+        let checked = v.check(raw, source);
         warnings.extend(v.found.take());
+        let mut study = checked.map_err(|e| e.with_notes(&warnings))?;
         study.warnings = warnings;
         // The hash is taken once every data file has been read by the checks.
         let inputs = reader.into_inputs();
