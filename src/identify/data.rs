@@ -401,6 +401,10 @@ fn read_file(path: &Path) -> Result<(String, String), IdentifyError> {
 
 /// Data rows as (1-based line, values of `required` in that order).
 fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(usize, Vec<f64>)>, IdentifyError> {
+    let dialect = csv_text::Dialect::detect(text).map_err(|source| IdentifyError::Dialect {
+        file: file.to_string(),
+        source,
+    })?;
     let mut lines = csv_text::data_lines(text);
     let Some((header_line, header)) = lines.next() else {
         return Err(IdentifyError::EmptyFile {
@@ -409,9 +413,10 @@ fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(
             expected: required.join(", "),
         });
     };
-    let names: Vec<String> = csv_text::cells(header)
+    let names: Vec<String> = dialect
+        .cells(header)
         .into_iter()
-        .map(str::to_ascii_lowercase)
+        .map(|n| n.to_ascii_lowercase())
         .collect();
     for (i, n) in names.iter().enumerate() {
         if names[..i].contains(n) {
@@ -438,7 +443,7 @@ fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(
     }
     let mut rows = Vec::new();
     for (line, row) in lines {
-        let fields = csv_text::cells(row);
+        let fields = dialect.cells(row);
         if fields.len() != names.len() {
             return Err(IdentifyError::FieldCount {
                 file: file.to_string(),
@@ -449,7 +454,7 @@ fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(
         }
         let mut values = Vec::with_capacity(required.len());
         for (&column, &i) in required.iter().zip(&index) {
-            let text = fields[i];
+            let text = fields[i].as_ref();
             match text.parse::<f64>() {
                 Ok(v) => values.push(v),
                 Err(_) => {
@@ -479,6 +484,18 @@ mod tests {
 
     fn err_body(text: &str) -> String {
         BodyData::from_csv_str("body.csv", text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_semicolon_table_with_decimal_commas_reads_as_the_plain_one() {
+        let plain = read_table("a.csv", "x,y\n1,0.5\n2,0.25\n", &["x", "y"]).unwrap();
+        let eu = read_table("b.csv", "x;y\n1;0,5\n2;0,25\n", &["x", "y"]).unwrap();
+        assert_eq!(plain, eu);
+        let e = read_table("c.csv", "x;y,z\n1;0,5\n", &["x"]).unwrap_err().to_string();
+        assert!(
+            e.starts_with("c.csv: line 1: the header \"x;y,z\" holds both ';' and ','"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -111,6 +111,12 @@ pub enum IdentifyError {
         #[source]
         source: std::io::Error,
     },
+    /// The file's separator or decimal mark cannot be told.
+    #[error("{file}: {source}")]
+    Dialect {
+        file: String,
+        source: crate::csv_text::DialectError,
+    },
     /// Nothing in the file, not even a header.
     #[error("{file}:{line}: empty file: expected a header line naming the columns {expected}")]
     EmptyFile {

@@ -136,6 +136,12 @@ pub enum IsoError {
         #[source]
         source: std::io::Error,
     },
+    /// The table's separator or decimal mark cannot be told.
+    #[error("{file}: {source}")]
+    TableDialect {
+        file: String,
+        source: crate::csv_text::DialectError,
+    },
     /// The PSD table has no header line.
     #[error("{file}: empty PSD table (expected header `frequency_hz,psd_m2_s4_per_hz`)")]
     TableEmpty { file: String },

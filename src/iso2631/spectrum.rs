@@ -665,11 +665,15 @@ impl TabulatedPsd {
     /// frequency ≤ 0, negative PSD, duplicate or unsorted frequency, fewer than 2 points.
     pub fn from_csv_str(text: &str, source: &str) -> Result<Self> {
         let file = source.to_string();
+        let dialect = csv_text::Dialect::detect(text).map_err(|source| IsoError::TableDialect {
+            file: file.clone(),
+            source,
+        })?;
         let mut lines = csv_text::data_lines(text);
         let (header_line, header) = lines
             .next()
             .ok_or_else(|| IsoError::TableEmpty { file: file.clone() })?;
-        let columns = csv_text::cells(header);
+        let columns = dialect.cells(header);
         let column_index = |name: &'static str| {
             columns
                 .iter()
@@ -686,15 +690,17 @@ impl TabulatedPsd {
         let mut frequencies_hz = Vec::new();
         let mut psd_m2_s4_per_hz = Vec::new();
         for (line, row) in lines {
-            let fields = csv_text::cells(row);
+            let fields = dialect.cells(row);
             let field = |index: usize, column: &'static str| -> Result<f64> {
-                let raw = fields.get(index).copied().filter(|v| !v.is_empty()).ok_or_else(|| {
-                    IsoError::TableMissingValue {
+                let raw = fields
+                    .get(index)
+                    .map(|v| v.as_ref())
+                    .filter(|v| !v.is_empty())
+                    .ok_or_else(|| IsoError::TableMissingValue {
                         file: file.clone(),
                         line,
                         column,
-                    }
-                })?;
+                    })?;
                 raw.parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
@@ -1033,6 +1039,22 @@ mod tests {
             other => panic!("expected TableIo, got {other:?}"),
         }
         std::fs::remove_dir(&dir).ok();
+    }
+
+    /// A European export (`;`, decimal commas) reads as the plain table; a mixed one is refused.
+    #[test]
+    fn a_semicolon_table_with_decimal_commas_reads_as_the_plain_one() {
+        let plain = TabulatedPsd::from_csv_str("frequency_hz,psd_m2_s4_per_hz\n1,0.5\n10,0.25\n", "a.csv").unwrap();
+        let eu = TabulatedPsd::from_csv_str("\"frequency_hz\";\"psd_m2_s4_per_hz\"\r\n1;0,5\r\n10;0,25\r\n", "b.csv")
+            .unwrap();
+        assert_eq!(plain.psd(3.0), eu.psd(3.0));
+        let e = TabulatedPsd::from_csv_str("frequency_hz;psd_m2_s4_per_hz\n1;0,5\n10;0.25\n", "c.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("c.csv: line 3, column 2 (\"psd_m2_s4_per_hz\"): \"0.25\" has a decimal point"),
+            "{e}"
+        );
     }
 
     /// Every CSV error names the file and the offending line and value.

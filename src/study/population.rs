@@ -566,11 +566,12 @@ impl Checker<'_> {
         }
         let (path, text) = self.read_input(&key, file)?;
         let shown = path.display().to_string();
+        let dialect = csv_text::Dialect::detect(&text).map_err(|e| self.error(&key, format!("{shown}: {e}")))?;
         let mut lines = csv_text::data_lines(&text);
         let Some((_, header)) = lines.next() else {
             return Err(self.error(&key, format!("{shown} is empty")));
         };
-        let names = csv_text::cells(header);
+        let names = dialect.cells(header);
         let col = |n: &str| names.iter().position(|x| *x == n);
         let mut branches = 0;
         while col(&format!("branch{}_mass_fraction", branches + 1)).is_some() {
@@ -596,7 +597,7 @@ impl Checker<'_> {
         }
         let mut subjects = Vec::new();
         for (line, l) in lines {
-            let fields = csv_text::cells(l);
+            let fields = dialect.cells(l);
             let mut v = Vec::with_capacity(index.len());
             for (w, &i) in wanted.iter().zip(&index) {
                 let x: f64 = fields
