@@ -403,7 +403,7 @@ fn read_file(path: &Path) -> Result<(String, String), IdentifyError> {
 fn read_table(file: &str, text: &str, required: &[&'static str]) -> Result<Vec<(usize, Vec<f64>)>, IdentifyError> {
     let dialect = csv_text::Dialect::detect(text).map_err(|source| IdentifyError::Dialect {
         file: file.to_string(),
-        source,
+        source: Box::new(source),
     })?;
     let mut lines = csv_text::data_lines(text);
     let Some((header_line, header)) = lines.next() else {

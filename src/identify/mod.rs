@@ -115,7 +115,7 @@ pub enum IdentifyError {
     #[error("{file}: {source}")]
     Dialect {
         file: String,
-        source: crate::csv_text::DialectError,
+        source: Box<crate::csv_text::DialectError>,
     },
     /// Nothing in the file, not even a header.
     #[error("{file}:{line}: empty file: expected a header line naming the columns {expected}")]

@@ -140,7 +140,7 @@ pub enum IsoError {
     #[error("{file}: {source}")]
     TableDialect {
         file: String,
-        source: crate::csv_text::DialectError,
+        source: Box<crate::csv_text::DialectError>,
     },
     /// The PSD table has no header line.
     #[error("{file}: empty PSD table (expected header `frequency_hz,psd_m2_s4_per_hz`)")]

@@ -667,7 +667,7 @@ impl TabulatedPsd {
         let file = source.to_string();
         let dialect = csv_text::Dialect::detect(text).map_err(|source| IsoError::TableDialect {
             file: file.clone(),
-            source,
+            source: Box::new(source),
         })?;
         let mut lines = csv_text::data_lines(text);
         let (header_line, header) = lines
