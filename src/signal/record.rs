@@ -8,6 +8,12 @@
 //! band reaches 80 Hz; a slower record is refused, not upsampled: the content above its Nyquist
 //! frequency is not in it).
 //!
+//! Spreadsheet exports read as they are (`;` with decimal commas: [`csv_text::Dialect`]). Units
+//! come from the column names' suffixes (time `_s`, `_ms`, `_us`; acceleration `_m_s2`, `_mm_s2`,
+//! `_cm_s2`, `_g`, `_mg`), each conversion stated in the notes; a recognised unit seatopt does not
+//! convert (`_min`, `_ft_s2`, ...) is refused. A record read in m/s² that looks like g (a mean of
+//! 1 ± 0.1 with little spread, or a peak below 0.05 m/s²) comes with a warning.
+//!
 //! Conditioning (stated in the signal's notes): the mean and the least-squares linear trend are
 //! removed, then the drift below the weighting's band is removed by a zero-phase high pass,
 //! |H(f)|² = (f/fc)⁴ / (1 + (f/fc)⁴) squared (a second-order Butterworth run forward and backward),
