@@ -52,15 +52,6 @@ pub fn check_study(path: &Path) -> Result<String, AppError> {
 pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer) -> Result<u8, AppError> {
     let report = exec::run_study(path, options, observer)?;
     print_report(&report, options.quiet, observer);
-    // The population kinds' summaries do not name their excitation: a measured record's two a_w
-    // follow them (evaluate's summary has them per case).
-    if let Ok(study) = Study::load(path)
-        && !matches!(study.kind, crate::study::StudyKind::Evaluate(_))
-    {
-        for line in output::evaluate::record_lines(std::iter::once(study.excitation.as_ref())) {
-            println!("{line}");
-        }
-    }
     Ok(report.exit_code())
 }
 

@@ -306,7 +306,7 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
         interrupt::install();
     }
     let result = run_kind(&study, &dir, options, observer, started);
-    let report = match result {
+    let mut report = match result {
         Ok(r) => r,
         Err(e) => {
             let e = left_behind(e, &study, &dir, options);
@@ -321,6 +321,14 @@ pub fn run_study(path: &Path, options: &RunOptions, observer: &mut dyn Observer)
             return Err(undo(lock, e));
         }
     };
+    // The population kinds' summaries do not name their excitation: a measured record's two a_w
+    // follow them (evaluate's summary has them per case).
+    if !matches!(study.kind, StudyKind::Evaluate(_)) {
+        for line in output::evaluate::record_lines(std::iter::once(study.excitation.as_ref())) {
+            report.finished.summary.push_str(&line);
+            report.finished.summary.push('\n');
+        }
+    }
     if report.outcome != Outcome::AlreadyComplete && options.shard.is_none() {
         let status = match report.outcome {
             Outcome::Interrupted => "interrupted",
