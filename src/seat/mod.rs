@@ -30,6 +30,9 @@
 //! - `transient.rs`: the same system in time — a floor acceleration in, seat acceleration, cushion
 //!   strain and contact out; linear (Eq. 13 in time) or nonlinear cushion, Newmark integration
 //!   ([`Simulator`], [`TransientCushion`], [`FoamModel`], [`run_signal`], [`ContactSummary`]);
+//! - `suspension.rs`: the seat suspension below the plate ([`Suspension`]: spring, damper, friction,
+//!   damper curve, end stops, ride position), its frequency-domain factor T_s ([`LinearSuspension`])
+//!   and the statistical linearisation of its nonlinear parts;
 //! - `peak.rs`: peaks beyond the grid — the grid maximum brackets the peak, Brent's method
 //!   ([`crate::algo::brent`]) on the scalar |M(ω)|² refines it to [`PEAK_TOLERANCE_HZ`]
 //!   ([`Response`], [`Peak`], [`refine_peak`]).
@@ -40,6 +43,7 @@ mod grid;
 mod kernel;
 mod operating_point;
 mod peak;
+mod suspension;
 mod system;
 mod transient;
 
@@ -47,6 +51,7 @@ pub use grid::{FrequencyGrid, Spacing};
 pub use kernel::{Curve, CurveKernel, FractionalPowers, GridFraction};
 pub use operating_point::{CushionInputs, CushionOperatingPoint, resolve_operating_point};
 pub use peak::{PEAK_TOLERANCE_HZ, Peak, Response, refine_peak};
+pub use suspension::{Clearances, DamperCurve, LinearSuspension, RidePosition, Suspension, SuspensionError};
 pub use system::{Cushion, STANDARD_GRAVITY_M_PER_S2, SeatError, SeatSystem};
 pub use transient::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
 
