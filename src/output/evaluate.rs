@@ -37,7 +37,11 @@ pub fn provenance(study: &Study) -> Vec<(String, String)> {
 
 /// The curves table: columns `case`, `frequency_hz`, `apparent_mass_re_kg`, `apparent_mass_im_kg`,
 /// `apparent_mass_abs_kg`, `apparent_mass_phase_deg`, `transmissibility_abs`,
-/// `transmissibility_phase_deg`, plus `transmissibility_re`, `transmissibility_im`.
+/// `transmissibility_phase_deg`, plus `transmissibility_re`, `transmissibility_im`; on a
+/// `[suspension]` the apparent mass is the floor's and the transmissibility floor → cushion top,
+/// with the factors `suspension_transmissibility_*` (floor → plate, T_s) and
+/// `cushion_transmissibility_*` (plate → cushion top, T_c) beside them (abs, phase_deg, re, im;
+/// without a suspension T_s = 1 and T_c = T).
 pub fn curves_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
     let n: usize = result.cases.iter().map(|c| c.curve.len()).sum();
     let mut case = Vec::with_capacity(n);
@@ -54,9 +58,19 @@ pub fn curves_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
+    let mut parts: [Vec<f64>; 8] = Default::default();
     for c in &result.cases {
         let cv = &c.curve;
         for i in 0..cv.len() {
+            for (j, v) in [cv.suspension_transmissibility(i), cv.cushion_transmissibility(i)]
+                .into_iter()
+                .enumerate()
+            {
+                parts[4 * j].push(v.norm());
+                parts[4 * j + 1].push(v.im.atan2(v.re).to_degrees());
+                parts[4 * j + 2].push(v.re);
+                parts[4 * j + 3].push(v.im);
+            }
             case.push(c.resolved.case.name.as_str());
             freq.push(result.frequency_hz[i]);
             m_re.push(cv.apparent_mass_re_kg[i]);
@@ -82,7 +96,16 @@ pub fn curves_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
             Column::new("transmissibility_phase_deg".into(), t_ph),
             Column::new("transmissibility_re".into(), t_re),
             Column::new("transmissibility_im".into(), t_im),
-        ],
+        ]
+        .into_iter()
+        .chain(
+            ["suspension_transmissibility", "cushion_transmissibility"]
+                .iter()
+                .flat_map(|p| ["abs", "phase_deg", "re", "im"].map(|q| format!("{p}_{q}")))
+                .zip(parts)
+                .map(|(name, v)| Column::new(name.into(), v)),
+        )
+        .collect(),
     )
 }
 

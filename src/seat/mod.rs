@@ -52,7 +52,7 @@ pub use kernel::{Curve, CurveKernel, FractionalPowers, GridFraction};
 pub use operating_point::{CushionInputs, CushionOperatingPoint, resolve_operating_point};
 pub use peak::{PEAK_TOLERANCE_HZ, Peak, Response, refine_peak};
 pub use suspension::{Clearances, DamperCurve, LinearSuspension, RidePosition, Suspension, SuspensionError};
-pub use system::{Cushion, STANDARD_GRAVITY_M_PER_S2, SeatError, SeatSystem};
+pub use system::{Cushion, ResponseParts, STANDARD_GRAVITY_M_PER_S2, SeatError, SeatSystem};
 pub use transient::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
 
 /// The body and cushion the unit tests share: model.md §4's representative occupant and the foam

@@ -12,8 +12,14 @@
 //! [`SeatSystem::response`] is that formula; [`SeatSystem::response_sq`] gives |M|² and |T|² in the
 //! batch kernel's algebra (H = A/B, G = P/D, one real division per magnitude), which is what the peak
 //! search maximises. Without a cushion (the rigid seat) M = ms + H and T = 1.
+//!
+//! On a suspension ([`SeatSystem::with_suspension`], a linear or linearised
+//! [`LinearSuspension`]) the plate is no longer the floor: with M_c and T_c the values above,
+//! T_s = (k + iωc)/(k + iωc − ω² M_c) and the floor sees M = T_s·M_c, the cushion top T = T_s·T_c
+//! ([`super::suspension`]). [`SeatSystem::response_parts`] gives the three factors apart.
 
 use super::kernel::passes::{CoupledConstants, closing_terms};
+use super::suspension::LinearSuspension;
 use crate::body::BodyModel;
 use crate::foam::FractionalZener;
 use num_complex::Complex64;
@@ -77,6 +83,19 @@ pub struct SeatSystem<B> {
     body: B,
     plate_mass_kg: f64,
     cushion: Option<Cushion>,
+    /// The (linearised) suspension below the plate; `None`: the plate moves with the floor.
+    suspension: Option<LinearSuspension>,
+}
+
+/// The factors of a suspended seat's response at one frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResponseParts {
+    /// M_c: the plate's apparent mass (Eq. 13, plate included), kg.
+    pub plate_apparent_mass_kg: Complex64,
+    /// T_c: plate → cushion top.
+    pub cushion_transmissibility: Complex64,
+    /// T_s: floor → plate (1 without a suspension).
+    pub suspension_transmissibility: Complex64,
 }
 
 impl<B: BodyModel> SeatSystem<B> {
@@ -92,7 +111,30 @@ impl<B: BodyModel> SeatSystem<B> {
             body,
             plate_mass_kg,
             cushion,
+            suspension: None,
         })
+    }
+
+    /// The same seat on a (linearised) suspension, or on the floor with `None`.
+    pub fn with_suspension(mut self, suspension: Option<LinearSuspension>) -> Self {
+        self.suspension = suspension;
+        self
+    }
+
+    pub fn suspension(&self) -> Option<&LinearSuspension> {
+        self.suspension.as_ref()
+    }
+
+    /// M_c, T_c and T_s at one frequency (module docs).
+    pub fn response_parts(&self, omega_rad_s: f64) -> ResponseParts {
+        let (m, t) = self.plate_response(omega_rad_s);
+        ResponseParts {
+            plate_apparent_mass_kg: m,
+            cushion_transmissibility: t,
+            suspension_transmissibility: self
+                .suspension
+                .map_or(Complex64::new(1.0, 0.0), |s| s.transmissibility(omega_rad_s, m)),
+        }
     }
 
     pub fn body(&self) -> &B {
@@ -105,8 +147,21 @@ impl<B: BodyModel> SeatSystem<B> {
         self.cushion.as_ref()
     }
 
-    /// Apparent mass M(ω) at the plate (Eq. 13) and transmissibility T(ω), by the direct formula.
+    /// Apparent mass M(ω) and transmissibility T(ω) to the cushion top, by the direct formula: at
+    /// the plate (Eq. 13), or at the floor on a suspension (T_s·M_c, T_s·T_c).
     pub fn response(&self, omega_rad_s: f64) -> (Complex64, Complex64) {
+        let (m, t) = self.plate_response(omega_rad_s);
+        match self.suspension {
+            None => (m, t),
+            Some(s) => {
+                let ts = s.transmissibility(omega_rad_s, m);
+                (ts * m, ts * t)
+            }
+        }
+    }
+
+    /// M_c and T_c (Eq. 13 at the plate).
+    fn plate_response(&self, omega_rad_s: f64) -> (Complex64, Complex64) {
         let h = self.body.apparent_mass_kg(omega_rad_s);
         let t = match &self.cushion {
             None => Complex64::new(1.0, 0.0),
@@ -131,6 +186,10 @@ impl<B: BodyModel> SeatSystem<B> {
     /// [`SeatSystem::response_sq`] with (iω)^α from `power` (the peak search computes it from a
     /// nearby grid point's, [`NearPower`](super::peak::NearPower)).
     pub(super) fn response_sq_with(&self, omega_rad_s: f64, power: &dyn Fn(&Cushion) -> Complex64) -> (f64, f64) {
+        if self.suspension.is_some() {
+            let (m, t) = self.response(omega_rad_s);
+            return (m.norm_sqr(), t.norm_sqr());
+        }
         let (a, b) = self.body.apparent_mass_fraction(omega_rad_s);
         match &self.cushion {
             None => ((a + b * self.plate_mass_kg).norm_sqr() / b.norm_sqr(), 1.0),
@@ -157,12 +216,13 @@ impl<B: BodyModel> SeatSystem<B> {
         }
     }
 
-    /// Apparent mass M(ω) in kg (Eq. 13).
+    /// Apparent mass M(ω) in kg (Eq. 13; at the floor on a suspension).
     pub fn apparent_mass_kg(&self, omega_rad_s: f64) -> Complex64 {
         self.response(omega_rad_s).0
     }
 
-    /// Transmissibility T(ω) = Z0/Zs, plate to cushion top.
+    /// Transmissibility T(ω) to the cushion top: Z0/Zs from the plate, or from the floor on a
+    /// suspension.
     pub fn transmissibility(&self, omega_rad_s: f64) -> Complex64 {
         self.response(omega_rad_s).1
     }

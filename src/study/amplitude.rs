@@ -62,6 +62,35 @@ pub struct AmplitudeSolution {
     /// a_wS of the returned cushion under the excitation, m/s² (from the same node pass as its
     /// strain).
     pub seat_weighted_rms_m_per_s2: f64,
+    /// The suspension linearised with the returned cushion (on a [`Mount`]).
+    pub suspension: Option<super::suspension::Linearised>,
+}
+
+/// A plate on a suspension, as the amplitude iteration needs it: the compression is then
+/// Zp − Z0 = T_s·(1 − T_c)·Zf and the seat T_s·T_c ([`super::suspension`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Mount<'a> {
+    pub suspension: &'a crate::seat::Suspension,
+    pub clearances: crate::seat::Clearances,
+    pub plate_mass_kg: f64,
+}
+
+impl<'a> Mount<'a> {
+    /// The mount of `body` on a plate of `plate_mass_kg`: the clearances from the static load
+    /// (plate and the body's static mass).
+    pub fn new(
+        suspension: &'a crate::seat::Suspension,
+        plate_mass_kg: f64,
+        body: &ParallelBody,
+    ) -> Result<Self, crate::seat::SuspensionError> {
+        use crate::body::BodyModel;
+        let static_mass = plate_mass_kg + body.apparent_mass_kg(0.0).re;
+        Ok(Mount {
+            suspension,
+            clearances: suspension.clearances(super::suspension::static_load_n(static_mass))?,
+            plate_mass_kg,
+        })
+    }
 }
 
 /// Why no amplitude was found.
@@ -79,6 +108,8 @@ pub enum AmplitudeError {
     },
     #[error("the r.m.s. strain is not finite ({value})")]
     NotFinite { value: f64 },
+    #[error("suspension: {0}")]
+    Suspension(String),
 }
 
 /// What the amplitude iteration sums over: frequencies (Hz) and at each the weight of the plate
@@ -188,6 +219,8 @@ impl StrainInput for SignalLines {
 #[derive(Debug, Clone)]
 pub struct AmplitudeScratch {
     pub kernel: CurveKernel,
+    /// M_c and T_c on the nodes (a suspended seat's passes).
+    curve: crate::seat::Curve,
 }
 
 impl AmplitudeScratch {
@@ -195,6 +228,7 @@ impl AmplitudeScratch {
     pub fn new<I: StrainInput + ?Sized>(input: &I) -> Self {
         Self {
             kernel: CurveKernel::new(crate::seat::FrequencyGrid::from_frequencies(input.nodes_hz().to_vec())),
+            curve: crate::seat::Curve::default(),
         }
     }
 }
@@ -228,6 +262,47 @@ pub fn strain_and_seat<I: StrainInput + ?Sized>(
     (strain_sum.sqrt() / cushion.thickness_m(), seat_sum.sqrt())
 }
 
+/// [`strain_and_seat`] on a suspension: the plate's M_c and T_c on the nodes by the kernel, the
+/// suspension linearised under the input for that M_c ([`super::suspension::linearise`]), then
+/// εa = √(Σ d·|T_s|²·|1 − T_c|²) / h and a_wS = √(Σ q·|T_s·T_c|²). `cushion = None`: the rigid
+/// seat (T_c = 1, no strain).
+pub fn mounted_strain_and_seat<I: StrainInput + ?Sized>(
+    body: &ParallelBody,
+    cushion: Option<&Cushion>,
+    mount: &Mount,
+    input: &I,
+    scratch: &mut AmplitudeScratch,
+) -> Result<(f64, f64, super::suspension::Linearised), AmplitudeError> {
+    use num_complex::Complex64;
+    let curve = &mut scratch.curve;
+    scratch.kernel.evaluate(body, mount.plate_mass_kg, cushion, curve);
+    let omega = scratch.kernel.grid().omega_rad_s();
+    let m_c: Vec<Complex64> = (0..curve.len())
+        .map(|i| Complex64::new(curve.apparent_mass_re_kg[i], curve.apparent_mass_im_kg[i]))
+        .collect();
+    let lin = super::suspension::linearise(
+        mount.suspension,
+        &mount.clearances,
+        omega,
+        &m_c,
+        input.displacement_weights(),
+    )
+    .map_err(AmplitudeError::Suspension)?;
+    let (mut strain, mut seat) = (0.0, 0.0);
+    for (i, (&w, (&d, &q))) in omega
+        .iter()
+        .zip(input.displacement_weights().iter().zip(input.seat_weights()))
+        .enumerate()
+    {
+        let ts = lin.equivalent.transmissibility(w, m_c[i]);
+        let tc = Complex64::new(curve.transmissibility_re[i], curve.transmissibility_im[i]);
+        strain += d * ts.norm_sqr() * (1.0 - tc).norm_sqr();
+        seat += q * (ts * tc).norm_sqr();
+    }
+    let h = cushion.map_or(f64::NAN, |c| c.thickness_m());
+    Ok((strain.sqrt() / h, seat.sqrt(), lin))
+}
+
 /// Solve εa = g(εa) (module docs), starting from `inputs.strain_amplitude` when it is a positive
 /// number (a guess, e.g. the solution for a similar occupant), else from the table's geometric
 /// middle amplitude.
@@ -245,6 +320,7 @@ pub fn solve<I: StrainInput + ?Sized>(
     body: &ParallelBody,
     excitation: &I,
     scratch: &mut AmplitudeScratch,
+    mount: Option<&Mount>,
 ) -> Result<AmplitudeSolution, AmplitudeError> {
     let amps = foam.table().amplitudes();
     let mut amp = if inputs.strain_amplitude.is_finite() && inputs.strain_amplitude > 0.0 {
@@ -270,7 +346,16 @@ pub fn solve<I: StrainInput + ?Sized>(
                 reason: e.to_string(),
             }
         })?;
-        let (g, seat) = strain_and_seat(body, &cushion, excitation, scratch);
+        let (g, seat, suspension) = match mount {
+            None => {
+                let (g, seat) = strain_and_seat(body, &cushion, excitation, scratch);
+                (g, seat, None)
+            }
+            Some(m) => {
+                let (g, seat, lin) = mounted_strain_and_seat(body, Some(&cushion), m, excitation, scratch)?;
+                (g, seat, Some(lin))
+            }
+        };
         if !(g.is_finite() && g > 0.0) {
             return Err(AmplitudeError::NotFinite { value: g });
         }
@@ -280,6 +365,7 @@ pub fn solve<I: StrainInput + ?Sized>(
                 operating_point: op,
                 iterations: iteration,
                 seat_weighted_rms_m_per_s2: seat,
+                suspension,
             });
         }
         previous = amp;
@@ -366,6 +452,7 @@ mod tests {
                 &s.occupant.as_ref().unwrap().body,
                 ex,
                 &mut scratch,
+                None,
             )
             .unwrap();
             let op = &sol.operating_point;

@@ -26,7 +26,10 @@ pub struct ResolvedCase {
     pub case: Case,
     /// `None` for the rigid seat.
     pub operating_point: Option<CushionOperatingPoint>,
+    /// The system; on a `[suspension]` with its linearised suspension.
     pub system: SeatSystem<ParallelBody>,
+    /// The suspension linearised under the case's input (`None` without a `[suspension]`).
+    pub suspension: Option<super::suspension::Linearised>,
 }
 
 /// The result of one case.
@@ -69,12 +72,44 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
         .expect("checked at load: an evaluate study has an occupant");
     let body = occupant.body.clone();
     let wrap = |e: crate::seat::SeatError| study.error(&case.key, format!("case \"{}\": {e}", case.name));
+    let suspension_error = |why: String| {
+        study.error(
+            &super::KeyPath::root().key("suspension"),
+            format!("case \"{}\": {why}", case.name),
+        )
+    };
+    let mount = study
+        .suspension
+        .as_ref()
+        .map(|s| amplitude::Mount::new(s, case.plate_mass_kg, &body))
+        .transpose()
+        .map_err(|e| suspension_error(e.to_string()))?;
+    // A mount without an input to linearise about: its linear part (the load refuses friction and
+    // damper curves then; end stops are not felt).
+    let linear_only = |m: &amplitude::Mount| super::suspension::Linearised {
+        equivalent: m.suspension.linear_part(),
+        rms_travel_m: f64::NAN,
+        rms_velocity_m_s: f64::NAN,
+        iterations: 0,
+    };
     let Some(design) = case.cushion else {
         let system = SeatSystem::new(body, case.plate_mass_kg, None).map_err(wrap)?;
+        let suspension = match (&mount, auto_input) {
+            (None, _) => None,
+            (Some(m), None) => Some(linear_only(m)),
+            (Some(m), Some(input)) => Some(
+                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| {
+                    system.apparent_mass_kg(w)
+                })
+                .map_err(suspension_error)?,
+            ),
+        };
+        let system = system.with_suspension(suspension.map(|l| l.equivalent));
         return Ok(ResolvedCase {
             case: case.clone(),
             operating_point: None,
             system,
+            suspension,
         });
     };
     let foam = study.foam.as_ref().expect("checked at load: a cushion case has a foam");
@@ -107,12 +142,15 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
         };
         study.error(&case.key.key(key), format!("case \"{}\": {why}", case.name))
     };
-    let op = match design.strain_amplitude {
-        Amplitude::Given(_) => resolve_operating_point(foam, load, &inputs, study.outside_table).map_err(foam_error)?,
+    let (op, mut suspension) = match design.strain_amplitude {
+        Amplitude::Given(_) => (
+            resolve_operating_point(foam, load, &inputs, study.outside_table).map_err(foam_error)?,
+            None,
+        ),
         Amplitude::Auto => {
             let excitation = auto_input.expect("checked at load: auto amplitude has an excitation or a signal");
             let mut scratch = AmplitudeScratch::new(excitation);
-            amplitude::solve(
+            let solution = amplitude::solve(
                 foam,
                 load,
                 &inputs,
@@ -120,23 +158,38 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
                 &body,
                 excitation,
                 &mut scratch,
+                mount.as_ref(),
             )
             .map_err(|e| match e {
                 AmplitudeError::Foam(f) => foam_error(f),
+                AmplitudeError::Suspension(why) => suspension_error(why),
                 other => study.error(
                     &case.key.key("strain_amplitude"),
                     format!("case \"{}\": strain_amplitude = \"auto\": {other}", case.name),
                 ),
-            })?
-            .operating_point
+            })?;
+            (solution.operating_point, solution.suspension)
         }
     };
     let cushion = Cushion::new(design.thickness_m, design.contact_area_m2, op.constants).map_err(wrap)?;
     let system = SeatSystem::new(body, case.plate_mass_kg, Some(cushion)).map_err(wrap)?;
+    if suspension.is_none()
+        && let Some(m) = &mount
+    {
+        suspension = Some(match auto_input {
+            None => linear_only(m),
+            Some(input) => super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| {
+                system.apparent_mass_kg(w)
+            })
+            .map_err(suspension_error)?,
+        });
+    }
+    let system = system.with_suspension(suspension.map(|l| l.equivalent));
     Ok(ResolvedCase {
         case: case.clone(),
         operating_point: Some(op),
         system,
+        suspension,
     })
 }
 
@@ -154,6 +207,9 @@ pub fn run(study: &Study, spec: &EvaluateSpec) -> Result<EvaluateResult, StudyEr
                 r.system.cushion(),
                 &mut curve,
             );
+            if let Some(s) = r.system.suspension() {
+                kernel.suspend(s, &mut curve);
+            }
             let response = Response::locate(&r.system, &study.grid, &curve);
             let iso = r
                 .case

@@ -38,6 +38,7 @@ pub mod sample;
 pub mod sensitivity;
 pub mod simulate;
 pub mod spec;
+pub mod suspension;
 
 pub use error::{KeyPath, RunError, StudyError};
 pub use excitation::{Excitation, ExcitationMetrics};
@@ -247,6 +248,8 @@ pub struct Study {
     pub occupant: Option<Occupant>,
     pub foam: Option<Foam>,
     pub outside_table: OutsideTable,
+    /// The seat suspension below the plate (`[suspension]`); `None`: the plate moves with the floor.
+    pub suspension: Option<crate::seat::Suspension>,
     /// The study's `[excitation]`, if any.
     pub excitation: Option<Excitation>,
     /// Seed of every random draw (`[study] seed`, default 0).
@@ -426,6 +429,7 @@ struct Seated {
     occupant: Occupant,
     foam: Option<Foam>,
     outside_table: OutsideTable,
+    suspension: Option<crate::seat::Suspension>,
     excitation: Option<Excitation>,
     /// `[constraints] min_feasible_share` (pareto studies only).
     min_share: Option<f64>,
@@ -704,6 +708,7 @@ impl Checker<'_> {
             occupant,
             foam,
             outside_table,
+            suspension,
             excitation,
             ..
         } = seated;
@@ -716,6 +721,7 @@ impl Checker<'_> {
             occupant: Some(occupant),
             foam,
             outside_table,
+            suspension,
             excitation,
             seed,
             kind,
@@ -747,6 +753,11 @@ impl Checker<'_> {
             .excitation
             .as_ref()
             .map(|e| self.excitation(e, &root.key("excitation")))
+            .transpose()?;
+        let suspension = raw
+            .suspension
+            .as_ref()
+            .map(|s| self.suspension(s, raw.excitation.is_some() || raw.signal.is_some()))
             .transpose()?;
         let population_kind = !matches!(kind, KindName::Evaluate | KindName::Simulate);
         for (table, present, wanted) in [
@@ -806,6 +817,7 @@ impl Checker<'_> {
             occupant,
             foam,
             outside_table,
+            suspension,
             excitation,
             min_share,
         })

@@ -151,11 +151,14 @@ pub enum ReasonCode {
     StaticDeflectionAboveMax,
     /// `[constraints] max_strain_amplitude` is exceeded.
     StrainAmplitudeAboveMax,
+    /// The suspension cannot carry the sample: the seat rests on an end stop, or its
+    /// linearisation failed.
+    SuspensionInvalid,
 }
 
 impl ReasonCode {
     /// Every code, in the order [`Reasons`] lists them.
-    pub const ALL: [ReasonCode; 11] = [
+    pub const ALL: [ReasonCode; 12] = [
         ReasonCode::BodyInvalid,
         ReasonCode::StressOutsideCurve,
         ReasonCode::OutsideTable,
@@ -167,6 +170,7 @@ impl ReasonCode {
         ReasonCode::PreStrainAboveMax,
         ReasonCode::StaticDeflectionAboveMax,
         ReasonCode::StrainAmplitudeAboveMax,
+        ReasonCode::SuspensionInvalid,
     ];
 
     /// The name written in `reason_code`.
@@ -183,6 +187,7 @@ impl ReasonCode {
             ReasonCode::PreStrainAboveMax => "pre_strain_above_max",
             ReasonCode::StaticDeflectionAboveMax => "static_deflection_above_max",
             ReasonCode::StrainAmplitudeAboveMax => "strain_amplitude_above_max",
+            ReasonCode::SuspensionInvalid => "suspension_invalid",
         }
     }
 
@@ -200,6 +205,7 @@ impl ReasonCode {
             ReasonCode::PreStrainAboveMax => "pre-strain above max_pre_strain",
             ReasonCode::StaticDeflectionAboveMax => "static deflection above max_static_deflection_m",
             ReasonCode::StrainAmplitudeAboveMax => "strain amplitude above max_strain_amplitude",
+            ReasonCode::SuspensionInvalid => "suspension cannot carry the seat",
         }
     }
 
@@ -398,6 +404,9 @@ pub struct DesignContext<'a> {
     pub shared_draws: bool,
     pub design: Design,
     pub excitation: Option<Excitation>,
+    /// The design's suspension (the study's `[suspension]` with the design's stiffness, damping and
+    /// travel), if any.
+    pub suspension: Option<crate::seat::Suspension>,
     pub frequency_factor: f64,
     /// The `[signal]` this design's samples are simulated under: the study's, rescaled to
     /// `excitation_rms_ms2` when the design sets it ([`design_signal`]).
@@ -475,6 +484,7 @@ impl<'a> DesignContext<'a> {
             (Amplitude::Auto, Some(td), Some(s)) => Some(SignalLines::new(s, td.settings.weighting)),
             _ => None,
         };
+        let suspension = study.suspension.clone();
         let mut ctx = Self {
             study,
             foam,
@@ -482,6 +492,7 @@ impl<'a> DesignContext<'a> {
             shared_draws,
             design: design.clone(),
             excitation,
+            suspension,
             frequency_factor,
             signal,
             signal_lines,
@@ -602,7 +613,10 @@ pub fn evaluate_sample(ctx: &DesignContext, sample_id: u64, scratch: &mut Scratc
 }
 
 /// Evaluate a given occupant on one design (the curve on the study grid is left in
-/// [`Scratch::curve`]).
+/// [`Scratch::curve`]), stage by stage: the body, the operating point ([`operating_point_stage`]),
+/// the suspension's mount, the frequency response ([`frequency_stage`]), the time response
+/// ([`simulate_in_time`]) and the constraints ([`constraint_stage`]). A stage that fails ends the
+/// sample with its status and reason.
 pub fn evaluate_occupant(
     ctx: &DesignContext,
     sample_id: u64,
@@ -623,27 +637,85 @@ pub fn evaluate_occupant(
         extrapolated: false,
         table_distance: f64::NAN,
     };
-    let fail = |mut row: SampleRow, status: Status, code: Reasons, why: String| {
-        row.status = status;
-        row.reason = Some(why);
-        row.reason_code = code;
-        row
-    };
     let body = match row.occupant.body(ctx.frequency_factor) {
         Ok(b) => b,
-        Err(why) => {
-            return fail(
-                row,
-                Status::Failed,
-                Reasons::of(ReasonCode::BodyInvalid),
-                format!("body: {why}"),
-            );
-        }
+        Err(why) => return row.fail(Status::Failed, ReasonCode::BodyInvalid, format!("body: {why}")),
     };
+    let mount = match &ctx.suspension {
+        None => None,
+        Some(s) => match amplitude::Mount::new(s, ctx.design.plate_mass_kg, &body) {
+            Ok(m) => Some(m),
+            Err(e) => return row.fail(Status::Infeasible, ReasonCode::SuspensionInvalid, format!("suspension: {e}")),
+        },
+    };
+    let resolved = match operating_point_stage(ctx, &body, mount.as_ref(), scratch, &mut row) {
+        Ok(r) => r,
+        Err((status, code, why)) => return row.fail(status, code, why),
+    };
+    let cop = &resolved.operating_point;
+    let cushion = match Cushion::new(ctx.design.thickness_m, ctx.design.contact_area_m2, cop.constants) {
+        Ok(c) => c,
+        Err(e) => return row.fail(Status::Failed, ReasonCode::SystemInvalid, format!("cushion: {e}")),
+    };
+    let system = match SeatSystem::new(body, ctx.design.plate_mass_kg, Some(cushion)) {
+        Ok(s) => s,
+        Err(e) => return row.fail(Status::Failed, ReasonCode::SystemInvalid, format!("seat: {e}")),
+    };
+    let (mut obj, system) = match frequency_stage(ctx, system, &resolved, mount.as_ref(), scratch) {
+        Ok(o) => o,
+        Err((code, why)) => return row.fail(Status::Failed, code, why),
+    };
+    if let (Some(td), Some(ts)) = (&ctx.setup.time_domain, &mut scratch.time)
+        && let Err(why) = simulate_in_time(ctx, td, ts, system.body(), &cushion, cop, &mut obj)
+    {
+        row.objectives = obj;
+        return row.fail(
+            Status::Failed,
+            ReasonCode::TimeDomainFailed,
+            format!("time domain: {why}"),
+        );
+    }
+    row.objectives = obj;
+    let response_finite = [
+        obj.peak_apparent_mass_kg,
+        obj.peak_frequency_hz,
+        obj.peak_transmissibility,
+        obj.peak_transmissibility_frequency_hz,
+    ]
+    .iter()
+    .all(|v| v.is_finite());
+    if !response_finite {
+        return row.fail(
+            Status::Failed,
+            ReasonCode::NonFiniteResponse,
+            "non-finite response".to_owned(),
+        );
+    }
+    constraint_stage(ctx, cop, row)
+}
+
+/// The operating point, as the amplitude iteration (or the table) gives it.
+struct ResolvedPoint {
+    operating_point: crate::seat::CushionOperatingPoint,
+    /// a_wS of the excitation from the amplitude iteration's last pass, when it ran on the
+    /// excitation.
+    seat_from_amplitude: Option<f64>,
+    /// The suspension linearised with the returned cushion (amplitude iteration on a mount).
+    suspension: Option<super::suspension::Linearised>,
+}
+
+/// Stage 1: the seat stress, pre-strain and foam constants of the sample (amplitude given, or
+/// `"auto"` solved), written into `row`'s operating point and table position.
+fn operating_point_stage(
+    ctx: &DesignContext,
+    body: &crate::body::ParallelBody,
+    mount: Option<&amplitude::Mount>,
+    scratch: &mut Scratch,
+    row: &mut SampleRow,
+) -> Result<ResolvedPoint, (Status, ReasonCode, String)> {
     let d = &ctx.design;
     let load = row.occupant.seat_load_n();
-    let op = &mut row.operating_point;
-    op.seat_stress_pa = load / d.contact_area_m2;
+    row.operating_point.seat_stress_pa = load / d.contact_area_m2;
     let inputs = CushionInputs {
         thickness_m: d.thickness_m,
         contact_area_m2: d.contact_area_m2,
@@ -659,34 +731,43 @@ pub fn evaluate_occupant(
     };
     let resolved = match auto_amplitude_input(ctx, scratch) {
         Some((input, nodes, same_as_excitation)) => {
-            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, &body, input, nodes)
+            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, body, input, nodes, mount)
                 .map(|s| {
-                    (
-                        s.operating_point,
-                        s.iterations as u32,
-                        same_as_excitation.then_some(s.seat_weighted_rms_m_per_s2),
-                    )
+                    row.operating_point.amplitude_iterations = s.iterations as u32;
+                    ResolvedPoint {
+                        operating_point: s.operating_point,
+                        seat_from_amplitude: same_as_excitation.then_some(s.seat_weighted_rms_m_per_s2),
+                        suspension: s.suspension,
+                    }
                 })
                 .map_err(|e| match e {
                     amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, ReasonCode::of_foam(&f), f.to_string()),
+                    amplitude::AmplitudeError::Suspension(why) => {
+                        (Status::Failed, ReasonCode::SuspensionInvalid, format!("suspension: {why}"))
+                    }
                     other => (Status::Failed, ReasonCode::AmplitudeNotConverged, other.to_string()),
                 })
         }
         _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
-            .map(|o| (o, 0, None))
+            .map(|o| ResolvedPoint {
+                operating_point: o,
+                seat_from_amplitude: None,
+                suspension: None,
+            })
             .map_err(|e| (Status::Infeasible, ReasonCode::of_foam(&e), e.to_string())),
     };
-    let (cop, iterations, seat_from_amplitude) = match resolved {
+    let resolved = match resolved {
         Ok(x) => x,
-        Err((status, code, why)) => {
+        Err(e) => {
             // The pre-strain may still be known (e.g. amplitude outside the table).
-            if let Ok(e) = ctx.foam.pre_strain(op.seat_stress_pa, d.density_kg_per_m3) {
-                op.pre_strain = e;
-                row.objectives.static_deflection_m = e * d.thickness_m;
+            if let Ok(strain) = ctx.foam.pre_strain(row.operating_point.seat_stress_pa, d.density_kg_per_m3) {
+                row.operating_point.pre_strain = strain;
+                row.objectives.static_deflection_m = strain * d.thickness_m;
             }
-            return fail(row, status, Reasons::of(code), why);
+            return Err(e);
         }
     };
+    let cop = &resolved.operating_point;
     row.clamped = cop.clamped.is_some();
     row.extrapolated = cop.extrapolated.is_some();
     let table = ctx.foam.table();
@@ -697,44 +778,61 @@ pub fn evaluate_occupant(
         table.amplitudes(),
     );
     let k = &cop.constants;
-    *op = SampleOperatingPoint {
+    row.operating_point = SampleOperatingPoint {
         seat_stress_pa: cop.seat_stress_pa,
         pre_strain: cop.pre_strain,
         strain_amplitude: cop.strain_amplitude,
-        amplitude_iterations: iterations,
+        amplitude_iterations: row.operating_point.amplitude_iterations,
         k_pa: k.k_pa(),
         alpha: k.alpha(),
         b_s_alpha: k.b_s_alpha(),
         c1_pa: k.c1_pa(),
         c2_pa_s_alpha: k.c2_pa_s_alpha(),
     };
-    let cushion = match Cushion::new(d.thickness_m, d.contact_area_m2, cop.constants) {
-        Ok(c) => c,
-        Err(e) => {
-            return fail(
-                row,
-                Status::Failed,
-                Reasons::of(ReasonCode::SystemInvalid),
-                format!("cushion: {e}"),
-            );
+    Ok(resolved)
+}
+
+/// Stage 2: the frequency response on the study grid (peaks of M and T refined) and, under an
+/// excitation, a_wS and SEAT. On a mount the suspension is linearised under the input the
+/// amplitude was solved on (else the excitation, else its linear part) for the curve, and under
+/// the excitation itself for a_wS. Returns the objectives and the system (on its linearised
+/// suspension).
+fn frequency_stage(
+    ctx: &DesignContext,
+    system: SeatSystem<crate::body::ParallelBody>,
+    resolved: &ResolvedPoint,
+    mount: Option<&amplitude::Mount>,
+    scratch: &mut Scratch,
+) -> Result<(Objectives, SeatSystem<crate::body::ParallelBody>), (ReasonCode, String)> {
+    let cushion = *system.cushion().expect("a population sample has a cushion");
+    let suspension_failed = |e: amplitude::AmplitudeError| (ReasonCode::SuspensionInvalid, e.to_string());
+    // a_wS under the excitation (on a mount, with the suspension linearised under it).
+    let mut seat = None;
+    let mut lin = resolved.suspension;
+    if let (Some(ex), Some(nodes)) = (&ctx.excitation, &mut scratch.nodes) {
+        seat = Some(match (resolved.seat_from_amplitude, mount) {
+            (Some(s), _) => s,
+            (None, None) => amplitude::strain_and_seat(system.body(), &cushion, ex, nodes).1,
+            (None, Some(m)) => {
+                let (_, s, l) = amplitude::mounted_strain_and_seat(system.body(), Some(&cushion), m, ex, nodes)
+                    .map_err(suspension_failed)?;
+                lin = lin.or(Some(l));
+                s
+            }
+        });
+    }
+    let system = match mount {
+        None => system,
+        Some(m) => {
+            let eq = lin.map_or(m.suspension.linear_part(), |l| l.equivalent);
+            system.with_suspension(Some(eq))
         }
     };
-    let system = match SeatSystem::new(body, d.plate_mass_kg, Some(cushion)) {
-        Ok(s) => s,
-        Err(e) => {
-            return fail(
-                row,
-                Status::Failed,
-                Reasons::of(ReasonCode::SystemInvalid),
-                format!("seat: {e}"),
-            );
-        }
-    };
-    let response = match system.cushion() {
-        Some(cushion) if !scratch.keep_curve => {
+    let response = match system.suspension() {
+        None if !scratch.keep_curve => {
             let (m_sq, t_sq) = scratch
                 .kernel
-                .magnitudes_sq(system.body(), system.plate_mass_kg(), cushion);
+                .magnitudes_sq(system.body(), system.plate_mass_kg(), &cushion);
             Response::locate_sq(&system, &ctx.study.grid, m_sq, t_sq)
         }
         _ => {
@@ -744,57 +842,31 @@ pub fn evaluate_occupant(
                 system.cushion(),
                 &mut scratch.curve,
             );
+            if let Some(s) = system.suspension() {
+                scratch.kernel.suspend(s, &mut scratch.curve);
+            }
             Response::locate(&system, &ctx.study.grid, &scratch.curve)
         }
     };
-    let mut obj = Objectives {
+    let obj = Objectives {
         peak_apparent_mass_kg: response.apparent_mass.value,
         peak_frequency_hz: response.apparent_mass.frequency_hz,
         peak_transmissibility: response.transmissibility.value,
         peak_transmissibility_frequency_hz: response.transmissibility.frequency_hz,
-        seat_weighted_rms_ms2: f64::NAN,
-        seat_value: f64::NAN,
-        static_deflection_m: cop.static_deflection_m,
+        seat_weighted_rms_ms2: seat.unwrap_or(f64::NAN),
+        seat_value: match (&ctx.excitation, seat) {
+            (Some(ex), Some(s)) => s / ex.floor_weighted_rms_m_per_s2(),
+            _ => f64::NAN,
+        },
+        static_deflection_m: resolved.operating_point.static_deflection_m,
         ..Objectives::NAN
     };
-    if let (Some(ex), Some(nodes)) = (&ctx.excitation, &mut scratch.nodes) {
-        // The amplitude iteration's last pass over the nodes was this very cushion's.
-        let seat = match (seat_from_amplitude, system.cushion()) {
-            (Some(seat), _) => seat,
-            (None, Some(cushion)) => amplitude::strain_and_seat(system.body(), cushion, ex, nodes).1,
-            (None, None) => ex.floor_weighted_rms_m_per_s2(),
-        };
-        obj.seat_weighted_rms_ms2 = seat;
-        obj.seat_value = seat / ex.floor_weighted_rms_m_per_s2();
-    }
-    if let (Some(td), Some(ts), Some(cushion)) = (&ctx.setup.time_domain, &mut scratch.time, system.cushion())
-        && let Err(why) = simulate_in_time(ctx, td, ts, system.body(), cushion, &cop, &mut obj)
-    {
-        row.objectives = obj;
-        return fail(
-            row,
-            Status::Failed,
-            Reasons::of(ReasonCode::TimeDomainFailed),
-            format!("time domain: {why}"),
-        );
-    }
-    row.objectives = obj;
-    let response_finite = [
-        obj.peak_apparent_mass_kg,
-        obj.peak_frequency_hz,
-        obj.peak_transmissibility,
-        obj.peak_transmissibility_frequency_hz,
-    ]
-    .iter()
-    .all(|v| v.is_finite());
-    if !response_finite {
-        return fail(
-            row,
-            Status::Failed,
-            Reasons::of(ReasonCode::NonFiniteResponse),
-            "non-finite response".to_owned(),
-        );
-    }
+    Ok((obj, system))
+}
+
+/// Last stage: `[constraints]` on the operating point; where the foam table was left is noted
+/// after them (and kept in `clamped` / `extrapolated`).
+fn constraint_stage(ctx: &DesignContext, cop: &crate::seat::CushionOperatingPoint, mut row: SampleRow) -> SampleRow {
     let c = &ctx.setup.constraints;
     let mut broken = Vec::new();
     let mut codes = Reasons::default();
@@ -816,7 +888,6 @@ pub fn evaluate_occupant(
         ));
         codes.insert(ReasonCode::StrainAmplitudeAboveMax);
     }
-    // Where the table was left is noted after the constraints (and kept in `clamped`).
     if let Some(why) = &cop.clamped {
         broken.push(format!("clamped: {why}"));
     }
@@ -824,10 +895,23 @@ pub fn evaluate_occupant(
         broken.push(format!("extrapolated: {why}"));
     }
     if !codes.is_empty() {
-        return fail(row, Status::Infeasible, codes, broken.join("; "));
+        row.status = Status::Infeasible;
+        row.reason = Some(broken.join("; "));
+        row.reason_code = codes;
+        return row;
     }
     row.reason = broken.pop();
     row
+}
+
+impl SampleRow {
+    /// The row ended by a stage: its status, one reason code and the reason's text.
+    fn fail(mut self, status: Status, code: ReasonCode, why: String) -> SampleRow {
+        self.status = status;
+        self.reason = Some(why);
+        self.reason_code = Reasons::of(code);
+        self
+    }
 }
 
 /// What `strain_amplitude = "auto"` is solved on, with its buffers: the design's signal lines under

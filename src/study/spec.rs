@@ -16,6 +16,7 @@ pub struct RawStudy {
     pub occupant: Option<RawOccupant>,
     pub foam: Option<RawFoam>,
     pub seat: Option<RawSeat>,
+    pub suspension: Option<RawSuspension>,
     pub excitation: Option<RawExcitation>,
     #[serde(default)]
     pub case: Vec<RawCase>,
@@ -190,6 +191,44 @@ pub struct RawSeat {
     pub pre_strain: AutoOr,
     pub strain_amplitude: Option<AutoOr>,
     pub density_kg_per_m3: Option<f64>,
+}
+
+/// `[suspension]`: the seat suspension below the plate (any kind with a `[seat]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSuspension {
+    pub stiffness_n_per_m: f64,
+    #[serde(default)]
+    pub damping_n_s_per_m: f64,
+    pub travel_m: f64,
+    #[serde(default)]
+    pub ride_position: RawRidePosition,
+    #[serde(default)]
+    pub end_stop_stiffness_n_per_m: Option<f64>,
+    #[serde(default)]
+    pub end_stop_damping_n_s_per_m: f64,
+    #[serde(default)]
+    pub friction_n: f64,
+    pub damper: Option<RawDamper>,
+}
+
+/// `ride_position`: `"mid-travel"` or `{ preload_n = … }`.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(untagged)]
+pub enum RawRidePosition {
+    #[default]
+    #[serde(skip)]
+    MidTravel,
+    Name(String),
+    Preload { preload_n: f64 },
+}
+
+/// `damper = { velocity_m_s = [..], force_n = [..] }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDamper {
+    pub velocity_m_s: Vec<f64>,
+    pub force_n: Vec<f64>,
 }
 
 /// `[[case]]`: a named variant of `[seat]`.

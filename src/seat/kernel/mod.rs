@@ -55,13 +55,19 @@ impl FractionalPowers {
     }
 }
 
-/// M(ω) and T(ω) over a grid, split into real and imaginary parts.
+/// M(ω) and T(ω) over a grid, split into real and imaginary parts. On a suspension
+/// ([`CurveKernel::suspend`]) M and T are the floor's, and the factors T_s (floor → plate) and T_c
+/// (plate → cushion top) are kept beside them; without one those two are empty.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Curve {
     pub apparent_mass_re_kg: Vec<f64>,
     pub apparent_mass_im_kg: Vec<f64>,
     pub transmissibility_re: Vec<f64>,
     pub transmissibility_im: Vec<f64>,
+    pub suspension_transmissibility_re: Vec<f64>,
+    pub suspension_transmissibility_im: Vec<f64>,
+    pub cushion_transmissibility_re: Vec<f64>,
+    pub cushion_transmissibility_im: Vec<f64>,
 }
 
 impl Curve {
@@ -80,8 +86,32 @@ impl Curve {
         self.apparent_mass_re_kg.is_empty()
     }
 
+    /// T_s at grid point i (1 without a suspension).
+    pub fn suspension_transmissibility(&self, i: usize) -> num_complex::Complex64 {
+        match self.suspension_transmissibility_re.get(i) {
+            Some(re) => num_complex::Complex64::new(*re, self.suspension_transmissibility_im[i]),
+            None => num_complex::Complex64::new(1.0, 0.0),
+        }
+    }
+
+    /// T_c at grid point i (T itself without a suspension).
+    pub fn cushion_transmissibility(&self, i: usize) -> num_complex::Complex64 {
+        match self.cushion_transmissibility_re.get(i) {
+            Some(re) => num_complex::Complex64::new(*re, self.cushion_transmissibility_im[i]),
+            None => num_complex::Complex64::new(self.transmissibility_re[i], self.transmissibility_im[i]),
+        }
+    }
+
     /// Every array to `n` points (the values of a grown curve are overwritten by the kernel).
     fn resize(&mut self, n: usize) {
+        for v in [
+            &mut self.suspension_transmissibility_re,
+            &mut self.suspension_transmissibility_im,
+            &mut self.cushion_transmissibility_re,
+            &mut self.cushion_transmissibility_im,
+        ] {
+            v.clear();
+        }
         for v in [
             &mut self.apparent_mass_re_kg,
             &mut self.apparent_mass_im_kg,
@@ -177,6 +207,31 @@ impl CurveKernel {
                     out,
                 ));
             }
+        }
+    }
+
+    /// Put the plate of an evaluated curve on a suspension: T_s = (k + iωc)/(k + iωc − ω² M_c) per
+    /// point, M = T_s·M_c, T = T_s·T_c, with T_s and T_c kept in the curve. One complex division
+    /// per point.
+    pub fn suspend(&self, suspension: &crate::seat::LinearSuspension, out: &mut Curve) {
+        let n = out.len();
+        out.suspension_transmissibility_re.resize(n, 0.0);
+        out.suspension_transmissibility_im.resize(n, 0.0);
+        out.cushion_transmissibility_re.clear();
+        out.cushion_transmissibility_re.extend_from_slice(&out.transmissibility_re);
+        out.cushion_transmissibility_im.clear();
+        out.cushion_transmissibility_im.extend_from_slice(&out.transmissibility_im);
+        for (i, &w) in self.grid.omega_rad_s().iter().enumerate() {
+            let m = num_complex::Complex64::new(out.apparent_mass_re_kg[i], out.apparent_mass_im_kg[i]);
+            let t = num_complex::Complex64::new(out.transmissibility_re[i], out.transmissibility_im[i]);
+            let ts = suspension.transmissibility(w, m);
+            let (m, t) = (ts * m, ts * t);
+            out.suspension_transmissibility_re[i] = ts.re;
+            out.suspension_transmissibility_im[i] = ts.im;
+            out.apparent_mass_re_kg[i] = m.re;
+            out.apparent_mass_im_kg[i] = m.im;
+            out.transmissibility_re[i] = t.re;
+            out.transmissibility_im[i] = t.im;
         }
     }
 
