@@ -46,13 +46,15 @@ import argparse  # noqa: E402
 import math
 import os
 import sys
-import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 from scipy.special import ndtr, ndtri
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from study_toml import load_study  # noqa: E402  (includes resolved as seatopt resolves them)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -253,8 +255,7 @@ class Study:
 
     @classmethod
     def load(cls, path):
-        with open(path, "rb") as fh:
-            raw = tomllib.load(fh)
+        raw, _ = load_study(path)
         fr = raw["frequency"]
         n = fr["points"]
         if fr.get("spacing", "linear") == "log":
@@ -891,8 +892,15 @@ def compare(row, objectives, feasible_share, ref_path):
           f"{100 * (feasible_share - fs_ref) / fs_ref:8.2f} {(feasible_share - fs_ref) / se:10.2f}")
 
 
+# --replay --strict: the largest relative difference a column may show (peak frequencies: both
+# sides stop within 1e-5 Hz of the peak; everything else is the same arithmetic).
+REPLAY_TOLERANCE = {"peak_frequency_hz": 1e-5, "peak_transmissibility_frequency_hz": 1e-5}
+REPLAY_DEFAULT_TOLERANCE = 1e-9
+
+
 def replay(study, ex, path):
-    """Model check: evaluate seatopt's own occupants and compare sample by sample."""
+    """Model check: evaluate seatopt's own occupants and compare sample by sample. Returns whether
+    every column is within REPLAY_TOLERANCE and iterations, status and reasons are all equal."""
     t = pq.read_table(path)
     cols = {c: t.column(c).to_numpy(zero_copy_only=False) for c in t.schema.names}
     occ = {nm: cols[nm] for nm, _ in study.inputs}
@@ -903,11 +911,16 @@ def replay(study, ex, path):
     dt = time.perf_counter() - t0
     print(f"replayed {len(occ['body_mass_kg'])} seatopt occupants from {path} in {dt:.2f} s")
     print(f"{'column':36s} {'max |rel diff|':>15s} {'median':>10s}")
+    ok = True
     for k in ["pre_strain", "strain_amplitude", "k_pa", "c1_pa", "c2_pa_s_alpha"] + OBJECTIVES:
         a, b = out[k], cols[k]
         m = np.isfinite(a) & np.isfinite(b)
         rel = np.abs(a[m] - b[m]) / np.maximum(np.abs(b[m]), 1e-300)
-        print(f"{k:36s} {rel.max():15.3e} {np.median(rel):10.2e}")
+        worst = rel.max() if rel.size else 0.0
+        within = worst <= REPLAY_TOLERANCE.get(k, REPLAY_DEFAULT_TOLERANCE) and np.array_equal(
+            np.isfinite(a), np.isfinite(b))
+        ok &= bool(within)
+        print(f"{k:36s} {worst:15.3e} {np.median(rel) if rel.size else 0.0:10.2e}" + ("" if within else "  DIFFERS"))
     it = out["amplitude_iterations"].astype(int) - cols["amplitude_iterations"].astype(int)
     print(f"amplitude iterations equal in {np.mean(it == 0) * 100:.1f} % of samples")
     st = STATUS_NAMES[out["status"]]
@@ -915,6 +928,7 @@ def replay(study, ex, path):
     rs = reasons(out, study)
     same = np.mean([a == b for a, b in zip(rs, cols["reason"])])
     print(f"reason text equal in {same * 100:.2f} % of samples")
+    return ok and bool(np.all(it == 0)) and bool(np.all(st == cols["status"])) and same == 1.0
 
 
 def main(argv=None):
@@ -928,6 +942,8 @@ def main(argv=None):
                     help="seatopt's designs.parquet to compare with ('' to skip)")
     ap.add_argument("--no-samples", action="store_true", help="do not write samples.parquet")
     ap.add_argument("--replay", default=None, help="evaluate the occupants of a seatopt samples.parquet instead")
+    ap.add_argument("--strict", action="store_true",
+                    help="with --replay: exit 1 unless every sample agrees with seatopt's (REPLAY_TOLERANCE)")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -935,7 +951,9 @@ def main(argv=None):
     ex = study.excitation()
     self_check(ex)
     if args.replay:
-        replay(study, ex, args.replay)
+        ok = replay(study, ex, args.replay)
+        if args.strict and not ok:
+            raise SystemExit("--replay --strict: the peer and seatopt disagree (above)")
         return
     n_total = args.size
     out_dir = args.out or f"/tmp/seatopt-bench/montecarlo_numpy_{n_total}"

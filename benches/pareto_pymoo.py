@@ -169,7 +169,9 @@ class History(Callback):
 
 
 def check_front(problem, path):
-    """Evaluate seatopt's front designs here and compare the objectives and feasible shares."""
+    """Evaluate seatopt's front designs here and compare the objectives and feasible shares. Returns
+    whether they agree: quantiles to 2e-4 relative (seatopt's are streamed with a relative-error
+    sketch of 1e-4), the other objectives to 1e-9, the feasible shares exactly."""
     import pyarrow.parquet as pq
 
     t = pq.read_table(path)
@@ -177,12 +179,18 @@ def check_front(problem, path):
     _, share, natural = problem.evaluate_designs(X)
     names = [(q if q == "foam_mass_kg" else f"{q}_{st}") for q, st, _ in problem.objectives]
     print(f"{len(X)} designs of {path} evaluated on {problem.n_occ} occupants")
-    for c, nm in enumerate(names):
+    ok = len(X) > 0
+    for (_, st, _), c, nm in zip(problem.objectives, range(len(names)), names):
         ref = t.column(nm).to_numpy()
         rel = np.abs(natural[:, c] - ref) / np.abs(ref)
-        print(f"  {nm:30s} max |rel diff| {rel.max():.2e}  median {np.median(rel):.2e}")
+        tol = 2e-4 if st in ("p5", "p50", "p95") else 1e-9
+        ok &= bool(rel.max() <= tol)
+        print(f"  {nm:30s} max |rel diff| {rel.max():.2e}  median {np.median(rel):.2e}"
+              + ("" if rel.max() <= tol else f"  DIFFERS (> {tol:g})"))
     ref = t.column("feasible_share").to_numpy()
+    ok &= bool(np.abs(share - ref).max() <= 1e-12)
     print(f"  {'feasible_share':30s} max |diff| {np.abs(share - ref).max():.2e}")
+    return ok
 
 
 def main(argv=None):
@@ -201,6 +209,8 @@ def main(argv=None):
                     help="take the occupants from a seatopt samples.parquet (its first N rows) instead of drawing")
     ap.add_argument("--check-front", default=None,
                     help="model check, no search: evaluate the designs of a seatopt front.parquet and compare")
+    ap.add_argument("--strict", action="store_true",
+                    help="with --check-front: exit 1 unless the objectives agree with seatopt's")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -217,7 +227,8 @@ def main(argv=None):
         occupants = mc.sample_population(study, rng.standard_normal((n_occ, mc.n_random(study))))
     problem = RobustSeat(study, occupants, args.chunk)
     if args.check_front:
-        check_front(problem, args.check_front)
+        if not check_front(problem, args.check_front) and args.strict:
+            raise SystemExit("--check-front --strict: the peer and seatopt disagree (above)")
         return
     ref = np.array([float(v) for v in args.ref.split(",")])
     if len(ref) != problem.n_obj:
