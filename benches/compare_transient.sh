@@ -7,7 +7,10 @@
 #
 # Environment: PEER_STEPS (time steps the numpy peer runs, a prefix of the record; default 60000,
 # 0 = all 600 000), NUMBA_PYTHON (a python with numba installed: adds the numba peer, reported
-# separately as an extra peer), SEATOPT_POPULATION_RUNS (timed population runs, default 1).
+# separately as an extra peer), SEATOPT_POPULATION_RUNS (timed population runs, default 1),
+# SEATOPT_BENCH_SMOKE=1 (as .ci/run does: criterion's --quick, 20 occupants instead of 2 000 and
+# 2 000 peer steps, some seconds; it checks that the bench and the peer still run and agree, not
+# the speed).
 # Needs: python3 with numpy (pip install numpy).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,15 +18,23 @@ echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(n
 rust_log=$(mktemp)
 peer_log=$(mktemp)
 trap 'rm -f "$rust_log" "$peer_log"' EXIT
+crit_args=(--noplot)
+peer_args=()
+peer_steps="${PEER_STEPS:-60000}"
+if [ "${SEATOPT_BENCH_SMOKE:-0}" = 1 ]; then
+    crit_args+=(--quick --nresamples 1000)
+    peer_steps="${PEER_STEPS:-2000}"
+    peer_args+=(--max-rel-diff 1e-8)
+fi
 status=0
-cargo bench --bench transient -- --noplot >"$rust_log" 2>&1 || status=$?
+cargo bench --bench transient -- "${crit_args[@]}" >"$rust_log" 2>&1 || status=$?
 grep -E "^transient_em6|^population|thrpt|time:|peer reference|peer input" "$rust_log" || true
 if [ "$status" -ne 0 ]; then
     echo "cargo bench failed (exit $status):"
     tail -30 "$rust_log"
     exit "$status"
 fi
-python3 benches/transient_numpy.py --steps "${PEER_STEPS:-60000}" --model both | tee "$peer_log"
+python3 benches/transient_numpy.py --steps "$peer_steps" --model both "${peer_args[@]}" | tee "$peer_log"
 numba_python="${NUMBA_PYTHON:-}"
 if [ -z "$numba_python" ] && python3 -c "import numba" 2>/dev/null; then
     numba_python=python3

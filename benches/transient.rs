@@ -9,7 +9,9 @@
 //!   `Instant` and printed): 2 000 slightly different occupants × a 60 s EM6 multisine at 1 kHz,
 //!   2 substeps (Δt = 0.5 ms, 240 M steps), nonlinear cushion, rayon over occupants; each
 //!   simulation keeps only its max |seat acceleration| and sum of squares (flat memory). Target:
-//!   under 15 s on 2 cores. `SEATOPT_POPULATION_RUNS` sets the number of timed runs (default 1).
+//!   under 15 s on 2 cores. `SEATOPT_POPULATION_RUNS` sets the number of timed runs (default 1);
+//!   `SEATOPT_BENCH_SMOKE=1` (the smoke mode of `benches/compare_transient.sh`, run by `.ci/run`)
+//!   takes 20 occupants instead of 2 000.
 //!
 //! Before timing, the exact inputs and the Rust output of the nonlinear EM6 case are written to
 //! `target/transient_peer_input.json` (+ `transient_peer_floor.bin`, `transient_peer_seat.bin`,
@@ -34,6 +36,8 @@ const EM6_SECONDS: f64 = 300.0;
 const EM6_RATE_HZ: f64 = 2000.0;
 const EM6_SUBSTEPS: usize = 1;
 const POPULATION: usize = 2000;
+/// The population of the smoke mode (`SEATOPT_BENCH_SMOKE=1`): checks that it runs, in a second.
+const SMOKE_POPULATION: usize = 20;
 const POPULATION_SECONDS: f64 = 60.0;
 const POPULATION_RATE_HZ: f64 = 1000.0;
 const POPULATION_SUBSTEPS: usize = 2;
@@ -253,10 +257,18 @@ fn em6_group(c: &mut Criterion, floor: &[f64]) {
 /// 2 000 occupants: masses × U(0.9, 1.1), branch frequencies and damping ratios × U(0.9, 1.1); each
 /// at its own seat stress (0.83 × its body mass × g / S) and the pre-strain of the static curve
 /// there (the piecewise-linear inverse, as the operating point); the foam constants kept.
+fn population_size() -> usize {
+    if std::env::var("SEATOPT_BENCH_SMOKE").is_ok_and(|v| v == "1") {
+        SMOKE_POPULATION
+    } else {
+        POPULATION
+    }
+}
+
 fn population() -> Vec<(ParallelBody, TransientCushion)> {
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     let curve = static_curve();
-    (0..POPULATION)
+    (0..population_size())
         .map(|_| {
             let scale = rng.random_range(0.9..1.1);
             let mut r = || rng.random_range(0.9..1.1);
@@ -275,7 +287,7 @@ fn population_run() {
         .unwrap_or(1);
     let floor = em6(POPULATION_SECONDS, POPULATION_RATE_HZ);
     let occupants = population();
-    let steps = (POPULATION * (floor.len() - 1) * POPULATION_SUBSTEPS) as f64;
+    let steps = (occupants.len() * (floor.len() - 1) * POPULATION_SUBSTEPS) as f64;
     let threads = rayon::current_num_threads();
     for run in 1..=runs {
         let start = Instant::now();
@@ -289,9 +301,14 @@ fn population_run() {
         let peak = metrics.iter().map(|m| m.0).fold(0.0, f64::max);
         let newton: u64 = metrics.iter().map(|m| m.2).sum();
         println!(
-            "population_2000x60s_1khz/nonlinear_rayon run {run}/{runs}: {seconds:.3} s on {threads} threads \
+            "population_2000x60s_1khz/nonlinear_rayon run {run}/{runs}{}: {seconds:.3} s on {threads} threads \
              ({:.2} M steps/s total, {:.2} M steps/s per thread; seat r.m.s. {:.4}–{:.4} m/s², max |a| {peak:.3} \
              m/s², {:.2} Newton iterations/step)",
+            if occupants.len() == POPULATION {
+                String::new()
+            } else {
+                format!(" (smoke: {} occupants)", occupants.len())
+            },
             steps / seconds / 1e6,
             steps / seconds / 1e6 / threads as f64,
             rms.iter().copied().fold(f64::INFINITY, f64::min),

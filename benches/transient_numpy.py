@@ -456,7 +456,11 @@ def main():
     p.add_argument("--model", choices=["nonlinear", "linear", "both"], default="nonlinear")
     p.add_argument("--repeats", type=int, default=1, help="timed repeats of the numpy peer (best is reported)")
     p.add_argument("--numba", action="store_true", help="also run the extra numba peer (if numba is importable)")
+    p.add_argument("--max-rel-diff", type=float, default=None,
+                   help="exit 1 if the peer's r.m.s. difference from seatopt's output, relative to its r.m.s., "
+                        "exceeds this (the smoke mode of compare_transient.sh: 1e-8)")
     a = p.parse_args()
+    disagree = []
     path = os.path.abspath(a.input)
     if not os.path.exists(path):
         sys.exit(f"{path} missing: run `cargo bench --bench transient` first (it writes the peer input)")
@@ -495,8 +499,13 @@ def main():
               f"{best:.3f} s = {rate / 1e6:.4f} M steps/s"
               + (f"; {newton / steps:.2f} Newton iterations/step" if nonlinear else "")
               + f"; {lost} samples without contact")
-        check("numpy", out, rust, spec, base)
+        _, rel_prefix = check("numpy", out, rust, spec, base)
+        if a.max_rel_diff is not None and not rel_prefix <= a.max_rel_diff:
+            disagree.append(f"{model}: {rel_prefix:.2e}")
         print(f"RESULT numpy_{model}_steps_per_s {rate:.6e}")
+    if disagree:
+        sys.exit(f"the numpy peer disagrees with seatopt beyond --max-rel-diff {a.max_rel_diff:g}: "
+                 + ", ".join(disagree))
     if a.numba:
         try:
             numba, run = numba_kernel()
