@@ -293,6 +293,44 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
             Column::new("record_psd_resolution_hz".into(), record(&|r| r.resolution_hz)),
         ]);
     }
+    // On a [suspension]: the spring and damper each case rides on, as the frequency domain used them.
+    let lin: Vec<Option<&crate::study::suspension::Linearised>> =
+        result.cases.iter().map(|c| c.resolved.suspension.as_ref()).collect();
+    if lin.iter().any(Option::is_some) {
+        let of = |f: &dyn Fn(&crate::study::suspension::Linearised) -> f64| -> Vec<Option<f64>> {
+            lin.iter().map(|l| l.map(f)).collect()
+        };
+        let peak_ts: Vec<Option<f64>> = result
+            .cases
+            .iter()
+            .map(|c| {
+                c.resolved.suspension.map(|_| {
+                    (0..c.curve.len())
+                        .map(|i| c.curve.suspension_transmissibility(i).norm())
+                        .fold(f64::NAN, f64::max)
+                })
+            })
+            .collect();
+        cols.extend([
+            Column::new(
+                "suspension_method".into(),
+                lin.iter().map(|l| l.map(|l| l.method())).collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "suspension_equivalent_stiffness_n_per_m".into(),
+                of(&|l| l.equivalent.stiffness_n_per_m),
+            ),
+            Column::new(
+                "suspension_equivalent_damping_n_s_per_m".into(),
+                of(&|l| l.equivalent.damping_n_s_per_m),
+            ),
+            Column::new("rms_suspension_travel_m".into(), of(&|l| l.rms_travel_m)),
+            Column::new("rms_suspension_velocity_m_s".into(), of(&|l| l.rms_velocity_m_s)),
+            Column::new("extension_clearance_m".into(), of(&|l| l.clearances.extension_m)),
+            Column::new("compression_clearance_m".into(), of(&|l| l.clearances.compression_m)),
+            Column::new("peak_suspension_transmissibility_grid".into(), peak_ts),
+        ]);
+    }
     DataFrame::new(n, cols)
 }
 
@@ -355,6 +393,31 @@ pub fn summary_text(result: &EvaluateResult) -> String {
             );
             if let Some(v) = m.vdv_m_per_s1_75 {
                 let _ = write!(s, ", eVDV {v:.2} m/s^1.75");
+            }
+        }
+        if let Some(l) = &c.resolved.suspension {
+            let peak_ts = (0..c.curve.len())
+                .map(|i| c.curve.suspension_transmissibility(i).norm())
+                .fold(f64::NAN, f64::max);
+            let _ = write!(
+                s,
+                "\n{:<28} suspension ({}): k {:.0} N/m, c {:.0} N·s/m, |T_s| up to {:.3} on the grid, \
+                 stroke to the stops {:.1} mm up / {:.1} mm down",
+                "",
+                l.method(),
+                l.equivalent.stiffness_n_per_m,
+                l.equivalent.damping_n_s_per_m,
+                peak_ts,
+                l.clearances.extension_m * 1e3,
+                l.clearances.compression_m * 1e3,
+            );
+            if l.rms_travel_m.is_finite() {
+                let _ = write!(
+                    s,
+                    ", r.m.s. travel {:.1} mm, velocity {:.3} m/s",
+                    l.rms_travel_m * 1e3,
+                    l.rms_velocity_m_s
+                );
             }
         }
         s.push('\n');

@@ -27,7 +27,7 @@ pub fn samples_frame(
         Column::new("design_id".into(), rows.iter().map(|r| r.design_id).collect::<Vec<_>>()),
         Column::new("sample_id".into(), rows.iter().map(|r| r.sample_id).collect::<Vec<_>>()),
     ];
-    for variable in DesignVariable::ALL {
+    for variable in DesignVariable::columns(design.suspension_stiffness_n_per_m.is_some()) {
         cols.push(Column::new(variable.column().into(), vec![design.value(variable); n]));
     }
     cols.push(col("body_mass_kg", &|r| r.occupant.body_mass_kg));
@@ -106,7 +106,7 @@ pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResu
             d.iter().map(|s| s.design.name.clone()).collect::<Vec<_>>(),
         ),
     ];
-    for variable in DesignVariable::ALL {
+    for variable in DesignVariable::columns(d.iter().any(|s| s.design.suspension_stiffness_n_per_m.is_some())) {
         cols.push(Column::new(
             variable.column().into(),
             d.iter().map(|s| s.design.value(variable)).collect::<Vec<_>>(),

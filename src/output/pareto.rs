@@ -60,7 +60,10 @@ fn members_frame(spec: &ParetoSpec, members: &[Member], with_crowding: bool) -> 
         "design_id".into(),
         members.iter().map(|m| m.candidate.design.id).collect::<Vec<_>>(),
     )];
-    for variable in DesignVariable::ALL {
+    let suspended = members
+        .iter()
+        .any(|m| m.candidate.design.suspension_stiffness_n_per_m.is_some());
+    for variable in DesignVariable::columns(suspended) {
         cols.push(Column::new(
             variable.column().into(),
             members

@@ -271,4 +271,92 @@ mod tests {
         assert!(Cushion::new(0.1, 0.0, law).is_err());
         assert!(SeatSystem::new(paper_body(), f64::NAN, None).is_err());
     }
+
+    /// The suspended seat against the series system solved as one: the equations of motion of
+    /// plate, body frame and branch masses (displacement amplitudes under a unit floor
+    /// displacement; the cushion a complex spring S·G(ω)/h between plate and frame, the suspension
+    /// k + iωc between floor and plate) assembled as a 4 × 4 complex matrix and solved by LU —
+    /// no Eq. 13, no T_s. The floor's apparent mass is the suspension's force over the floor's
+    /// acceleration, the transmissibility the frame's displacement. Tolerance 1e-10 relative
+    /// (rounding of a 4 × 4 solve against the closed form).
+    #[test]
+    fn suspended_seat_equals_the_series_system_solved_as_one() {
+        use nalgebra::{Matrix4, Vector4};
+        let body = paper_body();
+        let (plate_kg, k_s, c_s) = (12.0, 18_000.0, 900.0);
+        let cushion = paper_cushion(0.09);
+        let seat = SeatSystem::new(body.clone(), plate_kg, Some(cushion))
+            .unwrap()
+            .with_suspension(Some(LinearSuspension {
+                stiffness_n_per_m: k_s,
+                damping_n_s_per_m: c_s,
+            }));
+        let branches = body.branches();
+        assert_eq!(branches.len(), 2);
+        for f in [0.3, 1.0, 1.6, 2.5, 4.0, 5.5, 8.0, 12.5, 20.0, 40.0] {
+            let w = 2.0 * PI * f;
+            let i_w = Complex64::new(0.0, w);
+            let z_s = Complex64::new(k_s, 0.0) + i_w * c_s;
+            let k_c = cushion.law().modulus_pa(w) * cushion.contact_area_m2() / cushion.thickness_m();
+            let z: Vec<Complex64> = branches
+                .iter()
+                .map(|b| Complex64::new(b.stiffness_n_per_m(), 0.0) + i_w * b.damping_n_s_per_m())
+                .collect();
+            let inertia = |m: f64| Complex64::new(-w * w * m, 0.0);
+            let zero = Complex64::new(0.0, 0.0);
+            // Unknowns: plate, frame, branch 1, branch 2.
+            let a = Matrix4::new(
+                inertia(plate_kg) + z_s + k_c,
+                -k_c,
+                zero,
+                zero,
+                -k_c,
+                inertia(body.frame_mass_kg()) + k_c + z[0] + z[1],
+                -z[0],
+                -z[1],
+                zero,
+                -z[0],
+                inertia(branches[0].mass_kg()) + z[0],
+                zero,
+                zero,
+                -z[1],
+                zero,
+                inertia(branches[1].mass_kg()) + z[1],
+            );
+            let rhs = Vector4::new(z_s, zero, zero, zero);
+            let x = a.lu().solve(&rhs).expect("a damped system is regular");
+            let floor_apparent_mass = z_s * (Complex64::new(1.0, 0.0) - x[0]) / (-w * w);
+            let (m, t) = seat.response(w);
+            let parts = seat.response_parts(w);
+            for (got, want) in [
+                (m, floor_apparent_mass),
+                (t, x[1]),
+                (parts.suspension_transmissibility, x[0]),
+                (parts.cushion_transmissibility, x[1] / x[0]),
+            ] {
+                assert!((got - want).norm() <= 1e-10 * want.norm(), "{f} Hz: {got} vs {want}");
+            }
+        }
+    }
+
+    /// A suspension far stiffer than anything above it is the plate on the floor: T_s → 1 and
+    /// the floor sees Eq. 13 (k = 10¹² N/m: relative difference ~ ω²M/k, below 1e-6 at 20 Hz).
+    #[test]
+    fn a_rigid_suspension_is_the_plate_on_the_floor() {
+        let on_floor = SeatSystem::new(paper_body(), 8.1, Some(paper_cushion(0.1))).unwrap();
+        let suspended = on_floor.clone().with_suspension(Some(LinearSuspension {
+            stiffness_n_per_m: 1e12,
+            damping_n_s_per_m: 0.0,
+        }));
+        for f in [0.5, 4.3, 9.0, 20.0] {
+            let w = 2.0 * PI * f;
+            let (m0, t0) = on_floor.response(w);
+            let (m1, t1) = suspended.response(w);
+            assert!((m1 - m0).norm() <= 1e-6 * m0.norm(), "{f} Hz");
+            assert!((t1 - t0).norm() <= 1e-6 * t0.norm(), "{f} Hz");
+            let (m_sq, t_sq) = suspended.response_sq(w);
+            assert_relative_eq!(m_sq, m1.norm_sqr(), max_relative = 1e-12);
+            assert_relative_eq!(t_sq, t1.norm_sqr(), max_relative = 1e-12);
+        }
+    }
 }

@@ -42,17 +42,42 @@ pub enum DesignVariable {
     PlateMass,
     /// Unweighted floor r.m.s. the excitation is rescaled to, m/s² (an operating condition).
     ExcitationRms,
+    /// Suspension spring stiffness k_s, N/m (needs a `[suspension]`).
+    SuspensionStiffness,
+    /// Suspension viscous damping c_s, N·s/m (needs a `[suspension]`).
+    SuspensionDamping,
+    /// Suspension total stroke, m (needs a `[suspension]`).
+    SuspensionTravel,
 }
 
 impl DesignVariable {
     /// Every variable, in column order.
-    pub const ALL: [DesignVariable; 5] = [
+    pub const ALL: [DesignVariable; 8] = [
         DesignVariable::Thickness,
         DesignVariable::Density,
         DesignVariable::ContactArea,
         DesignVariable::PlateMass,
         DesignVariable::ExcitationRms,
+        DesignVariable::SuspensionStiffness,
+        DesignVariable::SuspensionDamping,
+        DesignVariable::SuspensionTravel,
     ];
+
+    /// Whether it is a variable of the `[suspension]` (a column only in studies that have one).
+    pub const fn is_suspension(self) -> bool {
+        matches!(
+            self,
+            DesignVariable::SuspensionStiffness | DesignVariable::SuspensionDamping | DesignVariable::SuspensionTravel
+        )
+    }
+
+    /// The variables that are columns of a study's tables: the suspension's only when the study
+    /// has a `[suspension]`, so that tables of studies without one keep their columns.
+    pub fn columns(has_suspension: bool) -> impl Iterator<Item = DesignVariable> {
+        DesignVariable::ALL
+            .into_iter()
+            .filter(move |v| has_suspension || !v.is_suspension())
+    }
 
     /// Its key in `[design]` and `[seat]`, and its column name.
     pub const fn column(self) -> &'static str {
@@ -62,17 +87,23 @@ impl DesignVariable {
             DesignVariable::ContactArea => "contact_area_m2",
             DesignVariable::PlateMass => "plate_mass_kg",
             DesignVariable::ExcitationRms => "excitation_rms_ms2",
+            DesignVariable::SuspensionStiffness => "suspension_stiffness_n_per_m",
+            DesignVariable::SuspensionDamping => "suspension_damping_n_s_per_m",
+            DesignVariable::SuspensionTravel => "suspension_travel_m",
         }
     }
 }
 
 /// The variables of a design, in column order.
-pub const VARIABLES: [&str; 5] = [
+pub const VARIABLES: [&str; 8] = [
     DesignVariable::Thickness.column(),
     DesignVariable::Density.column(),
     DesignVariable::ContactArea.column(),
     DesignVariable::PlateMass.column(),
     DesignVariable::ExcitationRms.column(),
+    DesignVariable::SuspensionStiffness.column(),
+    DesignVariable::SuspensionDamping.column(),
+    DesignVariable::SuspensionTravel.column(),
 ];
 
 /// One `T` per design variable, by name.
@@ -83,6 +114,9 @@ pub struct PerVariable<T> {
     pub contact_area_m2: T,
     pub plate_mass_kg: T,
     pub excitation_rms_ms2: T,
+    pub suspension_stiffness_n_per_m: T,
+    pub suspension_damping_n_s_per_m: T,
+    pub suspension_travel_m: T,
 }
 
 impl<T> PerVariable<T> {
@@ -94,6 +128,9 @@ impl<T> PerVariable<T> {
             contact_area_m2: f(DesignVariable::ContactArea),
             plate_mass_kg: f(DesignVariable::PlateMass),
             excitation_rms_ms2: f(DesignVariable::ExcitationRms),
+            suspension_stiffness_n_per_m: f(DesignVariable::SuspensionStiffness),
+            suspension_damping_n_s_per_m: f(DesignVariable::SuspensionDamping),
+            suspension_travel_m: f(DesignVariable::SuspensionTravel),
         }
     }
 
@@ -105,6 +142,9 @@ impl<T> PerVariable<T> {
             DesignVariable::ContactArea => &self.contact_area_m2,
             DesignVariable::PlateMass => &self.plate_mass_kg,
             DesignVariable::ExcitationRms => &self.excitation_rms_ms2,
+            DesignVariable::SuspensionStiffness => &self.suspension_stiffness_n_per_m,
+            DesignVariable::SuspensionDamping => &self.suspension_damping_n_s_per_m,
+            DesignVariable::SuspensionTravel => &self.suspension_travel_m,
         }
     }
 
@@ -116,6 +156,9 @@ impl<T> PerVariable<T> {
             DesignVariable::ContactArea => &mut self.contact_area_m2,
             DesignVariable::PlateMass => &mut self.plate_mass_kg,
             DesignVariable::ExcitationRms => &mut self.excitation_rms_ms2,
+            DesignVariable::SuspensionStiffness => &mut self.suspension_stiffness_n_per_m,
+            DesignVariable::SuspensionDamping => &mut self.suspension_damping_n_s_per_m,
+            DesignVariable::SuspensionTravel => &mut self.suspension_travel_m,
         }
     }
 
@@ -136,10 +179,17 @@ pub struct Design {
     pub plate_mass_kg: f64,
     /// Unweighted floor r.m.s. the excitation is rescaled to; `None`: as declared.
     pub excitation_rms_ms2: Option<f64>,
+    /// The suspension's spring, damping and stroke; `None` without a `[suspension]`.
+    #[serde(default)]
+    pub suspension_stiffness_n_per_m: Option<f64>,
+    #[serde(default)]
+    pub suspension_damping_n_s_per_m: Option<f64>,
+    #[serde(default)]
+    pub suspension_travel_m: Option<f64>,
 }
 
 impl Design {
-    /// The value of `variable` (`excitation_rms_ms2` NaN when not set).
+    /// The value of `variable` (`excitation_rms_ms2` and the suspension's NaN when not set).
     pub fn value(&self, variable: DesignVariable) -> f64 {
         match variable {
             DesignVariable::Thickness => self.thickness_m,
@@ -147,7 +197,22 @@ impl Design {
             DesignVariable::ContactArea => self.contact_area_m2,
             DesignVariable::PlateMass => self.plate_mass_kg,
             DesignVariable::ExcitationRms => self.excitation_rms_ms2.unwrap_or(f64::NAN),
+            DesignVariable::SuspensionStiffness => self.suspension_stiffness_n_per_m.unwrap_or(f64::NAN),
+            DesignVariable::SuspensionDamping => self.suspension_damping_n_s_per_m.unwrap_or(f64::NAN),
+            DesignVariable::SuspensionTravel => self.suspension_travel_m.unwrap_or(f64::NAN),
         }
+    }
+
+    /// The study's suspension with this design's spring, damping and stroke.
+    pub fn suspension(
+        &self,
+        base: &crate::seat::Suspension,
+    ) -> Result<crate::seat::Suspension, crate::seat::SuspensionError> {
+        base.with_design(
+            self.suspension_stiffness_n_per_m.unwrap_or(base.stiffness_n_per_m),
+            self.suspension_damping_n_s_per_m.unwrap_or(base.damping_n_s_per_m),
+            self.suspension_travel_m.unwrap_or(base.travel_m),
+        )
     }
 
     /// The design with these variable values (`excitation_rms_ms2` NaN: as declared).
@@ -160,6 +225,11 @@ impl Design {
             contact_area_m2: v.contact_area_m2,
             plate_mass_kg: v.plate_mass_kg,
             excitation_rms_ms2: (!v.excitation_rms_ms2.is_nan()).then_some(v.excitation_rms_ms2),
+            suspension_stiffness_n_per_m: (!v.suspension_stiffness_n_per_m.is_nan())
+                .then_some(v.suspension_stiffness_n_per_m),
+            suspension_damping_n_s_per_m: (!v.suspension_damping_n_s_per_m.is_nan())
+                .then_some(v.suspension_damping_n_s_per_m),
+            suspension_travel_m: (!v.suspension_travel_m.is_nan()).then_some(v.suspension_travel_m),
         }
     }
 }
@@ -171,6 +241,34 @@ pub struct Baseline {
     pub density_kg_per_m3: f64,
     pub contact_area_m2: Option<f64>,
     pub plate_mass_kg: f64,
+    /// The `[suspension]`'s spring, damping and stroke (`None` each without one).
+    pub suspension_stiffness_n_per_m: Option<f64>,
+    pub suspension_damping_n_s_per_m: Option<f64>,
+    pub suspension_travel_m: Option<f64>,
+}
+
+impl Baseline {
+    /// The suspension's values of a `[suspension]` (or none).
+    pub fn with_suspension(mut self, suspension: Option<&crate::seat::Suspension>) -> Self {
+        self.suspension_stiffness_n_per_m = suspension.map(|s| s.stiffness_n_per_m);
+        self.suspension_damping_n_s_per_m = suspension.map(|s| s.damping_n_s_per_m);
+        self.suspension_travel_m = suspension.map(|s| s.travel_m);
+        self
+    }
+
+    /// The value of `variable` when `[design]` does not name it (`None`: no default).
+    pub fn get(&self, variable: DesignVariable) -> Option<f64> {
+        match variable {
+            DesignVariable::Thickness => self.thickness_m,
+            DesignVariable::Density => Some(self.density_kg_per_m3),
+            DesignVariable::ContactArea => self.contact_area_m2,
+            DesignVariable::PlateMass => Some(self.plate_mass_kg),
+            DesignVariable::ExcitationRms => None,
+            DesignVariable::SuspensionStiffness => self.suspension_stiffness_n_per_m,
+            DesignVariable::SuspensionDamping => self.suspension_damping_n_s_per_m,
+            DesignVariable::SuspensionTravel => self.suspension_travel_m,
+        }
+    }
 }
 
 /// A checked variable: its levels (factorial) and its range (LHS).
@@ -200,6 +298,9 @@ impl Checker<'_> {
             contact_area_m2: None,
             plate_mass_kg: None,
             excitation_rms_ms2: None,
+            suspension_stiffness_n_per_m: None,
+            suspension_damping_n_s_per_m: None,
+            suspension_travel_m: None,
             point: vec![],
         };
         let raw = raw.unwrap_or(&empty);
@@ -207,10 +308,12 @@ impl Checker<'_> {
             .doe
             .clone()
             .unwrap_or_else(|| if raw.point.is_empty() { "factorial" } else { "list" }.to_owned());
+        const N: usize = DesignVariable::ALL.len();
         let var = |name: &str, v: &Option<RawVariable>, fallback: Option<f64>| -> Result<Var, StudyError> {
             let key = at.key(name);
             let check = |x: f64| -> Result<f64, StudyError> {
-                if name == "plate_mass_kg" || name == "thickness_m" {
+                // A cushion may be absent, a plate massless, a suspension undamped.
+                if name == "plate_mass_kg" || name == "thickness_m" || name == "suspension_damping_n_s_per_m" {
                     self.non_negative(&key, x)
                 } else {
                     self.positive(&key, x)
@@ -249,17 +352,28 @@ impl Checker<'_> {
                 "rescales the study's excitation, so the study needs an [excitation]",
             ));
         }
-        let vars = [
-            var("thickness_m", &raw.thickness_m, base.thickness_m)?,
-            var(
-                "density_kg_per_m3",
-                &raw.density_kg_per_m3,
-                Some(base.density_kg_per_m3),
-            )?,
-            var("contact_area_m2", &raw.contact_area_m2, base.contact_area_m2)?,
-            var("plate_mass_kg", &raw.plate_mass_kg, Some(base.plate_mass_kg))?,
-            var("excitation_rms_ms2", &raw.excitation_rms_ms2, None)?,
-        ];
+        let has_suspension = base.suspension_stiffness_n_per_m.is_some();
+        let raws = PerVariable {
+            thickness_m: &raw.thickness_m,
+            density_kg_per_m3: &raw.density_kg_per_m3,
+            contact_area_m2: &raw.contact_area_m2,
+            plate_mass_kg: &raw.plate_mass_kg,
+            excitation_rms_ms2: &raw.excitation_rms_ms2,
+            suspension_stiffness_n_per_m: &raw.suspension_stiffness_n_per_m,
+            suspension_damping_n_s_per_m: &raw.suspension_damping_n_s_per_m,
+            suspension_travel_m: &raw.suspension_travel_m,
+        };
+        let mut vars: Vec<Var> = Vec::with_capacity(N);
+        for variable in DesignVariable::ALL {
+            let given = raws.get(variable);
+            if variable.is_suspension() && given.is_some() && !has_suspension {
+                return Err(self.error(
+                    &at.key(variable.column()),
+                    "is a variable of the seat's suspension, so the study needs a [suspension]",
+                ));
+            }
+            vars.push(var(variable.column(), given, base.get(variable))?);
+        }
         let required = |i: usize, v: Option<f64>| -> Result<f64, StudyError> {
             v.ok_or_else(|| {
                 self.error(
@@ -268,7 +382,7 @@ impl Checker<'_> {
                 )
             })
         };
-        let make = |id: usize, name: String, v: [Option<f64>; 5]| -> Result<Design, StudyError> {
+        let make = |id: usize, name: String, v: [Option<f64>; N]| -> Result<Design, StudyError> {
             Ok(Design {
                 id: id as u64,
                 name,
@@ -277,6 +391,9 @@ impl Checker<'_> {
                 contact_area_m2: required(2, v[2])?,
                 plate_mass_kg: required(3, v[3])?,
                 excitation_rms_ms2: v[4],
+                suspension_stiffness_n_per_m: v[5],
+                suspension_damping_n_s_per_m: v[6],
+                suspension_travel_m: v[7],
             })
         };
         let mut designs = Vec::new();
@@ -292,7 +409,9 @@ impl Checker<'_> {
                     let pk = at.key("point").index(i);
                     let pick = |j: usize, given: Option<f64>| -> Result<Option<f64>, StudyError> {
                         match given {
-                            Some(x) if j == 0 || j == 3 => self.non_negative(&pk.key(VARIABLES[j]), x).map(Some),
+                            Some(x) if j == 0 || j == 3 || j == 6 => {
+                                self.non_negative(&pk.key(VARIABLES[j]), x).map(Some)
+                            }
                             Some(x) => self.positive(&pk.key(VARIABLES[j]), x).map(Some),
                             None => Ok(match &vars[j] {
                                 Var::Fixed(v) => *v,
@@ -309,12 +428,24 @@ impl Checker<'_> {
                     if p.excitation_rms_ms2.is_some() && !has_excitation {
                         return Err(self.error(&pk.key("excitation_rms_ms2"), "needs an [excitation] to rescale"));
                     }
+                    for (j, given) in [
+                        (5, p.suspension_stiffness_n_per_m),
+                        (6, p.suspension_damping_n_s_per_m),
+                        (7, p.suspension_travel_m),
+                    ] {
+                        if given.is_some() && !has_suspension {
+                            return Err(self.error(&pk.key(VARIABLES[j]), "needs a [suspension]"));
+                        }
+                    }
                     let v = [
                         pick(0, p.thickness_m)?,
                         pick(1, p.density_kg_per_m3)?,
                         pick(2, p.contact_area_m2)?,
                         pick(3, p.plate_mass_kg)?,
                         pick(4, p.excitation_rms_ms2)?,
+                        pick(5, p.suspension_stiffness_n_per_m)?,
+                        pick(6, p.suspension_damping_n_s_per_m)?,
+                        pick(7, p.suspension_travel_m)?,
                     ];
                     let name = p.name.clone().unwrap_or_else(|| format!("design {i}"));
                     designs.push(make(i, name, v)?);
@@ -346,8 +477,8 @@ impl Checker<'_> {
                 }
                 for id in 0..total {
                     let mut rest = id;
-                    let mut v = [None; 5];
-                    for j in (0..5).rev() {
+                    let mut v = [None; N];
+                    for j in (0..N).rev() {
                         v[j] = levels[j][rest % levels[j].len()];
                         rest /= levels[j].len();
                     }
@@ -366,7 +497,7 @@ impl Checker<'_> {
                 }
                 let n = n as usize;
                 let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4c48_535f_4445_5349); // "LHS_DESI"
-                let mut columns: Vec<Vec<Option<f64>>> = Vec::with_capacity(5);
+                let mut columns: Vec<Vec<Option<f64>>> = Vec::with_capacity(N);
                 for (j, v) in vars.iter().enumerate() {
                     columns.push(match v {
                         Var::Fixed(x) => vec![*x; n],
@@ -389,7 +520,7 @@ impl Checker<'_> {
                 // Column-major draws (one permutation per variable), row-major designs.
                 #[allow(clippy::needless_range_loop)]
                 for id in 0..n {
-                    let v: [Option<f64>; 5] = std::array::from_fn(|j| columns[j][id]);
+                    let v: [Option<f64>; N] = std::array::from_fn(|j| columns[j][id]);
                     designs.push(make(id, format!("design {id}"), v)?);
                 }
             }

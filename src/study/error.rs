@@ -37,6 +37,13 @@ pub enum RunError {
     #[error("the study has no [foam] table")]
     NoFoam,
     /// A design's excitation level cannot be reached by rescaling the study's spectrum.
+    /// A design's suspension values are outside what a suspension can be.
+    #[error("design \"{design}\": the suspension cannot take its values: {source}")]
+    Suspension {
+        design: String,
+        #[source]
+        source: crate::seat::SuspensionError,
+    },
     #[error("design \"{design}\": the excitation cannot be rescaled: {source}")]
     Rescale {
         design: String,

@@ -91,6 +91,7 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
         rms_travel_m: f64::NAN,
         rms_velocity_m_s: f64::NAN,
         iterations: 0,
+        clearances: m.clearances,
     };
     let Some(design) = case.cushion else {
         let system = SeatSystem::new(body, case.plate_mass_kg, None).map_err(wrap)?;
@@ -98,10 +99,8 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
             (None, _) => None,
             (Some(m), None) => Some(linear_only(m)),
             (Some(m), Some(input)) => Some(
-                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| {
-                    system.apparent_mass_kg(w)
-                })
-                .map_err(suspension_error)?,
+                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| system.apparent_mass_kg(w))
+                    .map_err(suspension_error)?,
             ),
         };
         let system = system.with_suspension(suspension.map(|l| l.equivalent));
@@ -178,10 +177,10 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
     {
         suspension = Some(match auto_input {
             None => linear_only(m),
-            Some(input) => super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| {
-                system.apparent_mass_kg(w)
-            })
-            .map_err(suspension_error)?,
+            Some(input) => {
+                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| system.apparent_mass_kg(w))
+                    .map_err(suspension_error)?
+            }
         });
     }
     let system = system.with_suspension(suspension.map(|l| l.equivalent));

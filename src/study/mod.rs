@@ -644,6 +644,7 @@ impl Checker<'_> {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
                 let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let base = base.with_suspension(seated.suspension.as_ref());
                 setup.time_domain = self.time_domain(&raw, seed)?;
                 let designs = self.designs(raw.design.as_ref(), &base, seed, excitation.is_some())?;
                 self.design_reaches_every_objective(
@@ -662,6 +663,7 @@ impl Checker<'_> {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
                 let (setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let base = base.with_suspension(seated.suspension.as_ref());
                 if raw.design.as_ref().is_some_and(|d| d.excitation_rms_ms2.is_some()) && excitation.is_none() {
                     return Err(self.error(
                         &root.key("design").key("excitation_rms_ms2"),
@@ -675,6 +677,7 @@ impl Checker<'_> {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
                 let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
+                let base = base.with_suspension(seated.suspension.as_ref());
                 setup.time_domain = self.time_domain(&raw, seed)?;
                 let spec = self.pareto(
                     raw.design.as_ref(),

@@ -329,6 +329,9 @@ impl Checker<'_> {
             contact_area_m2: base.contact_area_m2,
             plate_mass_kg: Some(base.plate_mass_kg),
             excitation_rms_ms2: None,
+            suspension_stiffness_n_per_m: base.suspension_stiffness_n_per_m,
+            suspension_damping_n_s_per_m: base.suspension_damping_n_s_per_m,
+            suspension_travel_m: base.suspension_travel_m,
         };
         let raws = PerVariable {
             thickness_m: &design.thickness_m,
@@ -336,6 +339,9 @@ impl Checker<'_> {
             contact_area_m2: &design.contact_area_m2,
             plate_mass_kg: &design.plate_mass_kg,
             excitation_rms_ms2: &design.excitation_rms_ms2,
+            suspension_stiffness_n_per_m: &design.suspension_stiffness_n_per_m,
+            suspension_damping_n_s_per_m: &design.suspension_damping_n_s_per_m,
+            suspension_travel_m: &design.suspension_travel_m,
         };
         let mut vars = PerVariable::from_fn(|_| SearchVariable::Fixed(f64::NAN));
         for variable in DesignVariable::ALL {
@@ -343,13 +349,23 @@ impl Checker<'_> {
             let key = at.key(name);
             let check = |x: f64| match variable {
                 // A cushion may be absent (h = 0) and a plate massless.
-                DesignVariable::Thickness | DesignVariable::PlateMass => self.non_negative(&key, x),
+                DesignVariable::Thickness | DesignVariable::PlateMass | DesignVariable::SuspensionDamping => {
+                    self.non_negative(&key, x)
+                }
                 _ => self.positive(&key, x),
             };
+            if variable.is_suspension() && raws.get(variable).is_some() && fallback.get(variable).is_none() {
+                return Err(self.error(
+                    &key,
+                    "is a variable of the seat's suspension, so the study needs a [suspension]",
+                ));
+            }
             *vars.get_mut(variable) = match raws.get(variable) {
                 None => match fallback.get(variable) {
                     Some(v) => SearchVariable::Fixed(*v),
-                    None if variable == DesignVariable::ExcitationRms => SearchVariable::Fixed(f64::NAN),
+                    None if variable == DesignVariable::ExcitationRms || variable.is_suspension() => {
+                        SearchVariable::Fixed(f64::NAN)
+                    }
                     None => {
                         return Err(self.error(
                             &root.key("seat").key(name),

@@ -484,7 +484,15 @@ impl<'a> DesignContext<'a> {
             (Amplitude::Auto, Some(td), Some(s)) => Some(SignalLines::new(s, td.settings.weighting)),
             _ => None,
         };
-        let suspension = study.suspension.clone();
+        let suspension = study
+            .suspension
+            .as_ref()
+            .map(|s| design.suspension(s))
+            .transpose()
+            .map_err(|source| RunError::Suspension {
+                design: design.name.clone(),
+                source,
+            })?;
         let mut ctx = Self {
             study,
             foam,
@@ -645,7 +653,13 @@ pub fn evaluate_occupant(
         None => None,
         Some(s) => match amplitude::Mount::new(s, ctx.design.plate_mass_kg, &body) {
             Ok(m) => Some(m),
-            Err(e) => return row.fail(Status::Infeasible, ReasonCode::SuspensionInvalid, format!("suspension: {e}")),
+            Err(e) => {
+                return row.fail(
+                    Status::Infeasible,
+                    ReasonCode::SuspensionInvalid,
+                    format!("suspension: {e}"),
+                );
+            }
         },
     };
     let resolved = match operating_point_stage(ctx, &body, mount.as_ref(), scratch, &mut row) {
@@ -730,24 +744,33 @@ fn operating_point_stage(
         },
     };
     let resolved = match auto_amplitude_input(ctx, scratch) {
-        Some((input, nodes, same_as_excitation)) => {
-            amplitude::solve(ctx.foam, load, &inputs, ctx.study.outside_table, body, input, nodes, mount)
-                .map(|s| {
-                    row.operating_point.amplitude_iterations = s.iterations as u32;
-                    ResolvedPoint {
-                        operating_point: s.operating_point,
-                        seat_from_amplitude: same_as_excitation.then_some(s.seat_weighted_rms_m_per_s2),
-                        suspension: s.suspension,
-                    }
-                })
-                .map_err(|e| match e {
-                    amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, ReasonCode::of_foam(&f), f.to_string()),
-                    amplitude::AmplitudeError::Suspension(why) => {
-                        (Status::Failed, ReasonCode::SuspensionInvalid, format!("suspension: {why}"))
-                    }
-                    other => (Status::Failed, ReasonCode::AmplitudeNotConverged, other.to_string()),
-                })
-        }
+        Some((input, nodes, same_as_excitation)) => amplitude::solve(
+            ctx.foam,
+            load,
+            &inputs,
+            ctx.study.outside_table,
+            body,
+            input,
+            nodes,
+            mount,
+        )
+        .map(|s| {
+            row.operating_point.amplitude_iterations = s.iterations as u32;
+            ResolvedPoint {
+                operating_point: s.operating_point,
+                seat_from_amplitude: same_as_excitation.then_some(s.seat_weighted_rms_m_per_s2),
+                suspension: s.suspension,
+            }
+        })
+        .map_err(|e| match e {
+            amplitude::AmplitudeError::Foam(f) => (Status::Infeasible, ReasonCode::of_foam(&f), f.to_string()),
+            amplitude::AmplitudeError::Suspension(why) => (
+                Status::Failed,
+                ReasonCode::SuspensionInvalid,
+                format!("suspension: {why}"),
+            ),
+            other => (Status::Failed, ReasonCode::AmplitudeNotConverged, other.to_string()),
+        }),
         _ => resolve_operating_point(ctx.foam, load, &inputs, ctx.study.outside_table)
             .map(|o| ResolvedPoint {
                 operating_point: o,
@@ -760,7 +783,10 @@ fn operating_point_stage(
         Ok(x) => x,
         Err(e) => {
             // The pre-strain may still be known (e.g. amplitude outside the table).
-            if let Ok(strain) = ctx.foam.pre_strain(row.operating_point.seat_stress_pa, d.density_kg_per_m3) {
+            if let Ok(strain) = ctx
+                .foam
+                .pre_strain(row.operating_point.seat_stress_pa, d.density_kg_per_m3)
+            {
                 row.operating_point.pre_strain = strain;
                 row.objectives.static_deflection_m = strain * d.thickness_m;
             }
@@ -1066,6 +1092,9 @@ impl super::Checker<'_> {
             density_kg_per_m3: seat.density_kg_per_m3.unwrap_or(foam.reference_density_kg_per_m3()),
             contact_area_m2: seat.contact_area_m2,
             plate_mass_kg: seat.plate_mass_kg,
+            suspension_stiffness_n_per_m: None,
+            suspension_damping_n_s_per_m: None,
+            suspension_travel_m: None,
         };
         if population.softening.is_some() && excitation.is_none() {
             return Err(self.error(

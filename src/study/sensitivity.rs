@@ -371,6 +371,9 @@ impl Checker<'_> {
             contact_area_m2: baseline.contact_area_m2,
             plate_mass_kg: Some(baseline.plate_mass_kg),
             excitation_rms_ms2: None,
+            suspension_stiffness_n_per_m: baseline.suspension_stiffness_n_per_m,
+            suspension_damping_n_s_per_m: baseline.suspension_damping_n_s_per_m,
+            suspension_travel_m: baseline.suspension_travel_m,
         };
         let root = KeyPath::root();
         let sk = root.key("sensitivity");
@@ -390,6 +393,9 @@ impl Checker<'_> {
             contact_area_m2: d.contact_area_m2.clone(),
             plate_mass_kg: d.plate_mass_kg.clone(),
             excitation_rms_ms2: d.excitation_rms_ms2.clone(),
+            suspension_stiffness_n_per_m: d.suspension_stiffness_n_per_m.clone(),
+            suspension_damping_n_s_per_m: d.suspension_damping_n_s_per_m.clone(),
+            suspension_travel_m: d.suspension_travel_m.clone(),
         });
         if let Some(d) = design {
             for (key, set) in [
@@ -406,7 +412,14 @@ impl Checker<'_> {
             let name = variable.column();
             let key = dk.key(name);
             let value = base.get_mut(variable);
-            match raws.as_ref().and_then(|r| r.get(variable).clone()) {
+            let given = raws.as_ref().and_then(|r| r.get(variable).clone());
+            if variable.is_suspension() && given.is_some() && baseline.get(variable).is_none() {
+                return Err(self.error(
+                    &key,
+                    "is a variable of the seat's suspension, so the study needs a [suspension]",
+                ));
+            }
+            match given {
                 None => *value = baseline.get(variable).unwrap_or(f64::NAN),
                 Some(RawVariable::Value(x)) => *value = self.positive(&key, x)?,
                 Some(RawVariable::List(_)) => {
@@ -432,7 +445,7 @@ impl Checker<'_> {
                     ));
                 }
             }
-            if variable != DesignVariable::ExcitationRms && value.is_nan() {
+            if variable != DesignVariable::ExcitationRms && !variable.is_suspension() && value.is_nan() {
                 return Err(self.error(&root.key("seat").key(name), "is required (or give design a range)"));
             }
         }

@@ -220,7 +220,9 @@ pub enum RawRidePosition {
     #[serde(skip)]
     MidTravel,
     Name(String),
-    Preload { preload_n: f64 },
+    Preload {
+        preload_n: f64,
+    },
 }
 
 /// `damper = { velocity_m_s = [..], force_n = [..] }`.
@@ -459,6 +461,9 @@ pub struct RawDesign {
     pub contact_area_m2: Option<RawVariable>,
     pub plate_mass_kg: Option<RawVariable>,
     pub excitation_rms_ms2: Option<RawVariable>,
+    pub suspension_stiffness_n_per_m: Option<RawVariable>,
+    pub suspension_damping_n_s_per_m: Option<RawVariable>,
+    pub suspension_travel_m: Option<RawVariable>,
     #[serde(default)]
     pub point: Vec<RawDesignPoint>,
 }
@@ -473,6 +478,9 @@ pub struct RawDesignPoint {
     pub contact_area_m2: Option<f64>,
     pub plate_mass_kg: Option<f64>,
     pub excitation_rms_ms2: Option<f64>,
+    pub suspension_stiffness_n_per_m: Option<f64>,
+    pub suspension_damping_n_s_per_m: Option<f64>,
+    pub suspension_travel_m: Option<f64>,
 }
 
 /// `[constraints]`: limits on derived quantities; a sample that breaks one is infeasible.

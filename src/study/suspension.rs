@@ -38,7 +38,22 @@ pub struct Linearised {
     pub rms_travel_m: f64,
     /// R.m.s. extension velocity, m/s.
     pub rms_velocity_m_s: f64,
+    /// Linearisation steps (0: no input to linearise about, the linear part alone; 1: nothing
+    /// depended on the motion, exact).
     pub iterations: u32,
+    /// The stroke to each stop from the occupant's ride position.
+    pub clearances: Clearances,
+}
+
+impl Linearised {
+    /// How the frequency domain treated the suspension, for tables and the terminal.
+    pub fn method(&self) -> &'static str {
+        match self.iterations {
+            0 => "linear part (no input to linearise about)",
+            1 => "exact (linear)",
+            _ => "statistical linearisation",
+        }
+    }
 }
 
 /// The static load on the suspension of a seat whose plate sees the dynamic mass M_c(0), N.
@@ -76,6 +91,7 @@ pub fn linearise(
             rms_travel_m: sz,
             rms_velocity_m_s: sv,
             iterations: 1,
+            clearances: *clearances,
         });
     }
     for iteration in 1..=MAX_ITERATIONS {
@@ -102,6 +118,7 @@ pub fn linearise(
                 rms_travel_m: sz,
                 rms_velocity_m_s: sv,
                 iterations: iteration as u32,
+                clearances: *clearances,
             });
         }
     }
@@ -162,7 +179,8 @@ impl Checker<'_> {
                 ));
             }
         };
-        let end_stop_damping = self.non_negative(&k.key("end_stop_damping_n_s_per_m"), raw.end_stop_damping_n_s_per_m)?;
+        let end_stop_damping =
+            self.non_negative(&k.key("end_stop_damping_n_s_per_m"), raw.end_stop_damping_n_s_per_m)?;
         let friction = self.non_negative(&k.key("friction_n"), raw.friction_n)?;
         let damper = raw
             .damper

@@ -218,9 +218,11 @@ impl CurveKernel {
         out.suspension_transmissibility_re.resize(n, 0.0);
         out.suspension_transmissibility_im.resize(n, 0.0);
         out.cushion_transmissibility_re.clear();
-        out.cushion_transmissibility_re.extend_from_slice(&out.transmissibility_re);
+        out.cushion_transmissibility_re
+            .extend_from_slice(&out.transmissibility_re);
         out.cushion_transmissibility_im.clear();
-        out.cushion_transmissibility_im.extend_from_slice(&out.transmissibility_im);
+        out.cushion_transmissibility_im
+            .extend_from_slice(&out.transmissibility_im);
         for (i, &w) in self.grid.omega_rad_s().iter().enumerate() {
             let m = num_complex::Complex64::new(out.apparent_mass_re_kg[i], out.apparent_mass_im_kg[i]);
             let t = num_complex::Complex64::new(out.transmissibility_re[i], out.transmissibility_im[i]);
