@@ -216,6 +216,18 @@ pub fn summary_text(result: &MonteCarloResult, constraints: &crate::study::sampl
             d.stats[Objective::SeatValue].quantile(0.5),
             d.stats[Objective::SeatValue].quantile(0.95),
         );
+        if let (Some(k), Some(c), Some(t)) = (
+            x.suspension_stiffness_n_per_m,
+            x.suspension_damping_n_s_per_m,
+            x.suspension_travel_m,
+        ) {
+            let _ = writeln!(
+                s,
+                "{:<12} suspension k {k:.0} N/m, c {c:.0} N·s/m, travel {:.0} mm",
+                "",
+                t * 1e3
+            );
+        }
         if let Some((why, n)) = &d.top_reason {
             let _ = writeln!(s, "{:<12} most common problem: {why} ({n} samples)", "");
         }

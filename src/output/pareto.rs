@@ -193,6 +193,12 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
     let mut order: Vec<&Member> = front.iter().collect();
     order.sort_by(|a, b| a.candidate.objectives[0].total_cmp(&b.candidate.objectives[0]));
     let _ = write!(s, "{:>9} {:>7} {:>8} {:>8}", "thick mm", "rho", "area m2", "plate kg");
+    let suspended = front
+        .iter()
+        .any(|m| m.candidate.design.suspension_stiffness_n_per_m.is_some());
+    if suspended {
+        let _ = write!(s, " {:>9} {:>9} {:>9}", "k N/m", "c N·s/m", "travel mm");
+    }
     for o in &spec.objectives {
         let _ = write!(s, " {:>26}", o.name());
     }
@@ -207,6 +213,15 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
             d.contact_area_m2,
             d.plate_mass_kg
         );
+        if suspended {
+            let _ = write!(
+                s,
+                " {:>9.0} {:>9.0} {:>9.0}",
+                d.value(DesignVariable::SuspensionStiffness),
+                d.value(DesignVariable::SuspensionDamping),
+                d.value(DesignVariable::SuspensionTravel) * 1e3
+            );
+        }
         for v in &m.candidate.objectives {
             let _ = write!(s, " {v:>26.4}");
         }
