@@ -25,8 +25,10 @@ use std::path::Path;
 /// Version of the envelope and of every kind's state; a checkpoint of another version is refused
 /// (the run starts again without `--resume`). Version 3: twelve objectives per sample (the five
 /// time-domain ones added). Version 4: a sensitivity row carries its position against the foam
-/// table, a design summary its count of samples outside the table.
-pub const SCHEMA_VERSION: u32 = 4;
+/// table, a design summary its count of samples outside the table. Version 5: fifteen objectives
+/// (the time-domain seat a_w, A(8) and the daily VDV added), a design summary its counts of
+/// samples above the Directive 2002/44/EC values.
+pub const SCHEMA_VERSION: u32 = 5;
 
 /// What a checkpoint file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

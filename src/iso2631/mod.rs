@@ -25,6 +25,8 @@
 //!   ISO 5007 AG1–AG3), ISO 8608 road classes A–H, tabulated PSDs from CSV, and scaling by a gain;
 //! - [`metrics`]: the integration grid, weighted and unweighted r.m.s., SEAT, the ISO 2631-1 comfort
 //!   scale and the estimated vibration dose value;
+//! - [`exposure`]: the daily exposure A(8) and daily VDV, against the whole-body action and limit
+//!   values of Directive 2002/44/EC;
 //! - [`welch`]: Welch's one-sided PSD of a sampled record (a measured record as an `[excitation]`);
 //! - `scaling` (private): scaling a spectrum to a target unweighted or weighted r.m.s.
 //!   ([`Spectrum::scaled_to_unweighted_rms`], [`Spectrum::scaled_to_weighted_rms`]), which measures
@@ -63,6 +65,7 @@
 //! design-goal tables); ISO 7096:2000, EN 13490:2001, ISO 5007:2003 (seat-test spectra); ISO 8608
 //! (road profiles); M. J. Griffin, *Handbook of Human Vibration* (1990) for SEAT.
 
+pub mod exposure;
 pub mod metrics;
 mod scaling;
 pub mod spectrum;
@@ -133,6 +136,18 @@ pub enum IsoError {
     /// An exposure duration that is negative or not finite.
     #[error("exposure duration must be a finite number >= 0 s, got {duration_s}")]
     InvalidDuration { duration_s: f64 },
+    /// A daily exposure duration that is not in (0, 24] h.
+    #[error("a daily exposure duration must be a finite number of hours in (0, 24], got {hours}")]
+    InvalidExposureHours { hours: f64 },
+    /// Tasks whose hours add up to more than a day.
+    #[error("the tasks of a day add up to {hours} h, more than 24 h")]
+    ExposureDayTooLong { hours: f64 },
+    /// A day of measured tasks only: the exposure would not depend on the seat.
+    #[error("at least one task of the day must be the seat's own vibration")]
+    NoSeatTask,
+    /// A vibration dose value that is negative or not finite.
+    #[error("a vibration dose value must be a finite number >= 0 m/s^1.75, got {vdv_m_s1_75}")]
+    InvalidVdv { vdv_m_s1_75: f64 },
     /// The PSD table could not be read.
     #[error("{file}: cannot read PSD table")]
     TableIo {

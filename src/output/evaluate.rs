@@ -270,7 +270,35 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
             Column::new("record_psd_resolution_hz".into(), record(&|r| r.resolution_hz)),
         ]);
     }
+    cols.extend(exposure_columns(
+        &result.cases.iter().map(|c| c.exposure).collect::<Vec<_>>(),
+    ));
     DataFrame::new(n, cols)
+}
+
+/// The daily exposure columns of an evaluate or simulate summary (none when the study has no
+/// `[exposure]`): `a8_ms2`, `daily_vdv_m_s1_75`, and whether each is above the Directive
+/// 2002/44/EC action and limit values (`above_action_a8`, `above_limit_a8`, `above_action_vdv`,
+/// `above_limit_vdv`); null where the quantity is missing.
+pub fn exposure_columns(days: &[Option<crate::iso2631::exposure::DailyExposure>]) -> Vec<Column> {
+    use crate::iso2631::exposure::DailyExposure;
+    if days.iter().all(Option::is_none) {
+        return Vec::new();
+    }
+    let f = |g: &dyn Fn(&DailyExposure) -> Option<f64>| -> Vec<Option<f64>> {
+        days.iter().map(|d| d.as_ref().and_then(g)).collect()
+    };
+    let b = |g: &dyn Fn(&DailyExposure) -> Option<bool>| -> Vec<Option<bool>> {
+        days.iter().map(|d| d.as_ref().and_then(g)).collect()
+    };
+    vec![
+        Column::new("a8_ms2".into(), f(&|d| d.a8_ms2)),
+        Column::new("daily_vdv_m_s1_75".into(), f(&|d| d.daily_vdv_m_s1_75)),
+        Column::new("above_action_a8".into(), b(&|d| d.above_action_a8)),
+        Column::new("above_limit_a8".into(), b(&|d| d.above_limit_a8)),
+        Column::new("above_action_vdv".into(), b(&|d| d.above_action_vdv)),
+        Column::new("above_limit_vdv".into(), b(&|d| d.above_limit_vdv)),
+    ]
 }
 
 /// Write `curves.parquet` and `summary.parquet` into `dir`; returns the paths written.
@@ -332,6 +360,14 @@ pub fn summary_text(result: &EvaluateResult) -> String {
             );
             if let Some(v) = m.vdv_m_per_s1_75 {
                 let _ = write!(s, ", eVDV {v:.2} m/s^1.75");
+            }
+            if let Some(day) = &c.exposure {
+                let _ = write!(
+                    s,
+                    "\n{:<28} daily exposure: {}",
+                    "",
+                    crate::study::exposure::describe(day)
+                );
             }
         }
         s.push('\n');

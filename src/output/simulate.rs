@@ -194,6 +194,10 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
         ),
         Column::new("signal_notes".into(), vec![spec.signal.notes.join("; "); n]),
     ];
+    let mut cols = cols;
+    cols.extend(super::evaluate::exposure_columns(
+        &cases.iter().map(|c| c.exposure).collect::<Vec<_>>(),
+    ));
     DataFrame::new(n, cols)
 }
 
@@ -263,6 +267,14 @@ pub fn summary_text(spec: &SimulateSpec, result: &SimulateResult) -> String {
             let _ = write!(s, " — outside the foam table, constants continued: {why}");
         }
         s.push('\n');
+        if let Some(day) = &c.exposure {
+            let _ = writeln!(
+                s,
+                "{}: daily exposure: {}",
+                c.resolved.case.name,
+                crate::study::exposure::describe(day)
+            );
+        }
         if let Some(line) = amplitude_mismatch_line(c) {
             let _ = writeln!(s, "{line}");
         }

@@ -37,6 +37,10 @@ pub struct CaseResult {
     pub response: Response,
     /// SEAT, weighted r.m.s., comfort and eVDV when the case has an excitation.
     pub iso: Option<ExcitationMetrics>,
+    /// A(8) of the frequency-domain seat a_w under the case's excitation, with `[exposure]`
+    /// (its quantities `None` for a case without an excitation; no daily VDV in the frequency
+    /// domain).
+    pub exposure: Option<crate::iso2631::exposure::DailyExposure>,
 }
 
 /// The result of an evaluate study.
@@ -173,11 +177,18 @@ pub fn run(study: &Study, spec: &EvaluateSpec) -> Result<EvaluateResult, StudyEr
                     })
                 })
                 .transpose()?;
+            let exposure = study.exposure.as_ref().map(|e| {
+                let a_w = iso
+                    .as_ref()
+                    .map_or(f64::NAN, |m| m.value.seat_weighted_rms_m_per_s2);
+                e.evaluate(&crate::iso2631::exposure::SeatVibration::frequency_domain(a_w))
+            });
             Ok(CaseResult {
                 resolved: r,
                 curve,
                 response,
                 iso,
+                exposure,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -48,6 +48,7 @@ impl Checker<'_> {
             ("objective", !raw.objective.is_empty()),
             ("pareto", raw.pareto.is_some()),
             ("sensitivity", raw.sensitivity.is_some()),
+            ("exposure", raw.exposure.is_some()),
         ] {
             if present {
                 return Err(self.error(
@@ -76,6 +77,7 @@ impl Checker<'_> {
             excitation: None,
             seed,
             kind: StudyKind::Identify(spec),
+            exposure: None,
             warnings: Vec::new(),
         })
     }

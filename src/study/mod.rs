@@ -25,6 +25,7 @@ pub mod design;
 pub mod error;
 pub mod evaluate;
 pub mod excitation;
+pub mod exposure;
 pub mod identify;
 pub mod include;
 pub mod inputs;
@@ -253,6 +254,8 @@ pub struct Study {
     pub seed: u64,
     /// What the study does, with that kind's settings.
     pub kind: StudyKind,
+    /// The occupant's working day (`[exposure]`), for A(8) and the daily VDV.
+    pub exposure: Option<crate::iso2631::exposure::Exposure>,
     /// Values that pass the rules but look like unit slips ([`plausible`]), located.
     pub warnings: Vec<StudyWarning>,
 }
@@ -700,6 +703,15 @@ impl Checker<'_> {
                 (seated, StudyKind::Pareto(spec))
             }
         };
+        let (seat_has_vibration, time_domain) = match &kind {
+            StudyKind::Evaluate(s) => (s.cases.iter().any(|c| c.excitation.is_some()), false),
+            StudyKind::Simulate(_) => (true, true),
+            k => {
+                let td = k.population().is_some_and(|p| p.time_domain.is_some());
+                (seated.excitation.is_some() || td, td)
+            }
+        };
+        let exposure = self.exposure(&raw, kind.name(), seat_has_vibration, time_domain)?;
         let Seated {
             occupant,
             foam,
@@ -719,6 +731,7 @@ impl Checker<'_> {
             excitation,
             seed,
             kind,
+            exposure,
             warnings: Vec::new(),
         })
     }

@@ -50,6 +50,10 @@ pub fn column_label(column: &str) -> String {
         "excitation_rms_ms2" => "excitation r.m.s. (m/s²)",
         "feasible_share" => "feasible share",
         "clamped_share" => "clamped share",
+        "share_above_action_a8" => "share above the A(8) action value",
+        "share_above_limit_a8" => "share above the A(8) limit value",
+        "share_above_action_vdv" => "share above the VDV action value",
+        "share_above_limit_vdv" => "share above the VDV limit value",
         other => other,
     }
     .to_owned()
@@ -99,7 +103,7 @@ impl Objective {
 }
 
 /// How many objectives a sample has.
-pub const OBJECTIVE_COUNT: usize = 12;
+pub const OBJECTIVE_COUNT: usize = 15;
 
 objectives! {
     /// Peak of |M(ω)| over the grid, refined by Brent's method, kg.
@@ -128,6 +132,16 @@ objectives! {
     max_cushion_strain => MaxCushionStrain : "largest cushion strain",
     /// Time the occupant spends lifted off the cushion, s (time domain).
     lift_off_s => LiftOff : "time lifted off (s)",
+    /// ISO 2631-1 weighted r.m.s. of the simulated seat acceleration under the study's `[signal]`,
+    /// m/s² (time domain; `seat_weighted_rms_ms2` is the frequency domain's under `[excitation]`).
+    seat_weighted_rms_time_ms2 => SeatWeightedRmsTime : "seat weighted r.m.s. in time (m/s²)",
+    /// Daily exposure A(8) = √(Σ a_wi² T_i / 8 h) of `[exposure]`, m/s², k = 1 (vertical): the seat's
+    /// a_w is the time-domain one (`seat_weighted_rms_time_ms2`) when the study has a `[signal]`,
+    /// else the frequency-domain `seat_weighted_rms_ms2` under `[excitation]`.
+    a8_ms2 => A8 : "daily exposure A(8) (m/s²)",
+    /// Daily VDV (Σ VDV_i⁴)^¼ of `[exposure]`, the seat's VDV_t·(T/t)^¼ from the `[signal]`'s record
+    /// of t seconds, m/s^1.75 (time domain).
+    daily_vdv_m_s1_75 => DailyVdv : "daily VDV (m/s^1.75)",
 }
 
 impl Objective {
@@ -140,15 +154,29 @@ impl Objective {
                 | Objective::SeatCrestFactor
                 | Objective::MaxCushionStrain
                 | Objective::LiftOff
+                | Objective::SeatWeightedRmsTime
+                | Objective::DailyVdv
         )
     }
 
-    /// The objectives a study measures: all but the time-domain ones when it has no `[signal]`
-    /// (their columns are then left out of the tables rather than written as NaN).
+    /// Whether the objective is a daily exposure (needs an `[exposure]`).
+    pub fn is_exposure(self) -> bool {
+        matches!(self, Objective::A8 | Objective::DailyVdv)
+    }
+
+    /// The objectives a study without `[exposure]` measures: all but the exposure ones, and but
+    /// the time-domain ones when it has no `[signal]` (their columns are then left out of the
+    /// tables rather than written as NaN).
     pub fn measured(time_domain: bool) -> impl Iterator<Item = Objective> {
-        Objective::ALL
-            .into_iter()
-            .filter(move |o| time_domain || !o.is_time_domain())
+        Objective::measured_in(Measured {
+            time_domain,
+            exposure: false,
+        })
+    }
+
+    /// The objectives a study measures ([`Measured`]).
+    pub fn measured_in(m: Measured) -> impl Iterator<Item = Objective> {
+        Objective::ALL.into_iter().filter(move |o| m.has(*o))
     }
 
     /// The objective whose column is `name`.
@@ -175,6 +203,29 @@ impl Objectives {
             *out.get_mut(o) = v;
         }
         out
+    }
+}
+
+/// Which families of objectives a population study measures: the time-domain ones under a
+/// `[signal]`, the daily exposure ones with an `[exposure]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Measured {
+    pub time_domain: bool,
+    pub exposure: bool,
+}
+
+impl Measured {
+    /// What `study` measures (nothing of either family for a kind without a population).
+    pub fn of(study: &crate::study::Study) -> Self {
+        Self {
+            time_domain: study.kind.population().is_some_and(|p| p.time_domain.is_some()),
+            exposure: study.exposure.is_some(),
+        }
+    }
+
+    /// Whether `objective` has a column.
+    pub fn has(self, objective: Objective) -> bool {
+        (self.time_domain || !objective.is_time_domain()) && (self.exposure || !objective.is_exposure())
     }
 }
 

@@ -63,6 +63,10 @@ pub struct Constraints {
     pub max_extrapolated_share: Option<f64>,
     /// Per design: at most this share of samples clamped to the foam table's edge.
     pub max_clamped_share: Option<f64>,
+    /// Per sample: at most this daily exposure A(8), m/s² (`[exposure]`).
+    pub max_a8_ms2: Option<f64>,
+    /// Per sample: at most this daily VDV, m/s^1.75 (`[exposure]` and a `[signal]`).
+    pub max_daily_vdv_m_s1_75: Option<f64>,
 }
 
 impl Constraints {
@@ -72,6 +76,22 @@ impl Constraints {
         let excess = |limit: Option<f64>, share: f64| limit.map_or(0.0, |m| (share - m).max(0.0));
         excess(self.max_extrapolated_share, summary.extrapolated_share())
             + excess(self.max_clamped_share, summary.clamped_share())
+    }
+
+    /// Add the daily exposure limits a sample breaks (`max_a8_ms2`, `max_daily_vdv_m_s1_75`) to
+    /// `broken` and `codes`; an unknown exposure (NaN) breaks none.
+    pub fn exposure_broken(&self, obj: &Objectives, broken: &mut Vec<String>, codes: &mut Reasons) {
+        if let Some(m) = self.max_a8_ms2.filter(|m| obj.a8_ms2 > *m) {
+            broken.push(format!("A(8) {:.4} m/s² > max_a8_ms2 {m}", obj.a8_ms2));
+            codes.insert(ReasonCode::A8AboveMax);
+        }
+        if let Some(m) = self.max_daily_vdv_m_s1_75.filter(|m| obj.daily_vdv_m_s1_75 > *m) {
+            broken.push(format!(
+                "daily VDV {:.3} m/s^1.75 > max_daily_vdv_m_s1_75 {m}",
+                obj.daily_vdv_m_s1_75
+            ));
+            codes.insert(ReasonCode::DailyVdvAboveMax);
+        }
     }
 
     /// The share limits a design breaks, in words (empty when it meets them).
@@ -151,11 +171,15 @@ pub enum ReasonCode {
     StaticDeflectionAboveMax,
     /// `[constraints] max_strain_amplitude` is exceeded.
     StrainAmplitudeAboveMax,
+    /// `[constraints] max_a8_ms2` is exceeded (daily exposure A(8)).
+    A8AboveMax,
+    /// `[constraints] max_daily_vdv_m_s1_75` is exceeded.
+    DailyVdvAboveMax,
 }
 
 impl ReasonCode {
     /// Every code, in the order [`Reasons`] lists them.
-    pub const ALL: [ReasonCode; 11] = [
+    pub const ALL: [ReasonCode; 13] = [
         ReasonCode::BodyInvalid,
         ReasonCode::StressOutsideCurve,
         ReasonCode::OutsideTable,
@@ -167,6 +191,8 @@ impl ReasonCode {
         ReasonCode::PreStrainAboveMax,
         ReasonCode::StaticDeflectionAboveMax,
         ReasonCode::StrainAmplitudeAboveMax,
+        ReasonCode::A8AboveMax,
+        ReasonCode::DailyVdvAboveMax,
     ];
 
     /// The name written in `reason_code`.
@@ -183,6 +209,8 @@ impl ReasonCode {
             ReasonCode::PreStrainAboveMax => "pre_strain_above_max",
             ReasonCode::StaticDeflectionAboveMax => "static_deflection_above_max",
             ReasonCode::StrainAmplitudeAboveMax => "strain_amplitude_above_max",
+            ReasonCode::A8AboveMax => "a8_above_max",
+            ReasonCode::DailyVdvAboveMax => "daily_vdv_above_max",
         }
     }
 
@@ -200,6 +228,8 @@ impl ReasonCode {
             ReasonCode::PreStrainAboveMax => "pre-strain above max_pre_strain",
             ReasonCode::StaticDeflectionAboveMax => "static deflection above max_static_deflection_m",
             ReasonCode::StrainAmplitudeAboveMax => "strain amplitude above max_strain_amplitude",
+            ReasonCode::A8AboveMax => "daily exposure A(8) above max_a8_ms2",
+            ReasonCode::DailyVdvAboveMax => "daily VDV above max_daily_vdv_m_s1_75",
         }
     }
 
@@ -337,6 +367,10 @@ pub struct DesignSummary {
     /// checkpoints written before it was counted).
     #[serde(default)]
     pub extrapolated: u64,
+    /// Samples with a daily exposure, and those above each Directive 2002/44/EC value (absent
+    /// from checkpoints written before it was counted).
+    #[serde(default)]
+    pub exposure: super::exposure::ExposureCounts,
     /// Streaming statistics of every objective.
     pub stats: PerObjective<ObjectiveStats>,
     /// The most frequent reason of infeasible or failed samples, with its count.
@@ -352,6 +386,7 @@ impl DesignSummary {
             failed: 0,
             clamped: 0,
             extrapolated: 0,
+            exposure: Default::default(),
             stats: PerObjective::default(),
             top_reason: None,
         }
@@ -383,6 +418,13 @@ impl DesignSummary {
         } else {
             self.extrapolated as f64 / self.samples as f64
         }
+    }
+
+    /// Shares of the samples with a daily exposure above the Directive 2002/44/EC A(8) action and
+    /// limit values and the VDV action and limit values
+    /// ([`super::exposure::SHARE_COLUMNS`]'s order; NaN where no sample has the quantity).
+    pub fn exposure_shares(&self) -> [f64; 4] {
+        self.exposure.shares()
     }
 }
 
@@ -778,6 +820,7 @@ pub fn evaluate_occupant(
             format!("time domain: {why}"),
         );
     }
+    super::exposure::apply(ctx, &mut obj);
     row.objectives = obj;
     let response_finite = [
         obj.peak_apparent_mass_kg,
@@ -816,6 +859,7 @@ pub fn evaluate_occupant(
         ));
         codes.insert(ReasonCode::StrainAmplitudeAboveMax);
     }
+    c.exposure_broken(&obj, &mut broken, &mut codes);
     // Where the table was left is noted after the constraints (and kept in `clamped`).
     if let Some(why) = &cop.clamped {
         broken.push(format!("clamped: {why}"));
@@ -884,6 +928,7 @@ fn simulate_in_time(
         .map_err(|e| e.to_string())?;
     let m = crate::iso2631::time::metrics(&ts.weighted, rate).map_err(|e| e.to_string())?;
     let contact = ContactSummary::of(ts.states.iter().copied(), 1.0 / rate, end_strain);
+    obj.seat_weighted_rms_time_ms2 = m.weighted_rms_ms2;
     obj.seat_vdv_m_s1_75 = m.vdv_m_s1_75;
     obj.seat_mtvv_ms2 = m.mtvv_ms2;
     obj.seat_crest_factor = m.crest_factor;
@@ -924,6 +969,7 @@ pub fn accumulate(
         }
         summary.clamped += u64::from(r.clamped);
         summary.extrapolated += u64::from(r.extrapolated);
+        summary.exposure.count(&r.objectives);
         if r.status != Status::Ok
             && let Some(why) = &r.reason
         {
@@ -1030,6 +1076,14 @@ impl super::Checker<'_> {
             max_clamped_share: rc
                 .max_clamped_share
                 .map(|v| self.share(&ck.key("max_clamped_share"), v))
+                .transpose()?,
+            max_a8_ms2: rc
+                .max_a8_ms2
+                .map(|v| self.positive(&ck.key("max_a8_ms2"), v))
+                .transpose()?,
+            max_daily_vdv_m_s1_75: rc
+                .max_daily_vdv_m_s1_75
+                .map(|v| self.positive(&ck.key("max_daily_vdv_m_s1_75"), v))
                 .transpose()?,
         };
         let mk = root.key("monte_carlo");

@@ -138,6 +138,9 @@ pub struct SimulateCaseResult {
     /// R.m.s. of the simulated dynamic strain ε(t) − ε0 over the reported record (NaN on the
     /// rigid seat): the amplitude the cushion actually reaches.
     pub simulated_rms_strain: f64,
+    /// A(8) and the daily VDV of the seat's time-domain a_w and VDV over the record (t = its
+    /// duration), with `[exposure]`.
+    pub exposure: Option<crate::iso2631::exposure::DailyExposure>,
 }
 
 impl SimulateCaseResult {
@@ -604,7 +607,15 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         }
         (None, _) => None,
     };
+    let exposure = study.exposure.as_ref().map(|e| {
+        e.evaluate(&crate::iso2631::exposure::SeatVibration::time_domain(
+            seat_metrics.weighted_rms_ms2,
+            seat_metrics.vdv_m_s1_75,
+            seat_metrics.duration_s,
+        ))
+    });
     Ok(SimulateCaseResult {
+        exposure,
         floor: floor_metrics,
         seat: seat_metrics,
         resolved,

@@ -30,6 +30,7 @@ pub struct RawStudy {
     pub identify: Option<RawIdentify>,
     pub signal: Option<RawSignal>,
     pub simulation: Option<RawSimulation>,
+    pub exposure: Option<RawExposure>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -449,6 +450,10 @@ pub struct RawConstraints {
     pub max_extrapolated_share: Option<f64>,
     /// Per design: at most this share of the population clamped to the foam table's edge.
     pub max_clamped_share: Option<f64>,
+    /// Per sample: at most this A(8), m/s² (needs `[exposure]`).
+    pub max_a8_ms2: Option<f64>,
+    /// Per sample: at most this daily VDV, m/s^1.75 (needs `[exposure]` and a `[signal]`).
+    pub max_daily_vdv_m_s1_75: Option<f64>,
 }
 
 /// `[monte_carlo]`: evaluation settings.
@@ -575,4 +580,31 @@ pub struct RawSimulation {
     /// The band over which the foam's mode series matches its fractional law (default 0.5–80 Hz).
     pub modes_min_hz: Option<f64>,
     pub modes_max_hz: Option<f64>,
+}
+
+/// `[exposure]`: the daily exposure of the seat's occupant (ISO 2631-1, Directive 2002/44/EC):
+/// `hours_per_day` on the seat, or `[[exposure.task]]` rows.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawExposure {
+    /// Hours a day on the seat (the study's own vibration), without tasks.
+    pub hours_per_day: Option<f64>,
+    #[serde(default)]
+    pub task: Vec<RawExposureTask>,
+}
+
+/// `[[exposure.task]]`: one task of the day: the seat's own vibration, or a measured one.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawExposureTask {
+    pub name: String,
+    pub hours: f64,
+    /// A measured a_w, m/s² (without it the task is the seat under the study's vibration).
+    pub weighted_rms_ms2: Option<f64>,
+    /// A measured VDV, m/s^1.75, over `vdv_period_s`.
+    pub vdv_m_s1_75: Option<f64>,
+    pub vdv_period_s: Option<f64>,
+    /// Not supported (a task's own excitation or signal): refused with a message naming it.
+    pub excitation: Option<toml::Value>,
+    pub signal: Option<toml::Value>,
 }
