@@ -110,7 +110,8 @@ fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
             format!("written by a {} study, not a monte-carlo one", study.kind.as_str()),
         ));
     };
-    let result = output::montecarlo::summaries_from_samples(spec, &parts)?;
+    let result =
+        output::montecarlo::summaries_from_samples(spec, crate::study::objectives::Measured::of(&study), &parts)?;
     let designs = output::montecarlo::write_designs(&study, &result, dir)?;
     Ok(Finished {
         written: vec![designs],

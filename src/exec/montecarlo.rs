@@ -165,7 +165,7 @@ impl Job for MonteCarloJob<'_> {
             &self.spec.designs[block.design],
             &rows,
             branches,
-            self.spec.setup.time_domain.is_some(),
+            crate::study::objectives::Measured::of(self.study),
             &self.metadata,
         )
         .map_err(|reason| OutputError::Table {

@@ -294,7 +294,7 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
         ]);
     }
     cols.extend(exposure_columns(
-        &result.cases.iter().map(|c| c.exposure).collect::<Vec<_>>(),
+        &result.cases.iter().map(|c| c.exposure.as_ref()).collect::<Vec<_>>(),
     ));
     DataFrame::new(n, cols)
 }
@@ -302,17 +302,17 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
 /// The daily exposure columns of an evaluate or simulate summary (none when the study has no
 /// `[exposure]`): `a8_ms2`, `daily_vdv_m_s1_75`, and whether each is above the Directive
 /// 2002/44/EC action and limit values (`above_action_a8`, `above_limit_a8`, `above_action_vdv`,
-/// `above_limit_vdv`); null where the quantity is missing.
-pub fn exposure_columns(days: &[Option<crate::iso2631::exposure::DailyExposure>]) -> Vec<Column> {
+/// `above_limit_vdv`); null where the quantity is missing, and `exposure_note` says why.
+pub fn exposure_columns(cases: &[Option<&crate::study::exposure::CaseExposure>]) -> Vec<Column> {
     use crate::iso2631::exposure::DailyExposure;
-    if days.iter().all(Option::is_none) {
+    if cases.iter().all(Option::is_none) {
         return Vec::new();
     }
     let f = |g: &dyn Fn(&DailyExposure) -> Option<f64>| -> Vec<Option<f64>> {
-        days.iter().map(|d| d.as_ref().and_then(g)).collect()
+        cases.iter().map(|d| d.and_then(|c| g(&c.day))).collect()
     };
     let b = |g: &dyn Fn(&DailyExposure) -> Option<bool>| -> Vec<Option<bool>> {
-        days.iter().map(|d| d.as_ref().and_then(g)).collect()
+        cases.iter().map(|d| d.and_then(|c| g(&c.day))).collect()
     };
     vec![
         Column::new("a8_ms2".into(), f(&|d| d.a8_ms2)),
@@ -321,6 +321,13 @@ pub fn exposure_columns(days: &[Option<crate::iso2631::exposure::DailyExposure>]
         Column::new("above_limit_a8".into(), b(&|d| d.above_limit_a8)),
         Column::new("above_action_vdv".into(), b(&|d| d.above_action_vdv)),
         Column::new("above_limit_vdv".into(), b(&|d| d.above_limit_vdv)),
+        Column::new(
+            "exposure_note".into(),
+            cases
+                .iter()
+                .map(|d| d.and_then(|c| c.note.clone()))
+                .collect::<Vec<Option<String>>>(),
+        ),
     ]
 }
 
@@ -384,14 +391,9 @@ pub fn summary_text(result: &EvaluateResult) -> String {
             if let Some(v) = m.vdv_m_per_s1_75 {
                 let _ = write!(s, ", eVDV {v:.2} m/s^1.75");
             }
-            if let Some(day) = &c.exposure {
-                let _ = write!(
-                    s,
-                    "\n{:<28} daily exposure: {}",
-                    "",
-                    crate::study::exposure::describe(day)
-                );
-            }
+        }
+        if let Some(day) = &c.exposure {
+            let _ = write!(s, "\n{:<28} daily exposure: {}", "", day.describe());
         }
         s.push('\n');
     }

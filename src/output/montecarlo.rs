@@ -7,7 +7,7 @@ use super::parquet::{OutputError, ThriftFileMetadata, write_parquet_atomic};
 use crate::study::Study;
 use crate::study::design::{Design, DesignVariable};
 use crate::study::montecarlo::{DesignSummary, MonteCarloResult, MonteCarloSpec, SampleRow};
-use crate::study::objectives::{Objective, Objectives, Statistic};
+use crate::study::objectives::{Measured, Objective, Objectives, Statistic};
 use polars::prelude::*;
 use std::fmt::Write as _;
 use std::fs::File;
@@ -18,7 +18,7 @@ pub fn samples_frame(
     design: &Design,
     rows: &[SampleRow],
     branches: usize,
-    time_domain: bool,
+    measured: Measured,
 ) -> PolarsResult<DataFrame> {
     let n = rows.len();
     let col =
@@ -60,11 +60,15 @@ pub fn samples_frame(
     cols.push(col("b_s_alpha", &|r| r.operating_point.b_s_alpha));
     cols.push(col("c1_pa", &|r| r.operating_point.c1_pa));
     cols.push(col("c2_pa_s_alpha", &|r| r.operating_point.c2_pa_s_alpha));
-    for objective in Objective::measured(time_domain) {
+    for objective in Objective::measured_in(measured) {
         if objective == Objective::StaticDeflection {
             continue; // written once, below, beside the operating point
         }
         cols.push(col(objective.column(), &|r| r.objectives.get(objective)));
+    }
+    if measured.exposure && !measured.time_domain {
+        // No record, no VDV: null, and the file's metadata says why (exposure_metadata).
+        cols.push(Column::new(Objective::DailyVdv.column().into(), vec![None::<f64>; n]));
     }
     cols.push(col(Objective::StaticDeflection.column(), &|r| {
         r.objectives.static_deflection_m
@@ -96,7 +100,7 @@ pub fn samples_frame(
 }
 
 /// The designs table: one row per design.
-pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResult<DataFrame> {
+pub fn designs_frame(result: &MonteCarloResult, measured: Measured) -> PolarsResult<DataFrame> {
     let d = &result.designs;
     let n = d.len();
     let mut cols = vec![
@@ -144,7 +148,7 @@ pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResu
         "extrapolated_share".into(),
         d.iter().map(DesignSummary::extrapolated_share).collect::<Vec<_>>(),
     ));
-    for objective in Objective::measured(time_domain) {
+    for objective in Objective::measured_in(measured) {
         for statistic in Statistic::DESIGN_COLUMNS {
             cols.push(Column::new(
                 format!("{}_{statistic}", objective.column()).into(),
@@ -158,21 +162,60 @@ pub fn designs_frame(result: &MonteCarloResult, time_domain: bool) -> PolarsResu
             .map(|s| s.top_reason.as_ref().map(|(r, c)| format!("{r} ({c} samples)")))
             .collect::<Vec<Option<String>>>(),
     ));
+    if measured.exposure {
+        cols.extend(exposure_share_columns(d.iter()));
+    }
     DataFrame::new(n, cols)
+}
+
+/// Per design, the shares of its occupants above the Directive 2002/44/EC values
+/// ([`crate::study::exposure::SHARE_COLUMNS`]): null where no sample of the design has the quantity
+/// (no daily VDV without a `[signal]`, no A(8) when every sample failed).
+pub fn exposure_share_columns<'a>(summaries: impl Iterator<Item = &'a DesignSummary> + Clone) -> Vec<Column> {
+    use crate::study::exposure::SHARE_COLUMNS;
+    SHARE_COLUMNS
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            Column::new(
+                (*name).into(),
+                summaries
+                    .clone()
+                    .map(|s| Some(s.exposure_shares()[k]).filter(|v| v.is_finite()))
+                    .collect::<Vec<Option<f64>>>(),
+            )
+        })
+        .collect()
 }
 
 /// Provenance of a monte-carlo study: the evaluate provenance plus the seed.
 pub fn metadata(study: &Study) -> Vec<(String, String)> {
     let mut m = provenance(study);
     m.push(("seatopt.seed".into(), study.seed.to_string()));
+    m.extend(exposure_metadata(study));
+    m
+}
+
+/// With `[exposure]`: `seatopt.exposure` (the day's tasks and hours) and, where the study cannot
+/// give a daily VDV (no `[signal]`), `seatopt.exposure_note` saying so. Nothing without it.
+pub fn exposure_metadata(study: &Study) -> Vec<(String, String)> {
+    let Some(e) = &study.exposure else {
+        return Vec::new();
+    };
+    let mut m = vec![("seatopt.exposure".into(), crate::study::exposure::describe_day(e))];
+    if !Measured::of(study).time_domain {
+        m.push((
+            "seatopt.exposure_note".into(),
+            crate::study::exposure::NO_VDV_NOTE.into(),
+        ));
+    }
     m
 }
 
 /// Write `designs.parquet`.
 pub fn write_designs(study: &Study, result: &MonteCarloResult, dir: &Path) -> Result<PathBuf, OutputError> {
     let path = dir.join("designs.parquet");
-    let time_domain = study.kind.population().is_some_and(|p| p.time_domain.is_some());
-    let mut df = designs_frame(result, time_domain).map_err(|e| OutputError::Table {
+    let mut df = designs_frame(result, Measured::of(study)).map_err(|e| OutputError::Table {
         path: path.clone(),
         reason: e.to_string(),
     })?;
@@ -218,6 +261,9 @@ pub fn summary_text(result: &MonteCarloResult, constraints: &crate::study::sampl
         );
         if let Some((why, n)) = &d.top_reason {
             let _ = writeln!(s, "{:<12} most common problem: {why} ({n} samples)", "");
+        }
+        if let Some(line) = crate::study::exposure::design_line(d) {
+            let _ = writeln!(s, "{:<12} {line}", "");
         }
         if d.clamped > 0 {
             let _ = writeln!(
@@ -290,10 +336,10 @@ pub fn encode_part(
     design: &Design,
     rows: &[SampleRow],
     branches: usize,
-    time_domain: bool,
+    measured: Measured,
     meta: &[(String, String)],
 ) -> PolarsResult<EncodedPart> {
-    let df = samples_frame(design, rows, branches, time_domain)?;
+    let df = samples_frame(design, rows, branches, measured)?;
     let (bytes, footer) = super::parquet::encode_parquet_with_footer(&df, meta, samples_compression(), true)?;
     Ok(EncodedPart { bytes, footer })
 }
@@ -509,7 +555,11 @@ fn read_footer(bytes: &[u8]) -> Result<ThriftFileMetadata, String> {
 /// Recompute the statistics of every design from samples tables read in order (what
 /// `seatopt merge` does with the parts of a sharded run): the same values, pushed in the same
 /// order, as the single-process run.
-pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Result<MonteCarloResult, OutputError> {
+pub fn summaries_from_samples(
+    spec: &MonteCarloSpec,
+    measured: Measured,
+    parts: &[PathBuf],
+) -> Result<MonteCarloResult, OutputError> {
     use crate::study::montecarlo::Status;
     let mut summaries: Vec<DesignSummary> = spec.designs.iter().cloned().map(DesignSummary::new).collect();
     let mut reasons = vec![std::collections::BTreeMap::<String, u64>::new(); spec.designs.len()];
@@ -529,13 +579,12 @@ pub fn summaries_from_samples(spec: &MonteCarloSpec, parts: &[PathBuf]) -> Resul
         let reason_code = df.column("reason_code").ok().and_then(|c| c.str().ok().cloned());
         let clamped = df.column("clamped").ok().and_then(|c| c.bool().ok().cloned());
         let extrapolated = df.column("extrapolated").ok().and_then(|c| c.bool().ok().cloned());
-        // Columns of objectives the study does not measure (time domain without a [signal]) are
-        // not in the file: NaN.
-        let time_domain = spec.setup.time_domain.is_some();
+        // Columns of objectives the study does not measure (time domain without a [signal],
+        // exposure without [exposure]) are not in the file: NaN.
         let objectives: Vec<Float64Chunked> = Objective::ALL
             .iter()
             .map(|o| {
-                if time_domain || !o.is_time_domain() {
+                if measured.has(*o) {
                     df.column(o.column()).and_then(|c| c.f64().cloned())
                 } else {
                     Ok(Float64Chunked::full(o.column().into(), f64::NAN, df.height()))

@@ -54,7 +54,12 @@ pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Me
     (front, archive)
 }
 
-fn members_frame(spec: &ParetoSpec, members: &[Member], with_crowding: bool) -> PolarsResult<DataFrame> {
+fn members_frame(
+    spec: &ParetoSpec,
+    members: &[Member],
+    with_crowding: bool,
+    exposure: bool,
+) -> PolarsResult<DataFrame> {
     let n = members.len();
     let mut cols = vec![Column::new(
         "design_id".into(),
@@ -103,6 +108,11 @@ fn members_frame(spec: &ParetoSpec, members: &[Member], with_crowding: bool) -> 
             .map(|m| m.candidate.evaluation.violation)
             .collect::<Vec<_>>(),
     ));
+    if exposure {
+        cols.extend(super::montecarlo::exposure_share_columns(
+            members.iter().map(|m| &m.candidate.summary),
+        ));
+    }
     if with_crowding {
         cols.push(Column::new(
             "rank".into(),
@@ -162,8 +172,14 @@ pub fn write(
     };
     let mut out = Vec::new();
     for (name, df) in [
-        ("front.parquet", members_frame(spec, front, true)),
-        ("archive.parquet", members_frame(spec, archive, false)),
+        (
+            "front.parquet",
+            members_frame(spec, front, true, study.exposure.is_some()),
+        ),
+        (
+            "archive.parquet",
+            members_frame(spec, archive, false, study.exposure.is_some()),
+        ),
         ("generations.parquet", generations_frame(state)),
     ] {
         let path = dir.join(name);

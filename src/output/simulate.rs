@@ -196,7 +196,7 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
     ];
     let mut cols = cols;
     cols.extend(super::evaluate::exposure_columns(
-        &cases.iter().map(|c| c.exposure).collect::<Vec<_>>(),
+        &cases.iter().map(|c| c.exposure.as_ref()).collect::<Vec<_>>(),
     ));
     DataFrame::new(n, cols)
 }
@@ -268,12 +268,7 @@ pub fn summary_text(spec: &SimulateSpec, result: &SimulateResult) -> String {
         }
         s.push('\n');
         if let Some(day) = &c.exposure {
-            let _ = writeln!(
-                s,
-                "{}: daily exposure: {}",
-                c.resolved.case.name,
-                crate::study::exposure::describe(day)
-            );
+            let _ = writeln!(s, "{}: daily exposure: {}", c.resolved.case.name, day.describe());
         }
         if let Some(line) = amplitude_mismatch_line(c) {
             let _ = writeln!(s, "{line}");

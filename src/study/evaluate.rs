@@ -43,7 +43,7 @@ pub struct CaseResult {
     /// A(8) of the frequency-domain seat a_w under the case's excitation, with `[exposure]`
     /// (its quantities `None` for a case without an excitation; no daily VDV in the frequency
     /// domain).
-    pub exposure: Option<crate::iso2631::exposure::DailyExposure>,
+    pub exposure: Option<super::exposure::CaseExposure>,
 }
 
 /// The result of an evaluate study.
@@ -102,10 +102,8 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
             (None, _) => None,
             (Some(m), None) => Some(linear_only(m)),
             (Some(m), Some(input)) => Some(
-                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| {
-                    system.apparent_mass_kg(w)
-                })
-                .map_err(suspension_error)?,
+                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| system.apparent_mass_kg(w))
+                    .map_err(suspension_error)?,
             ),
         };
         let system = system.with_suspension(suspension.map(|l| l.equivalent));
@@ -182,10 +180,10 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
     {
         suspension = Some(match auto_input {
             None => linear_only(m),
-            Some(input) => super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| {
-                system.apparent_mass_kg(w)
-            })
-            .map_err(suspension_error)?,
+            Some(input) => {
+                super::suspension::linearise_on(m.suspension, &m.clearances, input, |w| system.apparent_mass_kg(w))
+                    .map_err(suspension_error)?
+            }
         });
     }
     let system = system.with_suspension(suspension.map(|l| l.equivalent));
@@ -234,10 +232,12 @@ pub fn run(study: &Study, spec: &EvaluateSpec) -> Result<EvaluateResult, StudyEr
                 })
                 .transpose()?;
             let exposure = study.exposure.as_ref().map(|e| {
-                let a_w = iso
-                    .as_ref()
-                    .map_or(f64::NAN, |m| m.value.seat_weighted_rms_m_per_s2);
-                e.evaluate(&crate::iso2631::exposure::SeatVibration::frequency_domain(a_w))
+                let a_w = iso.as_ref().map_or(f64::NAN, |m| m.value.seat_weighted_rms_m_per_s2);
+                super::exposure::CaseExposure::of(
+                    e,
+                    &crate::iso2631::exposure::SeatVibration::frequency_domain(a_w),
+                    false,
+                )
             });
             Ok(CaseResult {
                 resolved: r,

@@ -111,8 +111,119 @@ impl ExposureCounts {
     }
 }
 
+/// The daily exposure of an evaluate or simulate case, with why a quantity is missing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseExposure {
+    pub day: DailyExposure,
+    /// Why A(8) or the daily VDV is `None` ([`missing_note`]).
+    pub note: Option<String>,
+}
+
+impl CaseExposure {
+    /// The day of `exposure` with the seat vibrating as `seat`; `time_domain`: whether `seat`
+    /// comes from a time record.
+    pub fn of(exposure: &Exposure, seat: &SeatVibration, time_domain: bool) -> Self {
+        let day = exposure.evaluate(seat);
+        let note = missing_note(&day, exposure, time_domain);
+        Self { day, note }
+    }
+
+    /// The line for people: [`describe`], and the note when something is missing.
+    pub fn describe(&self) -> String {
+        match &self.note {
+            Some(n) => format!("{} ({n})", describe(&self.day)),
+            None => describe(&self.day),
+        }
+    }
+}
+
+/// Why a study without a `[signal]` has no daily VDV (a note beside its null values).
+pub const NO_VDV_NOTE: &str = "daily VDV not computed: the study has no [signal], and a VDV needs a time record \
+     (the frequency domain gives A(8) only)";
+
+/// Why a day's A(8) or daily VDV is missing, for the note beside its null (`None` when both are
+/// known). `time_domain`: whether the seat's vibration came from a time record.
+pub fn missing_note(day: &DailyExposure, exposure: &Exposure, time_domain: bool) -> Option<String> {
+    let mut why = Vec::new();
+    if day.a8_ms2.is_none() {
+        why.push("A(8) not computed: the seat has no a_w (no excitation, or its response failed)".to_owned());
+    }
+    if day.daily_vdv_m_s1_75.is_none() {
+        let measured_without_vdv = exposure
+            .tasks()
+            .iter()
+            .filter(|t| matches!(t.source, TaskSource::Measured { vdv: None, .. }))
+            .map(|t| t.name.as_str())
+            .collect::<Vec<_>>();
+        why.push(if !time_domain {
+            NO_VDV_NOTE.to_owned()
+        } else if !measured_without_vdv.is_empty() {
+            format!(
+                "daily VDV not computed: task {} has no vdv_m_s1_75",
+                measured_without_vdv.join(", ")
+            )
+        } else {
+            "daily VDV not computed: the seat's VDV over the record is not finite".to_owned()
+        });
+    }
+    (!why.is_empty()).then(|| why.join("; "))
+}
+
+/// The day for people: `6 h on the seat` or `drive 5 h (seat), forklift 1.5 h (a_w 0.9 m/s²)`.
+pub fn describe_day(e: &Exposure) -> String {
+    use crate::number::Short;
+    e.tasks()
+        .iter()
+        .map(|t| match &t.source {
+            TaskSource::Seat if e.tasks().len() == 1 => format!("{} h a day on the seat", Short(t.hours)),
+            TaskSource::Seat => format!("{} {} h (seat)", t.name, Short(t.hours)),
+            TaskSource::Measured { weighted_rms_ms2, vdv } => {
+                let mut s = format!("{} {} h (a_w {} m/s²", t.name, Short(t.hours), Short(*weighted_rms_ms2));
+                if let Some(v) = vdv {
+                    s.push_str(&format!(
+                        ", VDV {} m/s^1.75 over {} s",
+                        Short(v.vdv_m_s1_75),
+                        Short(v.period_s)
+                    ));
+                }
+                s.push(')');
+                s
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A design's line in a population summary: median A(8) and the shares of its occupants above the
+/// Directive's values (`None` when the study has no `[exposure]`, i.e. no sample has an A(8)).
+pub fn design_line(d: &super::sample::DesignSummary) -> Option<String> {
+    let c = &d.exposure;
+    if c.a8_samples == 0 && c.vdv_samples == 0 {
+        return None;
+    }
+    let [aa, al, va, vl] = d.exposure_shares();
+    let mut s = format!(
+        "A(8) p50 {:.3} m/s², above action {:.1} % / limit {:.1} % (of {} samples)",
+        d.stats[super::objectives::Objective::A8].quantile(0.5),
+        100.0 * aa,
+        100.0 * al,
+        c.a8_samples
+    );
+    if c.vdv_samples > 0 {
+        s.push_str(&format!(
+            "; daily VDV p50 {:.2} m/s^1.75, above action {:.1} % / limit {:.1} %",
+            d.stats[super::objectives::Objective::DailyVdv].quantile(0.5),
+            100.0 * va,
+            100.0 * vl
+        ));
+    } else {
+        s.push_str("; no daily VDV (no [signal])");
+    }
+    Some(s)
+}
+
 /// A line for people about a day's exposure: A(8) and the daily VDV against the Directive's
-/// values.
+/// values (a missing one is said missing; [`missing_note`] says why).
 pub fn describe(day: &DailyExposure) -> String {
     let verdict = |v: Option<f64>, action: f64, limit: f64| match v {
         Some(x) if x > limit => "above the limit value",
@@ -125,14 +236,14 @@ pub fn describe(day: &DailyExposure) -> String {
             "A(8) {a:.3} m/s² ({}; action {ACTION_VALUE_A8_MS2}, limit {LIMIT_VALUE_A8_MS2})",
             verdict(day.a8_ms2, ACTION_VALUE_A8_MS2, LIMIT_VALUE_A8_MS2)
         ),
-        None => "A(8) unknown".to_owned(),
+        None => "A(8) not computed".to_owned(),
     };
     match day.daily_vdv_m_s1_75 {
         Some(v) => s.push_str(&format!(
             ", daily VDV {v:.2} m/s^1.75 ({}; action {ACTION_VALUE_VDV_M_S1_75}, limit {LIMIT_VALUE_VDV_M_S1_75})",
             verdict(day.daily_vdv_m_s1_75, ACTION_VALUE_VDV_M_S1_75, LIMIT_VALUE_VDV_M_S1_75)
         )),
-        None => s.push_str(", no daily VDV (frequency domain)"),
+        None => s.push_str(", daily VDV not computed"),
     }
     s
 }
@@ -283,10 +394,9 @@ impl Checker<'_> {
                                     ));
                                 }
                                 (None, Some(_)) => {
-                                    return Err(self.error(
-                                        &tk.key("vdv_period_s"),
-                                        "has no meaning without vdv_m_s1_75",
-                                    ));
+                                    return Err(
+                                        self.error(&tk.key("vdv_period_s"), "has no meaning without vdv_m_s1_75")
+                                    );
                                 }
                             };
                             TaskSource::Measured { weighted_rms_ms2, vdv }

@@ -223,9 +223,14 @@ impl Measured {
         }
     }
 
-    /// Whether `objective` has a column.
+    /// Whether `objective` has a column. The time-domain a_w is only written beside the exposure
+    /// it feeds (studies without `[exposure]` keep the columns they had before it existed).
     pub fn has(self, objective: Objective) -> bool {
-        (self.time_domain || !objective.is_time_domain()) && (self.exposure || !objective.is_exposure())
+        match objective {
+            Objective::SeatWeightedRmsTime | Objective::DailyVdv => self.time_domain && self.exposure,
+            Objective::A8 => self.exposure,
+            o => self.time_domain || !o.is_time_domain(),
+        }
     }
 }
 

@@ -140,7 +140,7 @@ pub struct SimulateCaseResult {
     pub simulated_rms_strain: f64,
     /// A(8) and the daily VDV of the seat's time-domain a_w and VDV over the record (t = its
     /// duration), with `[exposure]`.
-    pub exposure: Option<crate::iso2631::exposure::DailyExposure>,
+    pub exposure: Option<super::exposure::CaseExposure>,
 }
 
 impl SimulateCaseResult {
@@ -608,11 +608,12 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         (None, _) => None,
     };
     let exposure = study.exposure.as_ref().map(|e| {
-        e.evaluate(&crate::iso2631::exposure::SeatVibration::time_domain(
+        let seat = crate::iso2631::exposure::SeatVibration::time_domain(
             seat_metrics.weighted_rms_ms2,
             seat_metrics.vdv_m_s1_75,
             seat_metrics.duration_s,
-        ))
+        );
+        super::exposure::CaseExposure::of(e, &seat, true)
     });
     Ok(SimulateCaseResult {
         exposure,
