@@ -285,7 +285,7 @@ impl Checker<'_> {
                 return Err(self.error(key, format!("must be a number of hours > 0, got {h}")));
             }
             if h > HOURS_PER_DAY_MAX {
-                let hint = if h >= 60.0 && h <= 24.0 * 60.0 {
+                let hint = if (60.0..=24.0 * 60.0).contains(&h) {
                     format!(" (minutes? {h} min = {:.3} h)", h / 60.0)
                 } else if h > 24.0 * 60.0 {
                     format!(" (seconds? {h} s = {:.3} h)", h / 3600.0)
