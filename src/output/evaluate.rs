@@ -40,8 +40,8 @@ pub fn provenance(study: &Study) -> Vec<(String, String)> {
 /// `transmissibility_phase_deg`, plus `transmissibility_re`, `transmissibility_im`; on a
 /// `[suspension]` the apparent mass is the floor's and the transmissibility floor → cushion top,
 /// with the factors `suspension_transmissibility_*` (floor → plate, T_s) and
-/// `cushion_transmissibility_*` (plate → cushion top, T_c) beside them (abs, phase_deg, re, im;
-/// without a suspension T_s = 1 and T_c = T).
+/// `cushion_transmissibility_*` (plate → cushion top, T_c) beside them (abs, phase_deg, re, im);
+/// studies without a suspension have neither (T_s = 1, T_c = T).
 pub fn curves_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
     let n: usize = result.cases.iter().map(|c| c.curve.len()).sum();
     let mut case = Vec::with_capacity(n);
@@ -58,6 +58,8 @@ pub fn curves_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
+    // The factors T_s and T_c only in studies with a [suspension] (the others keep their columns).
+    let suspended = result.cases.iter().any(|c| c.resolved.suspension.is_some());
     let mut parts: [Vec<f64>; 8] = Default::default();
     for c in &result.cases {
         let cv = &c.curve;
@@ -103,6 +105,7 @@ pub fn curves_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
                 .iter()
                 .flat_map(|p| ["abs", "phase_deg", "re", "im"].map(|q| format!("{p}_{q}")))
                 .zip(parts)
+                .filter(|_| suspended)
                 .map(|(name, v)| Column::new(name.into(), v)),
         )
         .collect(),
@@ -331,7 +334,42 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
             Column::new("peak_suspension_transmissibility_grid".into(), peak_ts),
         ]);
     }
+    cols.extend(exposure_columns(
+        &result.cases.iter().map(|c| c.exposure.as_ref()).collect::<Vec<_>>(),
+    ));
     DataFrame::new(n, cols)
+}
+
+/// The daily exposure columns of an evaluate or simulate summary (none when the study has no
+/// `[exposure]`): `a8_ms2`, `daily_vdv_m_s1_75`, and whether each is above the Directive
+/// 2002/44/EC action and limit values (`above_action_a8`, `above_limit_a8`, `above_action_vdv`,
+/// `above_limit_vdv`); null where the quantity is missing, and `exposure_note` says why.
+pub fn exposure_columns(cases: &[Option<&crate::study::exposure::CaseExposure>]) -> Vec<Column> {
+    use crate::iso2631::exposure::DailyExposure;
+    if cases.iter().all(Option::is_none) {
+        return Vec::new();
+    }
+    let f = |g: &dyn Fn(&DailyExposure) -> Option<f64>| -> Vec<Option<f64>> {
+        cases.iter().map(|d| d.and_then(|c| g(&c.day))).collect()
+    };
+    let b = |g: &dyn Fn(&DailyExposure) -> Option<bool>| -> Vec<Option<bool>> {
+        cases.iter().map(|d| d.and_then(|c| g(&c.day))).collect()
+    };
+    vec![
+        Column::new("a8_ms2".into(), f(&|d| d.a8_ms2)),
+        Column::new("daily_vdv_m_s1_75".into(), f(&|d| d.daily_vdv_m_s1_75)),
+        Column::new("above_action_a8".into(), b(&|d| d.above_action_a8)),
+        Column::new("above_limit_a8".into(), b(&|d| d.above_limit_a8)),
+        Column::new("above_action_vdv".into(), b(&|d| d.above_action_vdv)),
+        Column::new("above_limit_vdv".into(), b(&|d| d.above_limit_vdv)),
+        Column::new(
+            "exposure_note".into(),
+            cases
+                .iter()
+                .map(|d| d.and_then(|c| c.note.clone()))
+                .collect::<Vec<Option<String>>>(),
+        ),
+    ]
 }
 
 /// Write `curves.parquet` and `summary.parquet` into `dir`; returns the paths written.
@@ -419,6 +457,9 @@ pub fn summary_text(result: &EvaluateResult) -> String {
                     l.rms_velocity_m_s
                 );
             }
+        }
+        if let Some(day) = &c.exposure {
+            let _ = write!(s, "\n{:<28} daily exposure: {}", "", day.describe());
         }
         s.push('\n');
     }

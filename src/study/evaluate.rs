@@ -40,6 +40,10 @@ pub struct CaseResult {
     pub response: Response,
     /// SEAT, weighted r.m.s., comfort and eVDV when the case has an excitation.
     pub iso: Option<ExcitationMetrics>,
+    /// A(8) of the frequency-domain seat a_w under the case's excitation, with `[exposure]`
+    /// (its quantities `None` for a case without an excitation; no daily VDV in the frequency
+    /// domain).
+    pub exposure: Option<super::exposure::CaseExposure>,
 }
 
 /// The result of an evaluate study.
@@ -228,11 +232,20 @@ pub fn run(study: &Study, spec: &EvaluateSpec) -> Result<EvaluateResult, StudyEr
                     })
                 })
                 .transpose()?;
+            let exposure = study.exposure.as_ref().map(|e| {
+                let a_w = iso.as_ref().map_or(f64::NAN, |m| m.value.seat_weighted_rms_m_per_s2);
+                super::exposure::CaseExposure::of(
+                    e,
+                    &crate::iso2631::exposure::SeatVibration::frequency_domain(a_w),
+                    false,
+                )
+            });
             Ok(CaseResult {
                 resolved: r,
                 curve,
                 response,
                 iso,
+                exposure,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
