@@ -106,7 +106,7 @@ impl Objective {
 }
 
 /// How many objectives a sample has.
-pub const OBJECTIVE_COUNT: usize = 15;
+pub const OBJECTIVE_COUNT: usize = 17;
 
 objectives! {
     /// Peak of |M(ω)| over the grid, refined by Brent's method, kg.
@@ -145,6 +145,11 @@ objectives! {
     /// Daily VDV (Σ VDV_i⁴)^¼ of `[exposure]`, the seat's VDV_t·(T/t)^¼ from the `[signal]`'s record
     /// of t seconds, m/s^1.75 (time domain).
     daily_vdv_m_s1_75 => DailyVdv : "daily VDV (m/s^1.75)",
+    /// Entries onto either end stop of the `[suspension]` under the `[signal]` (time domain; a
+    /// count, so p95 = 0 means at least 95 % of occupants never reach a stop).
+    end_stop_impacts => EndStopImpacts : "end-stop impacts",
+    /// Largest suspension travel |z| about the ride position under the `[signal]`, m (time domain).
+    max_suspension_travel_m => MaxSuspensionTravel : "largest suspension travel (m)",
 }
 
 impl Objective {
@@ -159,7 +164,14 @@ impl Objective {
                 | Objective::LiftOff
                 | Objective::SeatWeightedRmsTime
                 | Objective::DailyVdv
+                | Objective::EndStopImpacts
+                | Objective::MaxSuspensionTravel
         )
+    }
+
+    /// Whether the objective is the suspension's (needs a `[suspension]`).
+    pub fn is_suspension(self) -> bool {
+        matches!(self, Objective::EndStopImpacts | Objective::MaxSuspensionTravel)
     }
 
     /// Whether the objective is a daily exposure (needs an `[exposure]`).
@@ -167,13 +179,14 @@ impl Objective {
         matches!(self, Objective::A8 | Objective::DailyVdv)
     }
 
-    /// The objectives a study without `[exposure]` measures: all but the exposure ones, and but
+    /// The objectives a study without `[exposure]` or `[suspension]` measures: all but theirs, and but
     /// the time-domain ones when it has no `[signal]` (their columns are then left out of the
     /// tables rather than written as NaN).
     pub fn measured(time_domain: bool) -> impl Iterator<Item = Objective> {
         Objective::measured_in(Measured {
             time_domain,
             exposure: false,
+            suspension: false,
         })
     }
 
@@ -215,6 +228,8 @@ impl Objectives {
 pub struct Measured {
     pub time_domain: bool,
     pub exposure: bool,
+    /// The study has a `[suspension]` (its time-domain objectives have columns).
+    pub suspension: bool,
 }
 
 impl Measured {
@@ -223,6 +238,7 @@ impl Measured {
         Self {
             time_domain: study.kind.population().is_some_and(|p| p.time_domain.is_some()),
             exposure: study.exposure.is_some(),
+            suspension: study.suspension.is_some(),
         }
     }
 
@@ -232,6 +248,7 @@ impl Measured {
         match objective {
             Objective::SeatWeightedRmsTime | Objective::DailyVdv => self.time_domain && self.exposure,
             Objective::A8 => self.exposure,
+            o if o.is_suspension() => self.time_domain && self.suspension,
             o => self.time_domain || !o.is_time_domain(),
         }
     }

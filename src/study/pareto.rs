@@ -403,6 +403,7 @@ impl Checker<'_> {
         if objectives.len() < 2 {
             return Err(self.error(&ok, "a pareto study needs at least two [[objective]] tables"));
         }
+        let has_suspension = base.suspension_stiffness_n_per_m.is_some();
         let mut objs = Vec::new();
         for (i, o) in objectives.iter().enumerate() {
             let k = ok.index(i);
@@ -415,6 +416,15 @@ impl Checker<'_> {
                             &k.key("quantity"),
                             format!(
                                 "\"{}\" is measured in time under a [signal], and the study has none",
+                                o.quantity
+                            ),
+                        ));
+                    }
+                    Some(objective) if objective.is_suspension() && !has_suspension => {
+                        return Err(self.error(
+                            &k.key("quantity"),
+                            format!(
+                                "\"{}\" is the seat suspension's, and the study has no [suspension]",
                                 o.quantity
                             ),
                         ));
