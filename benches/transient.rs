@@ -4,7 +4,12 @@
 //!
 //! - `transient_em6_300s_2khz`: one 5-minute EM6 multisine at 2 kHz (600 000 samples, 1 substep,
 //!   Δt = 0.5 ms) from rest (no pre-roll), one thread; throughput in elements = time steps. The
-//!   nonlinear cushion (the issue's target: ≥ 10 M steps/s, i.e. under 60 ms) and the linear one.
+//!   nonlinear cushion (the issue's target: ≥ 10 M steps/s, i.e. under 60 ms) and the linear one;
+//!   then each on the seat suspension, side by side (issue 22 §1's target: the suspension keeps at
+//!   least half the cushion-only step rate): `*_suspension_linear` (spring 9 kN/m and damper
+//!   600 N·s/m, 8.1 kg plate, stops at ±50 mm: the direct 2×2 solve off the stops) and
+//!   `*_suspension_full` (the same with a measured damper curve in place of the damper, 20 N
+//!   friction and damped stops: Newton on every step).
 //! - `population_2000x60s_1khz` (not a criterion group: one run takes seconds; it is timed with
 //!   `Instant` and printed): 2 000 slightly different occupants × a 60 s EM6 multisine at 1 kHz,
 //!   2 substeps (Δt = 0.5 ms, 240 M steps), nonlinear cushion, rayon over occupants; each
@@ -23,7 +28,8 @@ use seatopt::body::{Branch, ParallelBody};
 use seatopt::foam::{FractionalZener, ModeBand, SmoothCurve, StaticCurve};
 use seatopt::iso2631::{SeatTestClass, Spectrum};
 use seatopt::seat::{
-    Cushion, CushionOperatingPoint, FoamModel, STANDARD_GRAVITY_M_PER_S2, Simulator, TransientCushion, run_signal,
+    Cushion, CushionOperatingPoint, DamperCurve, FoamModel, RidePosition, STANDARD_GRAVITY_M_PER_S2, Simulator,
+    Suspension, SuspensionSummary, TransientCushion, TransientSuspension, run_signal,
 };
 use seatopt::signal::multisine::multisine;
 use std::hint::black_box;
@@ -118,6 +124,32 @@ fn em6(seconds: f64, rate_hz: f64) -> Vec<f64> {
     .acceleration_m_s2
 }
 
+/// The plate on the suspension, kg.
+const PLATE_KG: f64 = 8.1;
+
+/// The bench's seat suspension: linear (spring and damper, stops), or with every nonlinear part.
+fn suspension(full: bool) -> TransientSuspension {
+    let (damping, friction, curve, stop_damping) = if full {
+        let curve = DamperCurve::new(vec![-1.0, -0.1, 0.0, 0.1, 1.0], vec![-450.0, -60.0, 0.0, 80.0, 800.0]).unwrap();
+        (0.0, 20.0, Some(curve), 2000.0)
+    } else {
+        (600.0, 0.0, None, 0.0)
+    };
+    let s = Suspension::new(
+        9000.0,
+        damping,
+        0.1,
+        RidePosition::MidTravel,
+        2e5,
+        stop_damping,
+        friction,
+        curve,
+    )
+    .unwrap();
+    let clearances = s.clearances(0.0).unwrap();
+    TransientSuspension::new(s, PLATE_KG, clearances).unwrap()
+}
+
 /// The metrics one simulation keeps: max |seat acceleration|, Σ seat acceleration², Newton iterations.
 fn simulate_metrics(
     body: &ParallelBody,
@@ -126,7 +158,19 @@ fn simulate_metrics(
     rate_hz: f64,
     substeps: usize,
 ) -> (f64, f64, u64) {
-    let mut sim = Simulator::new(body, Some(cushion.clone()), rate_hz, substeps);
+    simulate_suspended_metrics(body, cushion, None, floor, rate_hz, substeps)
+}
+
+/// [`simulate_metrics`] with the plate on `suspension`.
+fn simulate_suspended_metrics(
+    body: &ParallelBody,
+    cushion: &TransientCushion,
+    suspension: Option<&TransientSuspension>,
+    floor: &[f64],
+    rate_hz: f64,
+    substeps: usize,
+) -> (f64, f64, u64) {
+    let mut sim = Simulator::with_suspension(body, Some(cushion.clone()), suspension.cloned(), rate_hz, substeps);
     let (mut peak, mut sum_sq) = (0.0f64, 0.0f64);
     run_signal(&mut sim, floor, 0, |s| {
         let a = s.seat_acceleration_m_s2;
@@ -235,19 +279,51 @@ fn em6_group(c: &mut Criterion, floor: &[f64]) {
     group.measurement_time(std::time::Duration::from_secs(8));
     for model in [FoamModel::Nonlinear, FoamModel::Linear] {
         let cushion = paper_cushion(model);
-        group.bench_function(format!("{}_one_thread", model.as_str()), |b| {
-            b.iter(|| {
-                black_box(simulate_metrics(
-                    &body,
-                    &cushion,
-                    black_box(floor),
-                    EM6_RATE_HZ,
-                    EM6_SUBSTEPS,
-                ))
-            })
-        });
+        for (name, suspension) in [
+            ("", None),
+            ("_suspension_linear", Some(suspension(false))),
+            ("_suspension_full", Some(suspension(true))),
+        ] {
+            group.bench_function(format!("{}{name}_one_thread", model.as_str()), |b| {
+                b.iter(|| {
+                    black_box(simulate_suspended_metrics(
+                        &body,
+                        &cushion,
+                        suspension.as_ref(),
+                        black_box(floor),
+                        EM6_RATE_HZ,
+                        EM6_SUBSTEPS,
+                    ))
+                })
+            });
+        }
     }
     group.finish();
+}
+
+/// What the suspension cases do with the EM6 record (printed once, untimed): travel, stop
+/// impacts, Newton iterations per step.
+fn describe_suspension_cases(floor: &[f64]) {
+    let body = paper_body();
+    for full in [false, true] {
+        let cushion = paper_cushion(FoamModel::Nonlinear);
+        let mut sim =
+            Simulator::with_suspension(&body, Some(cushion), Some(suspension(full)), EM6_RATE_HZ, EM6_SUBSTEPS);
+        let mut states = Vec::with_capacity(floor.len());
+        run_signal(&mut sim, floor, 0, |s| states.push(s));
+        let summary = SuspensionSummary::of(states.iter().copied(), 1.0 / EM6_RATE_HZ);
+        eprintln!(
+            "nonlinear cushion on the {} suspension: max travel {:.4} m, {} stop impacts ({:.3} s on the stops, max \
+             {:.0} N), {:.2} Newton iterations/step, dissipated {:.1} J",
+            if full { "full" } else { "linear" },
+            summary.max_suspension_travel_m,
+            summary.end_stop_impacts,
+            summary.end_stop_s,
+            summary.max_end_stop_force_n,
+            sim.newton_iterations as f64 / ((floor.len() - 1) * EM6_SUBSTEPS) as f64,
+            sim.suspension_dissipated_j(),
+        );
+    }
 }
 
 /// 2 000 occupants: masses × U(0.9, 1.1), branch frequencies and damping ratios × U(0.9, 1.1); each
@@ -350,6 +426,14 @@ fn main() {
         "transient_em6_300s_2khz/linear_one_thread",
     ]) {
         write_peer_input(&floor);
+    }
+    if selected(&[
+        "transient_em6_300s_2khz/nonlinear_suspension_linear_one_thread",
+        "transient_em6_300s_2khz/nonlinear_suspension_full_one_thread",
+        "transient_em6_300s_2khz/linear_suspension_linear_one_thread",
+        "transient_em6_300s_2khz/linear_suspension_full_one_thread",
+    ]) {
+        describe_suspension_cases(&floor);
     }
     let mut criterion = Criterion::default().configure_from_args();
     em6_group(&mut criterion, &floor);

@@ -29,7 +29,9 @@
 //!   passes and their SIMD variants;
 //! - `transient.rs`: the same system in time — a floor acceleration in, seat acceleration, cushion
 //!   strain and contact out; linear (Eq. 13 in time) or nonlinear cushion, Newmark integration
-//!   ([`Simulator`], [`TransientCushion`], [`FoamModel`], [`run_signal`], [`ContactSummary`]);
+//!   ([`Simulator`], [`TransientCushion`], [`FoamModel`], [`run_signal`], [`ContactSummary`]); the
+//!   plate on the seat suspension as one more degree of freedom of the same stepper
+//!   ([`TransientSuspension`], [`SuspensionSummary`]);
 //! - `suspension.rs`: the seat suspension below the plate ([`Suspension`]: spring, damper, friction,
 //!   damper curve, end stops, ride position), its frequency-domain factor T_s ([`LinearSuspension`])
 //!   and the statistical linearisation of its nonlinear parts;
@@ -53,7 +55,10 @@ pub use operating_point::{CushionInputs, CushionOperatingPoint, resolve_operatin
 pub use peak::{PEAK_TOLERANCE_HZ, Peak, Response, refine_peak};
 pub use suspension::{Clearances, DamperCurve, LinearSuspension, RidePosition, Suspension, SuspensionError};
 pub use system::{Cushion, STANDARD_GRAVITY_M_PER_S2, SeatError, SeatSystem};
-pub use transient::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
+pub use transient::{
+    ContactSummary, FoamModel, SampleState, Simulator, SuspensionSummary, TransientCushion, TransientSuspension,
+    run_signal,
+};
 
 /// The body and cushion the unit tests share: model.md §4's representative occupant and the foam
 /// at (ε0 0.5, amplitude 0.1).
