@@ -737,7 +737,15 @@ impl Simulator {
                             }
                         };
                         let guess = s.z + dt * s.v + 0.5 * dt * dt * s.a;
-                        let (z, contact, iterations) = solve_monotone(residual, guess, s.scale_m, 0.0);
+                        // A first Newton step below 1e-7 of the scale is taken as converged (as for
+                        // the cushion alone) unless friction is regularised: tanh's curvature
+                        // near rest is not small.
+                        let first_step = if s.spec.suspension.friction_n == 0.0 {
+                            1e-7 * s.scale_m
+                        } else {
+                            0.0
+                        };
+                        let (z, contact, iterations) = solve_monotone(residual, guess, s.scale_m, first_step);
                         self.newton_iterations += iterations;
                         let u0 = match self.cushion.as_mut() {
                             None => 0.0,
