@@ -1266,6 +1266,10 @@ mod tests {
         assert!(nonlinear.iter().all(|s| s.in_contact && s.end_stop_force_n == 0.0));
     }
 
+    /// (z, ż, mechanical energy + dissipated, dissipated) at one sample.
+    type TracePoint = (f64, f64, f64, f64);
+    type Trace = Vec<TracePoint>;
+
     /// A rigid mass M (frame only, no cushion, plate 8.1 kg: 70 kg) on the spring k with stops
     /// k_e at ±d: per sample at 10 kHz (Δt = 0.1 ms) from z = `z0`, ż = `v0`, (z, ż, mechanical
     /// energy + dissipated, dissipated).
@@ -1275,7 +1279,7 @@ mod tests {
         z0: f64,
         v0: f64,
         seconds: f64,
-    ) -> (Vec<SampleState>, Vec<(f64, f64, f64, f64)>, f64) {
+    ) -> (Vec<SampleState>, Trace, f64) {
         let rate = 10_000.0;
         let body = ParallelBody::new(70.0 - PLATE_KG, vec![]).unwrap();
         let spec = transient_suspension(suspension.clone(), PLATE_KG)
@@ -1301,7 +1305,7 @@ mod tests {
 
     /// Where (time, velocity) the trace crosses z = `level` the `nth` time (0-based), linearly
     /// interpolated between samples.
-    fn crossing(trace: &[(f64, f64, f64, f64)], rate: f64, level: f64, nth: usize) -> (f64, f64) {
+    fn crossing(trace: &[TracePoint], rate: f64, level: f64, nth: usize) -> (f64, f64) {
         let mut count = 0;
         for (i, w) in trace.windows(2).enumerate() {
             let (a, b) = (w[0].0 - level, w[1].0 - level);
