@@ -247,6 +247,15 @@ impl ObjectiveStats {
         if self.count == 0 { f64::NAN } else { self.max }
     }
 
+    /// The share of values above zero (exact: the positive buckets' counts over all); NaN when
+    /// empty.
+    pub fn share_positive(&self) -> f64 {
+        if self.count == 0 {
+            return f64::NAN;
+        }
+        self.positive.0.iter().map(|&(_, c)| c).sum::<u64>() as f64 / self.count as f64
+    }
+
     /// The nearest-rank p-quantile (p in [0, 1]) to within [`RELATIVE_ACCURACY`]; NaN when empty.
     /// The extreme ranks return the exact min and max.
     pub fn quantile(&self, p: f64) -> f64 {

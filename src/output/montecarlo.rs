@@ -271,6 +271,18 @@ pub fn summary_text(result: &MonteCarloResult, constraints: &crate::study::sampl
                 t * 1e3
             );
         }
+        if d.stats[Objective::EndStopImpacts].count() > 0 {
+            let impacts = &d.stats[Objective::EndStopImpacts];
+            let _ = writeln!(
+                s,
+                "{:<12} end-stop impacts p50 {:.0}, p95 {:.0}, max {:.0}; largest travel p95 {:.1} mm",
+                "",
+                impacts.quantile(0.5),
+                impacts.quantile(0.95),
+                impacts.max(),
+                d.stats[Objective::MaxSuspensionTravel].quantile(0.95) * 1e3
+            );
+        }
         if let Some((why, n)) = &d.top_reason {
             let _ = writeln!(s, "{:<12} most common problem: {why} ({n} samples)", "");
         }

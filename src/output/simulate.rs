@@ -61,8 +61,36 @@ pub fn signals_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
             Column::new("seat_running_rms_ms2".into(), running),
             Column::new("cushion_strain".into(), strain),
             Column::new("in_contact".into(), contact),
-        ],
+        ]
+        .into_iter()
+        .chain(suspension_signals(result, n))
+        .collect(),
     )
+}
+
+/// The plate's columns of the time histories in a study with a `[suspension]` (null for a case
+/// without one): `suspension_travel_m`, `plate_acceleration_m_s2`, `end_stop_force_n`.
+fn suspension_signals(result: &SimulateResult, n: usize) -> Vec<Column> {
+    if result.cases.iter().all(|c| c.suspension.is_none()) {
+        return Vec::new();
+    }
+    type Pick = fn(&crate::study::simulate::SuspensionTrack) -> &[f64];
+    let picks: [(&str, Pick); 3] = [
+        ("suspension_travel_m", |t| &t.travel_m),
+        ("plate_acceleration_m_s2", |t| &t.plate_acceleration_m_s2),
+        ("end_stop_force_n", |t| &t.end_stop_force_n),
+    ];
+    picks
+        .iter()
+        .map(|(name, pick)| {
+            let values: Vec<Option<f64>> = result
+                .cases
+                .iter()
+                .flat_map(|c| (0..n).map(move |i| c.suspension.as_ref().map(|t| pick(t)[i])))
+                .collect();
+            Column::new((*name).into(), values)
+        })
+        .collect()
 }
 
 /// One row per case: the metrics of the contract, then how it was simulated and the
@@ -198,6 +226,44 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
     cols.extend(super::evaluate::exposure_columns(
         &cases.iter().map(|c| c.exposure.as_ref()).collect::<Vec<_>>(),
     ));
+    if cases.iter().any(|c| c.suspension.is_some()) {
+        let track = |g: &dyn Fn(&crate::study::simulate::SuspensionTrack) -> f64| -> Vec<Option<f64>> {
+            cases.iter().map(|c| c.suspension.as_ref().map(g)).collect()
+        };
+        cols.extend([
+            Column::new(
+                "max_suspension_travel_m".into(),
+                track(&|t| t.summary.max_suspension_travel_m),
+            ),
+            Column::new(
+                "end_stop_impacts".into(),
+                cases
+                    .iter()
+                    .map(|c| c.suspension.as_ref().map(|t| t.summary.end_stop_impacts))
+                    .collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "max_end_stop_force_n".into(),
+                track(&|t| t.summary.max_end_stop_force_n),
+            ),
+            Column::new("end_stop_s".into(), track(&|t| t.summary.end_stop_s)),
+            Column::new("suspension_dissipated_j".into(), track(&|t| t.dissipated_j)),
+            Column::new(
+                "extension_clearance_m".into(),
+                cases
+                    .iter()
+                    .map(|c| c.resolved.suspension.map(|l| l.clearances.extension_m))
+                    .collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "compression_clearance_m".into(),
+                cases
+                    .iter()
+                    .map(|c| c.resolved.suspension.map(|l| l.clearances.compression_m))
+                    .collect::<Vec<_>>(),
+            ),
+        ]);
+    }
     DataFrame::new(n, cols)
 }
 
@@ -253,6 +319,16 @@ pub fn summary_text(spec: &SimulateSpec, result: &SimulateResult) -> String {
                 c.contact.max_cushion_strain,
                 c.contact.lift_off_s,
                 c.contact.bottoming_s
+            );
+        }
+        if let Some(t) = &c.suspension {
+            let _ = write!(
+                s,
+                "; suspension: largest travel {:.1} mm, {} end-stop impacts ({:.3} s on a stop, peak force {:.0} N)",
+                t.summary.max_suspension_travel_m * 1e3,
+                t.summary.end_stop_impacts,
+                t.summary.end_stop_s,
+                t.summary.max_end_stop_force_n
             );
         }
         if c.seat.additional_methods_required {

@@ -541,9 +541,10 @@ impl Checker<'_> {
         &self,
         plate_mass_varies: Option<KeyPath>,
         has_signal: bool,
+        has_suspension: bool,
     ) -> Result<(), StudyError> {
         match plate_mass_varies {
-            Some(key) if has_signal => Err(self.error(
+            Some(key) if has_signal && !has_suspension => Err(self.error(
                 &key,
                 "the plate mass varies, but it reaches no time-domain objective (seat_vdv_m_s1_75, seat_mtvv_ms2, \
                  seat_crest_factor, max_cushion_strain, lift_off_s): in time the plate moves with the floor (the \

@@ -653,6 +653,7 @@ impl Checker<'_> {
                 self.design_reaches_every_objective(
                     design::plate_mass_variation(raw.design.as_ref(), &designs),
                     setup.time_domain.is_some(),
+                    seated.suspension.is_some(),
                 )?;
                 let write_samples = raw.monte_carlo.as_ref().and_then(|m| m.write_samples).unwrap_or(true);
                 let spec = montecarlo::MonteCarloSpec {
@@ -698,6 +699,7 @@ impl Checker<'_> {
                 self.design_reaches_every_objective(
                     plate_mass_searched.then(|| root.key("design").key("plate_mass_kg")),
                     spec.setup.time_domain.is_some(),
+                    seated.suspension.is_some(),
                 )?;
                 if !matches!(spec.variables.excitation_rms_ms2, pareto::SearchVariable::Fixed(_))
                     && excitation.is_none()

@@ -308,11 +308,13 @@ pub enum Statistic {
     P95,
     Max,
     Min,
+    /// Share of the samples above zero (e.g. of occupants with an end-stop impact).
+    SharePositive,
 }
 
 impl Statistic {
     /// Every statistic, in the order study files and messages list them.
-    pub const ALL: [Statistic; 7] = [
+    pub const ALL: [Statistic; 8] = [
         Statistic::Mean,
         Statistic::Sd,
         Statistic::P5,
@@ -320,6 +322,7 @@ impl Statistic {
         Statistic::P95,
         Statistic::Max,
         Statistic::Min,
+        Statistic::SharePositive,
     ];
 
     /// The statistics of every objective in `designs.parquet`, in column order.
@@ -342,6 +345,7 @@ impl Statistic {
             Statistic::P95 => "p95",
             Statistic::Max => "max",
             Statistic::Min => "min",
+            Statistic::SharePositive => "share_positive",
         }
     }
 
@@ -360,6 +364,7 @@ impl Statistic {
             Statistic::P5 => s.quantile(0.05),
             Statistic::P50 => s.quantile(0.5),
             Statistic::P95 => s.quantile(0.95),
+            Statistic::SharePositive => s.share_positive(),
         }
     }
 }

@@ -722,7 +722,7 @@ pub fn evaluate_occupant(
         Err((code, why)) => return row.fail(Status::Failed, code, why),
     };
     if let (Some(td), Some(ts)) = (&ctx.setup.time_domain, &mut scratch.time)
-        && let Err(why) = simulate_in_time(ctx, td, ts, system.body(), &cushion, cop, &mut obj)
+        && let Err(why) = simulate_in_time(ctx, td, ts, system.body(), &cushion, cop, mount.as_ref(), &mut obj)
     {
         row.objectives = obj;
         return row.fail(
@@ -1006,7 +1006,9 @@ fn auto_amplitude_input<'c, 's>(
     }
 }
 
-/// Simulate one sample in time under the study's signal and set its time-domain objectives.
+/// Simulate one sample in time under the study's signal and set its time-domain objectives (on a
+/// mount, the plate rides the suspension: its end-stop impacts and largest travel too).
+#[allow(clippy::too_many_arguments)] // the stage's inputs, each a different piece of the sample
 fn simulate_in_time(
     ctx: &DesignContext,
     td: &super::simulate::TimeDomainSetup,
@@ -1014,9 +1016,12 @@ fn simulate_in_time(
     body: &crate::body::ParallelBody,
     cushion: &Cushion,
     op: &crate::seat::CushionOperatingPoint,
+    mount: Option<&amplitude::Mount>,
     obj: &mut Objectives,
 ) -> Result<(), String> {
-    use crate::seat::{ContactSummary, Simulator, TransientCushion, run_signal};
+    use crate::seat::{
+        ContactSummary, Simulator, SuspensionSummary, TransientCushion, TransientSuspension, run_signal,
+    };
     let signal = ctx.signal.as_ref().unwrap_or(&td.signal);
     let rate = signal.sample_rate_hz;
     let factor = ctx
@@ -1026,7 +1031,12 @@ fn simulate_in_time(
     let curve = crate::foam::SmoothCurve::new(ctx.foam.static_curve(), factor);
     let transient = TransientCushion::new(cushion, op, td.settings.foam_model, curve, td.settings.mode_band);
     let end_strain = transient.end_strain;
-    let mut sim = Simulator::new(body, Some(transient), rate, td.settings.substeps(rate));
+    let suspension = mount
+        .map(|m| TransientSuspension::new(m.suspension.clone(), m.plate_mass_kg, m.clearances))
+        .transpose()
+        .map_err(|e| format!("suspension: {e}"))?;
+    let suspended = suspension.is_some();
+    let mut sim = Simulator::with_suspension(body, Some(transient), suspension, rate, td.settings.substeps(rate));
     ts.states.clear();
     run_signal(&mut sim, &signal.acceleration_m_s2, td.preroll_samples(), |s| {
         ts.states.push(s)
@@ -1044,6 +1054,11 @@ fn simulate_in_time(
     obj.seat_crest_factor = m.crest_factor;
     obj.max_cushion_strain = contact.max_cushion_strain;
     obj.lift_off_s = contact.lift_off_s;
+    if suspended {
+        let stops = SuspensionSummary::of(ts.states.iter().copied(), 1.0 / rate);
+        obj.end_stop_impacts = stops.end_stop_impacts as f64;
+        obj.max_suspension_travel_m = stops.max_suspension_travel_m;
+    }
     Ok(())
 }
 

@@ -36,7 +36,10 @@ use super::{Case, Checker, Excitation, ExcitationMetrics, KeyPath, Study, StudyE
 use crate::foam::{ModeBand, SmoothCurve};
 use crate::iso2631::Weighting;
 use crate::iso2631::time::{self, TimeMetrics};
-use crate::seat::{ContactSummary, FoamModel, SampleState, Simulator, TransientCushion, run_signal};
+use crate::seat::{
+    ContactSummary, FoamModel, SampleState, Simulator, SuspensionSummary, TransientCushion, TransientSuspension,
+    run_signal,
+};
 use crate::signal::record::{RecordColumns, record_from_csv_text};
 use crate::signal::shock::HalfSineTrain;
 use crate::signal::{Signal, multisine::multisine};
@@ -141,6 +144,22 @@ pub struct SimulateCaseResult {
     /// A(8) and the daily VDV of the seat's time-domain a_w and VDV over the record (t = its
     /// duration), with `[exposure]`.
     pub exposure: Option<super::exposure::CaseExposure>,
+    /// The plate on the suspension (`None` without a `[suspension]`).
+    pub suspension: Option<SuspensionTrack>,
+}
+
+/// The plate's motion on the `[suspension]` over the reported record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SuspensionTrack {
+    /// Travel z = x_plate − x_floor about the ride position, m, positive up.
+    pub travel_m: Vec<f64>,
+    /// Absolute plate acceleration, m/s².
+    pub plate_acceleration_m_s2: Vec<f64>,
+    /// Force of the end stops on the plate, N (0 off the stops).
+    pub end_stop_force_n: Vec<f64>,
+    pub summary: SuspensionSummary,
+    /// Energy the friction and dampers took out over the whole run (pre-roll included), J (≥ 0).
+    pub dissipated_j: f64,
 }
 
 impl SimulateCaseResult {
@@ -554,7 +573,15 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         _ => None,
     };
     let end_strain = transient.as_ref().map_or(f64::INFINITY, |t| t.end_strain);
-    let mut sim = Simulator::new(resolved.system.body(), transient, rate, substeps);
+    let mounted = match (&study.suspension, &resolved.suspension) {
+        (Some(s), Some(l)) => Some(
+            TransientSuspension::new(s.clone(), resolved.system.plate_mass_kg(), l.clearances)
+                .map_err(|e| study.error(&KeyPath::root().key("suspension"), e.to_string()))?,
+        ),
+        _ => None,
+    };
+    let suspended = mounted.is_some();
+    let mut sim = Simulator::with_suspension(resolved.system.body(), transient, mounted, rate, substeps);
     let n = signal.acceleration_m_s2.len();
     let preroll = if signal.periodic {
         (spec.preroll_s * rate).round() as usize
@@ -570,6 +597,13 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         contact.push(s.in_contact);
     }
     let contact_summary = ContactSummary::of(states.iter().copied(), 1.0 / rate, end_strain);
+    let suspension = suspended.then(|| SuspensionTrack {
+        travel_m: states.iter().map(|s| s.suspension_travel_m).collect(),
+        plate_acceleration_m_s2: states.iter().map(|s| s.plate_acceleration_m_s2).collect(),
+        end_stop_force_n: states.iter().map(|s| s.end_stop_force_n).collect(),
+        summary: SuspensionSummary::of(states.iter().copied(), 1.0 / rate),
+        dissipated_j: sim.suspension_dissipated_j(),
+    });
     let simulated_rms_strain = resolved
         .operating_point
         .as_ref()
@@ -632,6 +666,7 @@ fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<S
         contact: contact_summary,
         frequency_domain,
         simulated_rms_strain,
+        suspension,
     })
 }
 
