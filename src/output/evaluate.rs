@@ -412,6 +412,7 @@ pub fn summary_text(result: &EvaluateResult) -> String {
                     let _ = write!(s, "   [outside the foam table: {why}]");
                 }
             }
+            None if c.resolved.suspension.is_some() => s.push_str("   rigid seat on the suspension (T = T_s)"),
             None => s.push_str("   rigid seat (|T| = 1)"),
         }
         if r.apparent_mass.at_grid_edge {
