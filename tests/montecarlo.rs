@@ -82,11 +82,12 @@ fn run_with_threads(text: &str, threads: usize) -> Tables {
         .count();
     let col = |n: &str| f64s(&samples, n);
     let (mass, load, factor) = (col("body_mass_kg"), col("seat_load_fraction"), col("frequency_factor"));
-    // These studies have no [signal]: the time-domain columns are not written (NaN here).
+    // These studies have no [signal], [exposure] or [suspension]: the columns of those objectives
+    // are not written (NaN here).
     let objectives: Vec<Vec<f64>> = Objective::ALL
         .iter()
         .map(|o| {
-            if o.is_time_domain() {
+            if !Objective::measured(false).any(|m| m == *o) {
                 assert!(
                     samples.column(o.column()).is_err(),
                     "{} written without a signal",

@@ -17,12 +17,13 @@ fn f64s(df: &DataFrame, column: &str) -> Vec<f64> {
         .unwrap_or_else(|e| panic!("{column}: {e}"))
         .cast(&DataType::Float64)
         .unwrap();
-    c.f64().unwrap().into_iter().map(|v| v.unwrap_or(f64::NAN)).collect()
+    let c = c.f64().unwrap();
+    (0..c.len()).map(|i| c.get(i).unwrap_or(f64::NAN)).collect()
 }
 
 fn strs(df: &DataFrame, column: &str) -> Vec<String> {
-    let c = df.column(column).unwrap().str().unwrap().clone();
-    c.into_iter().map(|v| v.unwrap_or("").to_owned()).collect()
+    let c = df.column(column).unwrap().str().unwrap();
+    (0..c.len()).map(|i| c.get(i).unwrap_or("").to_owned()).collect()
 }
 
 /// studies/suspension_pothole.toml: every shock drives the seat onto a stop. From signals.parquet
@@ -64,8 +65,16 @@ fn pothole_suspension_histories_agree_with_their_summary() {
                 on += 1;
                 onsets += u32::from(!was_on);
                 peak = peak.max(force[i].abs());
-                assert!(z[i].abs() > 0.0375, "{name} row {i}: stop force {} at z = {}", force[i], z[i]);
-                assert!(force[i] * z[i] < 0.0, "{name} row {i}: the stop pushes back toward mid-travel");
+                assert!(
+                    z[i].abs() > 0.0375,
+                    "{name} row {i}: stop force {} at z = {}",
+                    force[i],
+                    z[i]
+                );
+                assert!(
+                    force[i] * z[i] < 0.0,
+                    "{name} row {i}: the stop pushes back toward mid-travel"
+                );
             }
             was_on = touching;
             big = big.max(z[i].abs());
@@ -93,7 +102,10 @@ fn evaluate_curves_are_the_product_of_their_factors() {
     let o = run(&study, &dir.path().join("s"), QUIET);
     assert_exit(&o, 0, "iso_inputs.toml with a [suspension]");
     let curves = frame(&dir.path().join("s/curves.parquet"));
-    let (t_re, t_im) = (f64s(&curves, "transmissibility_re"), f64s(&curves, "transmissibility_im"));
+    let (t_re, t_im) = (
+        f64s(&curves, "transmissibility_re"),
+        f64s(&curves, "transmissibility_im"),
+    );
     let (s_re, s_im) = (
         f64s(&curves, "suspension_transmissibility_re"),
         f64s(&curves, "suspension_transmissibility_im"),
@@ -103,7 +115,10 @@ fn evaluate_curves_are_the_product_of_their_factors() {
         f64s(&curves, "cushion_transmissibility_im"),
     );
     for i in 0..curves.height() {
-        let (re, im) = (s_re[i] * c_re[i] - s_im[i] * c_im[i], s_re[i] * c_im[i] + s_im[i] * c_re[i]);
+        let (re, im) = (
+            s_re[i] * c_re[i] - s_im[i] * c_im[i],
+            s_re[i] * c_im[i] + s_im[i] * c_re[i],
+        );
         let scale = (t_re[i].hypot(t_im[i])).max(1e-300);
         assert!(
             (re - t_re[i]).hypot(im - t_im[i]) <= 1e-12 * scale,
@@ -118,7 +133,12 @@ fn evaluate_curves_are_the_product_of_their_factors() {
 
     let plain = run(&root().join("studies/paper.toml"), &dir.path().join("p"), QUIET);
     assert_exit(&plain, 0, "paper.toml");
-    let names = frame(&dir.path().join("p/curves.parquet")).get_column_names_str().join(",");
+    let names: Vec<String> = frame(&dir.path().join("p/curves.parquet"))
+        .get_column_names()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    let names = names.join(",");
     assert!(!names.contains("suspension"), "{names}");
 
     let stiff = "\n[suspension]\nstiffness_n_per_m = 1e12\ndamping_n_s_per_m = 0.0\ntravel_m = 0.1\n\
@@ -158,9 +178,16 @@ fn suspension_design_variables_and_objectives_reach_the_tables() {
     let travel = f64s(&designs, "suspension_travel_m");
     assert_eq!(damping, vec![600.0, 600.0, 1200.0, 1200.0, 2400.0, 2400.0]);
     assert_eq!(travel, vec![0.05, 0.075, 0.05, 0.075, 0.05, 0.075]);
-    assert!(f64s(&designs, "suspension_stiffness_n_per_m").iter().all(|&k| k == 20000.0));
+    assert!(
+        f64s(&designs, "suspension_stiffness_n_per_m")
+            .iter()
+            .all(|&k| k == 20000.0)
+    );
     let travel_p95 = f64s(&designs, "max_suspension_travel_m_p95");
-    assert!(travel_p95[0] > travel_p95[4], "more damping, less travel: {travel_p95:?}");
+    assert!(
+        travel_p95[0] > travel_p95[4],
+        "more damping, less travel: {travel_p95:?}"
+    );
     let samples = frame(&dir.path().join("mc/samples.parquet"));
     for v in f64s(&samples, "end_stop_impacts") {
         assert!(v.is_nan() || (v >= 0.0 && v.fract() == 0.0), "{v}");
@@ -224,7 +251,10 @@ fn bad_suspensions_are_clear_errors() {
         }
     }
     // A suspension design variable or objective without a [suspension].
-    let text = study_text("doe.toml", &[("[design]", "[design]\nsuspension_damping_n_s_per_m = [600.0, 900.0]")]);
+    let text = study_text(
+        "doe.toml",
+        &[("[design]", "[design]\nsuspension_damping_n_s_per_m = [600.0, 900.0]")],
+    );
     let study = write_study(dir.path(), "doe.toml", &text);
     let o = run(&study, &dir.path().join("out"), QUIET);
     assert_exit(&o, 1, "suspension design variable without a [suspension]");
@@ -241,5 +271,8 @@ fn bad_suspensions_are_clear_errors() {
     let o = run(&study, &dir.path().join("out"), QUIET);
     assert_exit(&o, 1, "suspension objective without a [suspension]");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("objective[1].quantity") && err.contains("[suspension]"), "{err}");
+    assert!(
+        err.contains("objective[1].quantity") && err.contains("[suspension]"),
+        "{err}"
+    );
 }
