@@ -663,9 +663,9 @@ pub fn evaluate_sample(ctx: &DesignContext, sample_id: u64, scratch: &mut Scratc
 }
 
 /// Evaluate a given occupant on one design (the curve on the study grid is left in
-/// [`Scratch::curve`]), stage by stage: the body, the operating point ([`operating_point_stage`]),
-/// the suspension's mount, the frequency response ([`frequency_stage`]), the time response
-/// ([`simulate_in_time`]) and the constraints ([`constraint_stage`]). A stage that fails ends the
+/// [`Scratch::curve`]), stage by stage: the body, the operating point (`operating_point_stage`),
+/// the suspension's mount, the frequency response (`frequency_stage`), the time response
+/// (`simulate_in_time`) and the constraints (`constraint_stage`). A stage that fails ends the
 /// sample with its status and reason.
 pub fn evaluate_occupant(
     ctx: &DesignContext,
