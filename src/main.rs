@@ -177,6 +177,10 @@ fn run(cli: Cli) -> Result<u8> {
             no_plots,
             force,
         } => {
+            // Ctrl-C from the first moment: one pressed while the study and its checkpoint load
+            // stops the run before its first unit (exit 130, the checkpoint as it was), instead
+            // of killing the process.
+            seatopt::exec::interrupt::install();
             let options = RunOptions {
                 out,
                 quiet,

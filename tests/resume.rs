@@ -164,17 +164,29 @@ fn sensitivity_taking(dir: &Path, base: u64, at_least: Duration, reference: &Pat
 /// every one of `words` (at least `--resume`), leave `checkpoint.json`, and not have written
 /// `result` (the file a finished run writes). With `pause` a fraction f of the uninterrupted run's
 /// time, the interruptions land about f apart all through the work, the first one within its
-/// first f.
+/// first f. Should the first run finish before its signal (the reference was timed on a slower
+/// start), it is run again afresh with the pause halved, down to 10 ms.
 /// Returns how many runs were interrupted.
 fn ctrl_c_chain(study: &Path, out: &Path, pause: Duration, max: usize, words: &[&str], result: &str) -> usize {
     let resume = ["--quiet", "--no-plots", "--resume"];
+    let mut pause = pause;
     for k in 0..max {
         let child = spawn(study, out, if k == 0 { QUIET } else { &resume });
         std::thread::sleep(pause);
         sigint(&child);
-        let o = wait_with_limit(child, LIMIT);
+        let mut o = wait_with_limit(child, LIMIT);
         if k > 0 && o.status.code() == Some(0) {
             return k; // this resumed part finished before its signal: nothing left
+        }
+        // The first run finished before its Ctrl-C: the timed reference run was slower than this
+        // one (a cold start, a busy host). Start afresh with the signal sooner, a few times.
+        while k == 0 && o.status.code() == Some(0) && pause > Duration::from_millis(10) {
+            pause /= 2;
+            let _ = std::fs::remove_dir_all(out);
+            let child = spawn(study, out, QUIET);
+            std::thread::sleep(pause);
+            sigint(&child);
+            o = wait_with_limit(child, LIMIT);
         }
         let what = format!("Ctrl-C number {} ({pause:?} after the start)", k + 1);
         assert_exit(&o, EXIT_INTERRUPTED, &what);
