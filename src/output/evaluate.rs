@@ -307,11 +307,9 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
             .cases
             .iter()
             .map(|c| {
-                c.resolved.suspension.map(|_| {
-                    (0..c.curve.len())
-                        .map(|i| c.curve.suspension_transmissibility(i).norm())
-                        .fold(f64::NAN, f64::max)
-                })
+                c.resolved
+                    .suspension
+                    .map(|_| peak_suspension_transmissibility(&c.curve))
             })
             .collect();
         cols.extend([
@@ -370,6 +368,13 @@ pub fn exposure_columns(cases: &[Option<&crate::study::exposure::CaseExposure>])
                 .collect::<Vec<Option<String>>>(),
         ),
     ]
+}
+
+/// The largest |T_s| over a curve's grid points (NaN for an empty curve).
+fn peak_suspension_transmissibility(curve: &crate::seat::Curve) -> f64 {
+    (0..curve.len())
+        .map(|i| curve.suspension_transmissibility(i).norm())
+        .fold(f64::NAN, f64::max)
 }
 
 /// Write `curves.parquet` and `summary.parquet` into `dir`; returns the paths written.
@@ -435,9 +440,7 @@ pub fn summary_text(result: &EvaluateResult) -> String {
             }
         }
         if let Some(l) = &c.resolved.suspension {
-            let peak_ts = (0..c.curve.len())
-                .map(|i| c.curve.suspension_transmissibility(i).norm())
-                .fold(f64::NAN, f64::max);
+            let peak_ts = peak_suspension_transmissibility(&c.curve);
             let _ = write!(
                 s,
                 "\n{:<28} suspension ({}): k {:.0} N/m, c {:.0} N·s/m, |T_s| up to {:.3} on the grid, \

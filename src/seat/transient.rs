@@ -1031,12 +1031,7 @@ mod tests {
         substeps: usize,
         preroll: usize,
     ) -> (Vec<SampleState>, Simulator) {
-        let (body, cushion, op, curve) = paper();
-        let transient = TransientCushion::new(&cushion, &op, model, SmoothCurve::new(&curve, 1.0), ModeBand::default());
-        let mut sim = Simulator::new(&body, Some(transient), rate, substeps);
-        let mut out = Vec::with_capacity(floor.len());
-        run_signal(&mut sim, floor, preroll, |s| out.push(s));
-        (out, sim)
+        simulate_suspended(model, None, floor, rate, substeps, preroll)
     }
 
     /// Linear model against the exact periodic steady state of Eq. 13: 0.5 % r.m.s. of the
@@ -1177,10 +1172,11 @@ mod tests {
         TransientSuspension::new(s, plate_kg, clearances).unwrap()
     }
 
-    /// The paper's occupant and cushion (`model`) on `suspension`, through `floor`.
+    /// The paper's occupant and cushion (`model`) on `suspension` (or on the floor: `None`),
+    /// through `floor`.
     fn simulate_suspended(
         model: FoamModel,
-        suspension: TransientSuspension,
+        suspension: impl Into<Option<TransientSuspension>>,
         floor: &[f64],
         rate: f64,
         substeps: usize,
@@ -1188,7 +1184,7 @@ mod tests {
     ) -> (Vec<SampleState>, Simulator) {
         let (body, cushion, op, curve) = paper();
         let transient = TransientCushion::new(&cushion, &op, model, SmoothCurve::new(&curve, 1.0), ModeBand::default());
-        let mut sim = Simulator::with_suspension(&body, Some(transient), Some(suspension), rate, substeps);
+        let mut sim = Simulator::with_suspension(&body, Some(transient), suspension.into(), rate, substeps);
         let mut out = Vec::with_capacity(floor.len());
         run_signal(&mut sim, floor, preroll, |s| out.push(s));
         (out, sim)

@@ -367,10 +367,7 @@ impl Checker<'_> {
         for variable in DesignVariable::ALL {
             let given = raws.get(variable);
             if variable.is_suspension() && given.is_some() && !has_suspension {
-                return Err(self.error(
-                    &at.key(variable.column()),
-                    "is a variable of the seat's suspension, so the study needs a [suspension]",
-                ));
+                return Err(self.needs_suspension(&at.key(variable.column())));
             }
             vars.push(var(variable.column(), given, base.get(variable))?);
         }
@@ -434,7 +431,7 @@ impl Checker<'_> {
                         (7, p.suspension_travel_m),
                     ] {
                         if given.is_some() && !has_suspension {
-                            return Err(self.error(&pk.key(VARIABLES[j]), "needs a [suspension]"));
+                            return Err(self.needs_suspension(&pk.key(VARIABLES[j])));
                         }
                     }
                     let v = [
@@ -532,6 +529,14 @@ impl Checker<'_> {
             }
         }
         Ok(designs)
+    }
+
+    /// The error for a suspension design variable (`key`) in a study without a `[suspension]`.
+    pub(crate) fn needs_suspension(&self, key: &KeyPath) -> StudyError {
+        self.error(
+            key,
+            "is a variable of the seat's suspension, so the study needs a [suspension]",
+        )
     }
 
     /// Refuse a study in which a design variable cannot reach one of its families of objectives

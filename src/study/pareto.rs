@@ -355,10 +355,7 @@ impl Checker<'_> {
                 _ => self.positive(&key, x),
             };
             if variable.is_suspension() && raws.get(variable).is_some() && fallback.get(variable).is_none() {
-                return Err(self.error(
-                    &key,
-                    "is a variable of the seat's suspension, so the study needs a [suspension]",
-                ));
+                return Err(self.needs_suspension(&key));
             }
             *vars.get_mut(variable) = match raws.get(variable) {
                 None => match fallback.get(variable) {

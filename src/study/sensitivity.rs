@@ -414,10 +414,7 @@ impl Checker<'_> {
             let value = base.get_mut(variable);
             let given = raws.as_ref().and_then(|r| r.get(variable).clone());
             if variable.is_suspension() && given.is_some() && baseline.get(variable).is_none() {
-                return Err(self.error(
-                    &key,
-                    "is a variable of the seat's suspension, so the study needs a [suspension]",
-                ));
+                return Err(self.needs_suspension(&key));
             }
             match given {
                 None => *value = baseline.get(variable).unwrap_or(f64::NAN),
