@@ -370,6 +370,14 @@ fn run_kind(
                 ..Finished::default()
             })
         })?,
+        StudyKind::SeatTest(spec) => short_run(study, dir, options, observer, "seat_test.parquet", |dir| {
+            let result = crate::study::seat_test::run(study, spec)?;
+            Ok(Finished {
+                written: output::seat_test::write(study, spec, &result, dir)?,
+                summary: output::seat_test::summary_text(study, spec, &result),
+                ..Finished::default()
+            })
+        })?,
         StudyKind::Identify(spec) => short_run(study, dir, options, observer, "curves.parquet", |dir| {
             identify(study, spec, dir)
         })?,

@@ -29,6 +29,7 @@ fn kind_text(study: &Study) -> Result<String, StudyError> {
         StudyKind::Sensitivity(spec) => sensitivity(study, spec),
         StudyKind::Identify(spec) => format!("{}{spec:?}\n", header(study)),
         StudyKind::Simulate(spec) => super::simulate::check_text(study, spec)?,
+        StudyKind::SeatTest(spec) => super::seat_test::check_text(study, spec)?,
     })
 }
 

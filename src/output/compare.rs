@@ -98,6 +98,7 @@ impl CompareKind {
             "evaluate" | "simulate" => ("summary.parquet", ItemLabel::Column("case"), true),
             "monte-carlo" => ("designs.parquet", ItemLabel::Column("design"), false),
             "pareto" => ("front.parquet", ItemLabel::DesignId, false),
+            "seat-test" => ("seat_test.parquet", ItemLabel::Column("person"), true),
             "sensitivity" => ("sobol.parquet", ItemLabel::InputOutput, true),
             "identify-body" => ("parameters.parquet", ItemLabel::Column("parameter"), true),
             "identify-foam" => ("constants.parquet", ItemLabel::OperatingPoint, true),

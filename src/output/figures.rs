@@ -207,6 +207,7 @@ pub fn study_of(dir: &Path) -> Result<Study, OutputError> {
         "front.parquet",
         "sobol.parquet",
         "curves.parquet",
+        "seat_test.parquet",
     ]
     .iter()
     .map(|n| dir.join(n))
@@ -214,7 +215,7 @@ pub fn study_of(dir: &Path) -> Result<Study, OutputError> {
     .ok_or_else(|| {
         err(
             dir,
-            "no seatopt results here (summary, designs, front, sobol or curves .parquet)",
+            "no seatopt results here (summary, designs, front, sobol, curves or seat_test .parquet)",
         )
     })?;
     let file = std::fs::File::open(&first).map_err(|e| err(&first, e))?;
@@ -296,6 +297,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         StudyKind::Sensitivity(spec) => sensitivity(spec, dir, &fig, &mut report, &mut figures)?,
         StudyKind::Identify(spec) => identify(spec, dir, &fig, &mut report, &mut figures)?,
         StudyKind::Simulate(_) => simulate(&study, dir, &fig, &mut report, &mut figures)?,
+        StudyKind::SeatTest(_) => seat_test(dir, &fig, &mut report, &mut figures)?,
     }
     let mut written = Vec::new();
     for (heading, paths) in &figures {
@@ -1500,6 +1502,104 @@ fn simulate(
     if let Some(n) = notes.first() {
         report.paragraph(format!("Signal: {}. {}", strs(&summary, "signal")[0], n));
     }
+    Ok(())
+}
+
+/// The seat test: the verdict table, each person's runs, and the damping test's sweep with its
+/// resonance.
+fn seat_test(dir: &Path, fig: &Path, report: &mut Report, figures: &mut Figures) -> Result<(), OutputError> {
+    let summary = read(&dir.join("seat_test.parquet"))?;
+    let persons = strs(&summary, "person");
+    let checks = strs(&summary, "check");
+    let values = f64s(&summary, "value");
+    let limits = f64s(&summary, "limit");
+    let verdicts = strs(&summary, "verdict");
+    let reasons = strs(&summary, "verdict_reason");
+    let masses = f64s(&summary, "mass_kg");
+    let resonance = f64s(&summary, "resonance_frequency_hz");
+    let deviation = f64s(&summary, "max_run_deviation");
+    let rows: Vec<Vec<String>> = (0..persons.len())
+        .map(|i| {
+            let what = if checks[i] == super::seat_test::CHECK_DAMPING {
+                format!("transmissibility at resonance {} Hz", fmt(resonance[i]))
+            } else {
+                format!("SEAT (runs within {:.1} % of their mean)", deviation[i] * 100.0)
+            };
+            vec![
+                persons[i].clone(),
+                fmt(masses[i]),
+                what,
+                fmt(values[i]),
+                if limits[i].is_nan() {
+                    "none stated".into()
+                } else {
+                    fmt(limits[i])
+                },
+                if reasons[i].is_empty() {
+                    verdicts[i].clone()
+                } else {
+                    format!("{}: {}", verdicts[i], reasons[i])
+                },
+            ]
+        })
+        .collect();
+    report.table(
+        "ISO 10326-1 checks and verdicts (limits as the study states them)",
+        &["person", "mass (kg)", "check", "value", "limit", "verdict"],
+        &rows,
+    );
+    let runs = read(&dir.join("seat_test_runs.parquet"))?;
+    let run_persons = strs(&runs, "person");
+    let run_no = f64s(&runs, "run");
+    let a_ws = f64s(&runs, "seat_weighted_rms_ms2");
+    let a_wp = f64s(&runs, "floor_weighted_rms_ms2");
+    let seat = f64s(&runs, "seat_value");
+    let rows: Vec<Vec<String>> = (0..run_persons.len())
+        .map(|i| {
+            vec![
+                run_persons[i].clone(),
+                format!("{}", run_no[i] as u64 + 1),
+                fmt(a_ws[i]),
+                fmt(a_wp[i]),
+                fmt(seat[i]),
+            ]
+        })
+        .collect();
+    report.table(
+        "Runs (ISO 10326-1 §10.2: each a differently seeded input)",
+        &["person", "run", "a_wS (m/s²)", "a_wP (m/s²)", "SEAT of the run"],
+        &rows,
+    );
+    let sweep_path = dir.join("damping_sweep.parquet");
+    if !sweep_path.exists() {
+        report.paragraph("No damping test: the seat has no [suspension].");
+        return Ok(());
+    }
+    let sweep = read(&sweep_path)?;
+    let mut chart = LineChart {
+        title: "Damping test: inert mass on the seat, sinusoidal input (ISO 10326-1 §10.3)".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "transmissibility a_S / a_P (-)".into(),
+        series: vec![Series {
+            name: String::new(),
+            x: f64s(&sweep, "frequency_hz"),
+            y: f64s(&sweep, "transmissibility"),
+        }],
+        ..Default::default()
+    };
+    if let Some(i) = checks.iter().position(|c| c == super::seat_test::CHECK_DAMPING)
+        && verdicts[i] != "invalid"
+    {
+        chart.markers.push(Marker {
+            x: resonance[i],
+            y: values[i],
+            label: format!("f_r {:.3} Hz, T {:.3}", resonance[i], values[i]),
+        });
+    }
+    figures.push((
+        "Damping test".into(),
+        plot::line_chart(&fig.join("damping_test"), &chart).map_err(|e| err(fig, e))?,
+    ));
     Ok(())
 }
 

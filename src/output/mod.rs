@@ -25,6 +25,7 @@ pub mod pareto;
 pub mod parquet;
 pub mod plot;
 pub mod report;
+pub mod seat_test;
 pub mod sensitivity;
 pub mod simulate;
 pub mod tables;

@@ -261,7 +261,7 @@ impl Checker<'_> {
     ) -> Result<Option<Exposure>, StudyError> {
         let root = KeyPath::root();
         let at = root.key("exposure");
-        let population = !matches!(kind, KindName::Evaluate | KindName::Simulate);
+        let population = !matches!(kind, KindName::Evaluate | KindName::Simulate | KindName::SeatTest);
         self.exposure_uses(raw, population, time_domain)?;
         let Some(e) = &raw.exposure else {
             return Ok(None);

@@ -1,5 +1,6 @@
 //! Libraries of foams, occupants and populations: `from = "foams/pu40.toml"` in a study's
-//! `[foam]`, `[occupant]` or `[population]` table.
+//! `[foam]`, `[occupant]` or `[population]` table, or in a seat test's `[[person]]` (an occupant
+//! file).
 //!
 //! The included file holds one table of the same name (`[foam]` in a foam file, with its
 //! `[[foam.dynamic]]` rows and `static_curve`); its path is relative to the study file. Keys given
@@ -28,7 +29,8 @@ pub const INCLUDABLE: [&str; 3] = ["foam", "occupant", "population"];
 /// One file a study includes, as it was read.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct IncludedSource {
-    /// The section that includes it: `foam`, `occupant` or `population`.
+    /// The section that includes it: `foam`, `occupant` or `population`, or `person[i]` (a seat
+    /// test's person, from an occupant file).
     pub section: String,
     /// `from` as the study writes it.
     pub from: String,
@@ -77,49 +79,81 @@ pub fn resolve(
         let Some(table) = doc.get_mut(section).and_then(toml::Value::as_table_mut) else {
             continue;
         };
-        let Some(from) = table.remove("from") else {
-            continue;
-        };
-        let key = KeyPath::root().key(section).key("from");
-        let study_error = |rule: String| StudyError::Invalid {
-            path: study_path.to_owned(),
-            line: locate::line_of_key(study_text, &key),
-            key: key.to_string(),
-            rule,
-        };
-        let Some(from) = from.as_str().map(str::to_owned) else {
-            return Err(study_error(format!(
-                "must be the path (a string) of a TOML file holding a [{section}] table, relative to the study file"
-            )));
-        };
-        let path = study_path.parent().unwrap_or(Path::new(".")).join(&from);
-        let text = match library {
-            Library::Disk => std::fs::read_to_string(&path)
-                .map_err(|e| study_error(format!("cannot read {}: {e}", path.display())))?,
-            Library::Stored(stored) => stored
-                .iter()
-                .find(|s| s.section == section && s.from == from)
-                .map(|s| s.text.clone())
-                .ok_or_else(|| {
-                    study_error(format!(
-                        "the results' metadata holds no copy of {from} (seatopt.study_includes)"
-                    ))
-                })?,
-        };
-        let base = included_table(&path, &text, section)?;
-        let overrides = std::mem::take(table);
-        let mut merged = base;
-        merge(&mut merged, overrides);
-        *table = merged;
-        included.push(IncludedSource {
-            section: section.to_owned(),
-            from,
-            sha256: sha256_hex(&text),
-            path,
-            text,
-        });
+        let at = KeyPath::root().key(section);
+        if let Some(inc) = include_into(study_path, study_text, table, &at, section, section, library)? {
+            included.push(inc);
+        }
+    }
+    // A seat test's persons: `[[person]] from = "occupants/…"` starts from an occupant file.
+    if let Some(persons) = doc.get_mut(PERSON).and_then(toml::Value::as_array_mut) {
+        for (i, person) in persons.iter_mut().enumerate() {
+            let Some(table) = person.as_table_mut() else {
+                continue;
+            };
+            let at = KeyPath::root().key(PERSON).index(i);
+            let stored = format!("{PERSON}[{i}]");
+            if let Some(inc) = include_into(study_path, study_text, table, &at, "occupant", &stored, library)? {
+                included.push(inc);
+            }
+        }
     }
     Ok(included)
+}
+
+/// The array of tables whose entries may name an occupant file: a seat test's `[[person]]`.
+pub const PERSON: &str = "person";
+
+/// Replaces `table`'s `from` (at key path `at`) by the `[file_section]` table of the file it
+/// names, merged with the keys beside it; `stored` names the copy in a results folder's metadata.
+fn include_into(
+    study_path: &Path,
+    study_text: &str,
+    table: &mut toml::Table,
+    at: &KeyPath,
+    file_section: &str,
+    stored: &str,
+    library: Library<'_>,
+) -> Result<Option<IncludedSource>, StudyError> {
+    let Some(from) = table.remove("from") else {
+        return Ok(None);
+    };
+    let key = at.key("from");
+    let study_error = |rule: String| StudyError::Invalid {
+        path: study_path.to_owned(),
+        line: locate::line_of_key(study_text, &key),
+        key: key.to_string(),
+        rule,
+    };
+    let Some(from) = from.as_str().map(str::to_owned) else {
+        return Err(study_error(format!(
+            "must be the path (a string) of a TOML file holding a [{file_section}] table, relative to the study file"
+        )));
+    };
+    let path = study_path.parent().unwrap_or(Path::new(".")).join(&from);
+    let text = match library {
+        Library::Disk => {
+            std::fs::read_to_string(&path).map_err(|e| study_error(format!("cannot read {}: {e}", path.display())))?
+        }
+        Library::Stored(copies) => copies
+            .iter()
+            .find(|s| s.section == stored && s.from == from)
+            .map(|s| s.text.clone())
+            .ok_or_else(|| {
+                study_error(format!(
+                    "the results' metadata holds no copy of {from} (seatopt.study_includes)"
+                ))
+            })?,
+    };
+    let mut merged = included_table(&path, &text, file_section)?;
+    merge(&mut merged, std::mem::take(table));
+    *table = merged;
+    Ok(Some(IncludedSource {
+        section: stored.to_owned(),
+        from,
+        sha256: sha256_hex(&text),
+        path,
+        text,
+    }))
 }
 
 /// The `[section]` table of an included file, checked to be all the file holds.
@@ -173,9 +207,21 @@ pub fn origin<'a>(includes: &'a [IncludedSource], study_text: &str, key: &KeyPat
     let Some(Ok(section)) = segments.next() else {
         return None;
     };
-    let include = includes.iter().find(|i| i.section == section)?;
     let doc: toml::Table = toml::from_str(study_text).ok()?;
-    let mut table = doc.get(section)?.as_table()?;
+    let (include, mut table) = if section == PERSON {
+        // `person[i]`: the copy of that person's file, and the person's own table.
+        let Some(Err(i)) = segments.next() else {
+            return None;
+        };
+        let stored = format!("{PERSON}[{i}]");
+        let include = includes.iter().find(|inc| inc.section == stored)?;
+        (include, doc.get(section)?.as_array()?.get(i)?.as_table()?)
+    } else {
+        (
+            includes.iter().find(|i| i.section == section)?,
+            doc.get(section)?.as_table()?,
+        )
+    };
     for segment in segments {
         let Ok(k) = segment else {
             return None; // inside an array the study gave

@@ -14,7 +14,9 @@
 //! - `sensitivity` ([`sensitivity`]): Sobol' indices of design variables and occupant traits;
 //! - `identify-body` / `identify-foam` ([`identify`]): fits to lab data;
 //! - `simulate` ([`simulate`]): each case in time under a floor signal (record, multisine, shocks),
-//!   with the ISO 2631-1 time-domain metrics (VDV, MTVV, crest factor, SEAT).
+//!   with the ISO 2631-1 time-domain metrics (VDV, MTVV, crest factor, SEAT);
+//! - `seat-test` ([`seat_test`]): the ISO 10326-1 laboratory test of the seat, SEAT for each test
+//!   person (`[[person]]`) and the suspension's damping test, judged against the study's limits.
 //!
 //! The three population kinds share a [`sample::PopulationSetup`] and evaluate every (design,
 //! occupant) pair with [`sample`]; [`objectives`] names what they measure and the statistics they
@@ -36,6 +38,7 @@ pub mod pareto;
 pub mod plausible;
 pub mod population;
 pub mod sample;
+pub mod seat_test;
 pub mod sensitivity;
 pub mod simulate;
 pub mod spec;
@@ -85,13 +88,15 @@ pub enum KindName {
     IdentifyBody,
     IdentifyFoam,
     Simulate,
+    SeatTest,
 }
 
 impl KindName {
     /// Every kind, in the order messages list them.
-    pub const ALL: [KindName; 7] = [
+    pub const ALL: [KindName; 8] = [
         KindName::Evaluate,
         KindName::Simulate,
+        KindName::SeatTest,
         KindName::MonteCarlo,
         KindName::Pareto,
         KindName::Sensitivity,
@@ -109,6 +114,7 @@ impl KindName {
             KindName::IdentifyBody => "identify-body",
             KindName::IdentifyFoam => "identify-foam",
             KindName::Simulate => "simulate",
+            KindName::SeatTest => "seat-test",
         }
     }
 
@@ -144,6 +150,8 @@ pub enum StudyKind {
     Identify(identify::IdentifySpec),
     /// Each case in time under a floor signal, with ISO 2631-1 time-domain metrics.
     Simulate(simulate::SimulateSpec),
+    /// The ISO 10326-1 laboratory test of the seat with its test persons.
+    SeatTest(seat_test::SeatTestSpec),
 }
 
 impl StudyKind {
@@ -157,6 +165,7 @@ impl StudyKind {
             StudyKind::Identify(identify::IdentifySpec::Body { .. }) => KindName::IdentifyBody,
             StudyKind::Identify(identify::IdentifySpec::Foam { .. }) => KindName::IdentifyFoam,
             StudyKind::Simulate(_) => KindName::Simulate,
+            StudyKind::SeatTest(_) => KindName::SeatTest,
         }
     }
 
@@ -171,7 +180,7 @@ impl StudyKind {
             StudyKind::MonteCarlo(s) => Some(&s.setup),
             StudyKind::Pareto(s) => Some(&s.setup),
             StudyKind::Sensitivity(s) => Some(&s.setup),
-            StudyKind::Evaluate(_) | StudyKind::Identify(_) | StudyKind::Simulate(_) => None,
+            StudyKind::Evaluate(_) | StudyKind::Identify(_) | StudyKind::Simulate(_) | StudyKind::SeatTest(_) => None,
         }
     }
 }
@@ -643,6 +652,12 @@ impl Checker<'_> {
                 let spec = self.simulate(&raw, cases, spectrum, signal)?;
                 (seated, StudyKind::Simulate(spec))
             }
+            KindName::SeatTest => {
+                let seated = self.seated(&raw, kind)?;
+                let cases = self.cases(&raw, seated.foam.as_ref(), seated.excitation.as_ref(), true)?;
+                let spec = self.seat_test(&raw, seed, cases, seated.suspension.is_some())?;
+                (seated, StudyKind::SeatTest(spec))
+            }
             KindName::MonteCarlo => {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
@@ -714,7 +729,7 @@ impl Checker<'_> {
         };
         let (seat_has_vibration, time_domain) = match &kind {
             StudyKind::Evaluate(s) => (s.cases.iter().any(|c| c.excitation.is_some()), false),
-            StudyKind::Simulate(_) => (true, true),
+            StudyKind::Simulate(_) | StudyKind::SeatTest(_) => (true, true),
             k => {
                 let td = k.population().is_some_and(|p| p.time_domain.is_some());
                 (seated.excitation.is_some() || td, td)
@@ -752,7 +767,14 @@ impl Checker<'_> {
     fn seated(&self, raw: &RawStudy, kind: KindName) -> Result<Seated, StudyError> {
         let root = KeyPath::root();
         let occupant = match (&raw.occupant, kind) {
+            (Some(_), KindName::SeatTest) => {
+                return Err(self.error(
+                    &root.key("occupant"),
+                    "has no meaning in a seat test: its test persons are the [[person]] tables",
+                ));
+            }
             (Some(o), _) => self.occupant(o, &root.key("occupant"))?,
+            (None, KindName::SeatTest) => self.persons(raw)?.remove(0).occupant,
             (None, KindName::Evaluate | KindName::Simulate) => {
                 return Err(self.error(&root.key("occupant"), "this study kind needs an [occupant] table"));
             }
@@ -775,9 +797,14 @@ impl Checker<'_> {
         let suspension = raw
             .suspension
             .as_ref()
-            .map(|s| self.suspension(s, raw.excitation.is_some() || raw.signal.is_some()))
+            .map(|s| {
+                self.suspension(
+                    s,
+                    raw.excitation.is_some() || raw.signal.is_some() || raw.seat_test.is_some(),
+                )
+            })
             .transpose()?;
-        let population_kind = !matches!(kind, KindName::Evaluate | KindName::Simulate);
+        let population_kind = !matches!(kind, KindName::Evaluate | KindName::Simulate | KindName::SeatTest);
         for (table, present, wanted) in [
             ("population", raw.population.is_some(), population_kind),
             ("design", raw.design.is_some(), population_kind),
@@ -794,13 +821,21 @@ impl Checker<'_> {
             (
                 "signal",
                 raw.signal.is_some(),
-                matches!(kind, KindName::Simulate | KindName::MonteCarlo | KindName::Pareto),
+                matches!(
+                    kind,
+                    KindName::Simulate | KindName::MonteCarlo | KindName::Pareto | KindName::SeatTest
+                ),
             ),
             (
                 "simulation",
                 raw.simulation.is_some(),
-                matches!(kind, KindName::Simulate | KindName::MonteCarlo | KindName::Pareto),
+                matches!(
+                    kind,
+                    KindName::Simulate | KindName::MonteCarlo | KindName::Pareto | KindName::SeatTest
+                ),
             ),
+            ("person", !raw.person.is_empty(), kind == KindName::SeatTest),
+            ("seat_test", raw.seat_test.is_some(), kind == KindName::SeatTest),
         ] {
             if present && !wanted {
                 return Err(self.error(

@@ -543,8 +543,23 @@ pub fn run(study: &Study, spec: &SimulateSpec) -> Result<SimulateResult, StudyEr
     Ok(SimulateResult { cases })
 }
 
-fn run_case(study: &Study, spec: &SimulateSpec, case: &SimulateCase) -> Result<SimulateCaseResult, StudyError> {
+pub(crate) fn run_case(
+    study: &Study,
+    spec: &SimulateSpec,
+    case: &SimulateCase,
+) -> Result<SimulateCaseResult, StudyError> {
     let resolved = resolve_case_on(study, &case.case, Some(&spec.lines))?;
+    run_resolved(study, spec, case, resolved)
+}
+
+/// [`run_case`] on a case already resolved to its operating point (and its suspension's
+/// clearances); the time domain uses the study's whole `[suspension]`.
+pub(crate) fn run_resolved(
+    study: &Study,
+    spec: &SimulateSpec,
+    case: &SimulateCase,
+    resolved: ResolvedCase,
+) -> Result<SimulateCaseResult, StudyError> {
     let signal = &spec.signal;
     let rate = signal.sample_rate_hz;
     let substeps = (TimeSettings {

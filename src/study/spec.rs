@@ -32,6 +32,11 @@ pub struct RawStudy {
     pub signal: Option<RawSignal>,
     pub simulation: Option<RawSimulation>,
     pub exposure: Option<RawExposure>,
+    /// `[[person]]`: the test persons of a seat test.
+    #[serde(default)]
+    pub person: Vec<RawPerson>,
+    /// `[seat_test]`: the laboratory test's input, runs, damping test and limits.
+    pub seat_test: Option<RawSeatTest>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -97,6 +102,55 @@ pub struct RawOccupant {
     pub frame_mass_kg: f64,
     #[serde(default)]
     pub branch: Vec<RawBranch>,
+}
+
+/// `[[person]]` of a seat test: a name and the keys of `[occupant]` (or `from` an occupant file,
+/// resolved before this is read).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPerson {
+    pub name: String,
+    pub body_mass_kg: f64,
+    pub seat_load_fraction: f64,
+    #[serde(default)]
+    pub frame_mass_kg: f64,
+    #[serde(default)]
+    pub branch: Vec<RawBranch>,
+}
+
+impl RawPerson {
+    /// The person's body, as `[occupant]` would give it.
+    pub fn occupant(&self) -> RawOccupant {
+        RawOccupant {
+            body_mass_kg: self.body_mass_kg,
+            seat_load_fraction: self.seat_load_fraction,
+            frame_mass_kg: self.frame_mass_kg,
+            branch: self.branch.clone(),
+        }
+    }
+}
+
+/// `[seat_test]`: the ISO 10326-1 laboratory test of a seat.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSeatTest {
+    /// An input class of the application standards (`"EM6"`, `"IT2"`, `"AG1"`, …), `"excitation"` (the study's `[excitation]`) or
+    /// `"signal"` (the study's `[signal]`: a spectrum, a record or a shock train).
+    pub input: Option<String>,
+    /// Length and rate of each synthesised run (input = a class or "excitation").
+    pub duration_s: Option<f64>,
+    pub sample_rate_hz: Option<f64>,
+    /// Runs per person (default 3, each a differently seeded multisine).
+    pub runs: Option<i64>,
+    /// Acceptance limits the study states (none is invented).
+    pub max_seat: Option<f64>,
+    pub max_damping_transmissibility: Option<f64>,
+    /// The damping test (§10.3): the inert mass, its sinusoidal input and the sweep.
+    pub damping_mass_kg: Option<f64>,
+    pub damping_displacement_m: Option<f64>,
+    pub damping_min_hz: Option<f64>,
+    pub damping_max_hz: Option<f64>,
+    pub damping_points: Option<i64>,
 }
 
 /// `[[occupant.branch]]`: raw (stiffness, damping) or modal (frequency, damping ratio) form.

@@ -45,7 +45,13 @@ pub fn inlined_study(name: &str) -> String {
             continue;
         };
         let included = std::fs::read_to_string(studies.join(from)).unwrap();
-        let header = format!("[{section}]");
+        // A seat test's [[person]] includes an occupant file; its sub-tables become the person's.
+        let file_section = if section == "person" {
+            "occupant"
+        } else {
+            section.as_str()
+        };
+        let header = format!("[{file_section}]");
         let body = included
             .split_once(&format!("\n{header}\n"))
             .expect("the included table")
@@ -56,7 +62,11 @@ pub fn inlined_study(name: &str) -> String {
         };
         out.extend(keys.lines().map(str::to_owned));
         pending = std::iter::once(String::new())
-            .chain(tables.lines().map(str::to_owned))
+            .chain(
+                tables
+                    .lines()
+                    .map(|l| l.replace(&format!("[[{file_section}."), &format!("[[{section}."))),
+            )
             .collect();
     }
     out.append(&mut pending);
