@@ -112,10 +112,10 @@ fn merge_monte_carlo(dir: &Path) -> Result<Finished, ExecError> {
     };
     let result =
         output::montecarlo::summaries_from_samples(spec, crate::study::objectives::Measured::of(&study), &parts)?;
-    let designs = output::montecarlo::write_designs(&study, &result, dir)?;
+    let designs = output::montecarlo::write_designs(&study, &spec.setup, &result, dir)?;
     Ok(Finished {
         written: vec![designs],
-        summary: output::montecarlo::summary_text(&result, &spec.setup.constraints),
+        summary: output::montecarlo::summary_text(&result, &spec.setup),
         failed: result.designs.iter().map(|d| d.failed).sum(),
         failure_note: Some("samples failed (status \"failed\" in the shards' samples)".to_owned()),
         shard_note: Some(format!("merged {} shards", parts.len())),

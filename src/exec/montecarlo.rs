@@ -193,10 +193,13 @@ impl Job for MonteCarloJob<'_> {
         };
         match self.shard {
             None => {
-                finished
-                    .written
-                    .push(output::montecarlo::write_designs(self.study, &result, &self.dir)?);
-                finished.summary = output::montecarlo::summary_text(&result, &self.spec.setup.constraints);
+                finished.written.push(output::montecarlo::write_designs(
+                    self.study,
+                    &self.spec.setup,
+                    &result,
+                    &self.dir,
+                )?);
+                finished.summary = output::montecarlo::summary_text(&result, &self.spec.setup);
             }
             Some(_) => {
                 let samples: u64 = units.map(|u| self.weight(u)).sum();

@@ -100,7 +100,11 @@ pub fn samples_frame(
 }
 
 /// The designs table: one row per design.
-pub fn designs_frame(result: &MonteCarloResult, measured: Measured) -> PolarsResult<DataFrame> {
+pub fn designs_frame(
+    result: &MonteCarloResult,
+    measured: Measured,
+    setup: &crate::study::sample::PopulationSetup,
+) -> PolarsResult<DataFrame> {
     let d = &result.designs;
     let n = d.len();
     let mut cols = vec![
@@ -165,6 +169,18 @@ pub fn designs_frame(result: &MonteCarloResult, measured: Measured) -> PolarsRes
     if measured.exposure {
         cols.extend(exposure_share_columns(d.iter()));
     }
+    if setup.has_design_limits() {
+        // The study's per-design limits (share limits, [[constraints.bound]]) each design breaks.
+        cols.push(Column::new(
+            "design_limits_broken".into(),
+            d.iter()
+                .map(|s| {
+                    let broken = setup.design_limits_broken(s);
+                    (!broken.is_empty()).then(|| broken.join("; "))
+                })
+                .collect::<Vec<Option<String>>>(),
+        ));
+    }
     DataFrame::new(n, cols)
 }
 
@@ -213,9 +229,14 @@ pub fn exposure_metadata(study: &Study) -> Vec<(String, String)> {
 }
 
 /// Write `designs.parquet`.
-pub fn write_designs(study: &Study, result: &MonteCarloResult, dir: &Path) -> Result<PathBuf, OutputError> {
+pub fn write_designs(
+    study: &Study,
+    setup: &crate::study::sample::PopulationSetup,
+    result: &MonteCarloResult,
+    dir: &Path,
+) -> Result<PathBuf, OutputError> {
     let path = dir.join("designs.parquet");
-    let mut df = designs_frame(result, Measured::of(study)).map_err(|e| OutputError::Table {
+    let mut df = designs_frame(result, Measured::of(study), setup).map_err(|e| OutputError::Table {
         path: path.clone(),
         reason: e.to_string(),
     })?;
@@ -224,7 +245,7 @@ pub fn write_designs(study: &Study, result: &MonteCarloResult, dir: &Path) -> Re
 }
 
 /// A short human summary of each design (the best few when there are many).
-pub fn summary_text(result: &MonteCarloResult, constraints: &crate::study::sample::Constraints) -> String {
+pub fn summary_text(result: &MonteCarloResult, setup: &crate::study::sample::PopulationSetup) -> String {
     let mut s = String::new();
     let shown = 12;
     let _ = writeln!(
@@ -309,7 +330,7 @@ pub fn summary_text(result: &MonteCarloResult, constraints: &crate::study::sampl
                 100.0 * d.extrapolated_share()
             );
         }
-        let broken = constraints.share_limits_broken(d);
+        let broken = setup.design_limits_broken(d);
         if !broken.is_empty() {
             let _ = writeln!(s, "{:<12} breaks {}", "", broken.join(" and "));
         }

@@ -858,6 +858,12 @@ impl Checker<'_> {
                     ));
                 }
             }
+            if !c.bound.is_empty() {
+                return Err(self.error(
+                    &root.key("constraints").key("bound"),
+                    "bounds a statistic of a design's occupants, and a sensitivity study has no designs",
+                ));
+            }
         }
         let min_share = raw.constraints.as_ref().and_then(|c| c.min_feasible_share);
         if min_share.is_some() && kind != KindName::Pareto {

@@ -106,7 +106,7 @@ impl Objective {
 }
 
 /// How many objectives a sample has.
-pub const OBJECTIVE_COUNT: usize = 17;
+pub const OBJECTIVE_COUNT: usize = 18;
 
 objectives! {
     /// Peak of |M(ω)| over the grid, refined by Brent's method, kg.
@@ -150,6 +150,9 @@ objectives! {
     end_stop_impacts => EndStopImpacts : "end-stop impacts",
     /// Largest suspension travel |z| about the ride position under the `[signal]`, m (time domain).
     max_suspension_travel_m => MaxSuspensionTravel : "largest suspension travel (m)",
+    /// Time the cushion spends bottomed out (strain at the static curve's last point), s (time
+    /// domain).
+    bottoming_s => Bottoming : "time bottomed out (s)",
 }
 
 impl Objective {
@@ -166,6 +169,7 @@ impl Objective {
                 | Objective::DailyVdv
                 | Objective::EndStopImpacts
                 | Objective::MaxSuspensionTravel
+                | Objective::Bottoming
         )
     }
 

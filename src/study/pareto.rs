@@ -198,7 +198,7 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
                 Evaluation {
                     objectives: searched,
                     violation: (spec.min_feasible_share - summary.feasible_share()).max(0.0)
-                        + setup.constraints.share_violation(&summary),
+                        + setup.design_violation(&summary),
                 }
             }
         }

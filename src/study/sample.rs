@@ -67,6 +67,52 @@ pub struct Constraints {
     pub max_a8_ms2: Option<f64>,
     /// Per sample: at most this daily VDV, m/s^1.75 (`[exposure]` and a `[signal]`).
     pub max_daily_vdv_m_s1_75: Option<f64>,
+    /// Per sample, in time (a `[signal]`): at most this cushion strain ε0 + ε (a bottoming margin).
+    pub max_cushion_strain: Option<f64>,
+    /// Per sample, in time: at most this long lifted off the cushion, s.
+    pub max_lift_off_s: Option<f64>,
+    /// Per sample, in time: at most this long bottomed out, s.
+    pub max_bottoming_s: Option<f64>,
+}
+
+/// A bound on a statistic of a per-sample objective over a design's occupants
+/// (`[[constraints.bound]]`, e.g. p95 seat VDV ≤ 4 m/s^1.75): a monte-carlo design that breaks it is
+/// flagged, a pareto candidate counts the relative excess as a violation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatisticBound {
+    pub objective: super::objectives::Objective,
+    pub statistic: super::objectives::Statistic,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+impl StatisticBound {
+    /// The bound's name, e.g. `seat_vdv_m_s1_75_p95 <= 4`.
+    pub fn describe(&self) -> String {
+        let name = format!("{}_{}", self.objective.column(), self.statistic);
+        match (self.min, self.max) {
+            (Some(lo), Some(hi)) => format!("{lo} <= {name} <= {hi}"),
+            (Some(lo), None) => format!("{name} >= {lo}"),
+            (None, Some(hi)) => format!("{name} <= {hi}"),
+            (None, None) => name,
+        }
+    }
+
+    /// The design's value of the statistic.
+    pub fn value(&self, summary: &DesignSummary) -> f64 {
+        self.statistic.of(&summary.stats[self.objective])
+    }
+
+    /// How far the design lies outside the bound, relative to the bound's magnitude (0 inside;
+    /// 1 for a value that cannot be computed).
+    pub fn violation(&self, summary: &DesignSummary) -> f64 {
+        let v = self.value(summary);
+        if !v.is_finite() {
+            return 1.0;
+        }
+        let rel = |excess: f64, bound: f64| excess.max(0.0) / bound.abs().max(1e-12);
+        self.max.map_or(0.0, |hi| rel(v - hi, hi)) + self.min.map_or(0.0, |lo| rel(lo - v, lo))
+    }
 }
 
 impl Constraints {
@@ -78,9 +124,10 @@ impl Constraints {
             + excess(self.max_clamped_share, summary.clamped_share())
     }
 
-    /// Add the daily exposure limits a sample breaks (`max_a8_ms2`, `max_daily_vdv_m_s1_75`) to
-    /// `broken` and `codes`; an unknown exposure (NaN) breaks none.
-    pub fn exposure_broken(&self, obj: &Objectives, broken: &mut Vec<String>, codes: &mut Reasons) {
+    /// Add the limits on what a sample's day and time histories show (`max_a8_ms2`,
+    /// `max_daily_vdv_m_s1_75`, `max_cushion_strain`, `max_lift_off_s`, `max_bottoming_s`) it
+    /// breaks to `broken` and `codes`; an unknown value (NaN) breaks none.
+    pub fn measured_broken(&self, obj: &Objectives, broken: &mut Vec<String>, codes: &mut Reasons) {
         if let Some(m) = self.max_a8_ms2.filter(|m| obj.a8_ms2 > *m) {
             broken.push(format!("A(8) {:.4} m/s² > max_a8_ms2 {m}", obj.a8_ms2));
             codes.insert(ReasonCode::A8AboveMax);
@@ -91,6 +138,35 @@ impl Constraints {
                 obj.daily_vdv_m_s1_75
             ));
             codes.insert(ReasonCode::DailyVdvAboveMax);
+        }
+        for (limit, value, what, key, code) in [
+            (
+                self.max_cushion_strain,
+                obj.max_cushion_strain,
+                "largest cushion strain",
+                "max_cushion_strain",
+                ReasonCode::CushionStrainAboveMax,
+            ),
+            (
+                self.max_lift_off_s,
+                obj.lift_off_s,
+                "lift-off",
+                "max_lift_off_s",
+                ReasonCode::LiftOffAboveMax,
+            ),
+            (
+                self.max_bottoming_s,
+                obj.bottoming_s,
+                "bottoming",
+                "max_bottoming_s",
+                ReasonCode::BottomingAboveMax,
+            ),
+        ] {
+            if let Some(m) = limit.filter(|m| value > *m) {
+                let unit = if key.ends_with("_s") { " s" } else { "" };
+                broken.push(format!("{what} {value:.4}{unit} > {key} {m}"));
+                codes.insert(code);
+            }
         }
     }
 
@@ -125,6 +201,34 @@ pub struct PopulationSetup {
     pub block_size: u64,
     /// The `[signal]` every sample is also simulated under, if any.
     pub time_domain: Option<super::simulate::TimeDomainSetup>,
+    /// `[[constraints.bound]]`: bounds on statistics of per-sample objectives per design.
+    pub bounds: Vec<StatisticBound>,
+}
+
+impl PopulationSetup {
+    /// How far a design breaks its per-design limits: the share limits' excess plus each bound's
+    /// relative excess (0 when it meets them all).
+    pub fn design_violation(&self, summary: &DesignSummary) -> f64 {
+        self.constraints.share_violation(summary) + self.bounds.iter().map(|b| b.violation(summary)).sum::<f64>()
+    }
+
+    /// The per-design limits a design breaks, in words (empty when it meets them).
+    pub fn design_limits_broken(&self, summary: &DesignSummary) -> Vec<String> {
+        let mut out = self.constraints.share_limits_broken(summary);
+        for b in &self.bounds {
+            if b.violation(summary) > 0.0 {
+                out.push(format!("{} ({:.4})", b.describe(), b.value(summary)));
+            }
+        }
+        out
+    }
+
+    /// Whether the study states any per-design limit (then designs carry `design_limits_broken`).
+    pub fn has_design_limits(&self) -> bool {
+        self.constraints.max_extrapolated_share.is_some()
+            || self.constraints.max_clamped_share.is_some()
+            || !self.bounds.is_empty()
+    }
 }
 
 /// Outcome class of a sample.
@@ -178,11 +282,17 @@ pub enum ReasonCode {
     A8AboveMax,
     /// `[constraints] max_daily_vdv_m_s1_75` is exceeded.
     DailyVdvAboveMax,
+    /// `[constraints] max_cushion_strain` is exceeded (in time).
+    CushionStrainAboveMax,
+    /// `[constraints] max_lift_off_s` is exceeded.
+    LiftOffAboveMax,
+    /// `[constraints] max_bottoming_s` is exceeded.
+    BottomingAboveMax,
 }
 
 impl ReasonCode {
     /// Every code, in the order [`Reasons`] lists them.
-    pub const ALL: [ReasonCode; 14] = [
+    pub const ALL: [ReasonCode; 17] = [
         ReasonCode::BodyInvalid,
         ReasonCode::StressOutsideCurve,
         ReasonCode::OutsideTable,
@@ -197,6 +307,9 @@ impl ReasonCode {
         ReasonCode::SuspensionInvalid,
         ReasonCode::A8AboveMax,
         ReasonCode::DailyVdvAboveMax,
+        ReasonCode::CushionStrainAboveMax,
+        ReasonCode::LiftOffAboveMax,
+        ReasonCode::BottomingAboveMax,
     ];
 
     /// The name written in `reason_code`.
@@ -216,6 +329,9 @@ impl ReasonCode {
             ReasonCode::SuspensionInvalid => "suspension_invalid",
             ReasonCode::A8AboveMax => "a8_above_max",
             ReasonCode::DailyVdvAboveMax => "daily_vdv_above_max",
+            ReasonCode::CushionStrainAboveMax => "cushion_strain_above_max",
+            ReasonCode::LiftOffAboveMax => "lift_off_above_max",
+            ReasonCode::BottomingAboveMax => "bottoming_above_max",
         }
     }
 
@@ -236,6 +352,9 @@ impl ReasonCode {
             ReasonCode::SuspensionInvalid => "suspension cannot carry the seat",
             ReasonCode::A8AboveMax => "daily exposure A(8) above max_a8_ms2",
             ReasonCode::DailyVdvAboveMax => "daily VDV above max_daily_vdv_m_s1_75",
+            ReasonCode::CushionStrainAboveMax => "cushion strain above max_cushion_strain",
+            ReasonCode::LiftOffAboveMax => "lift-off above max_lift_off_s",
+            ReasonCode::BottomingAboveMax => "bottoming above max_bottoming_s",
         }
     }
 
@@ -253,7 +372,7 @@ impl ReasonCode {
 /// The reason codes of one sample (none for a plain feasible one): a set, written as the names
 /// joined by `+` in [`ReasonCode::ALL`]'s order (`pre_strain_above_max+static_deflection_above_max`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Reasons(u16);
+pub struct Reasons(u32);
 
 impl Reasons {
     pub fn of(code: ReasonCode) -> Self {
@@ -262,10 +381,10 @@ impl Reasons {
         r
     }
     pub fn insert(&mut self, code: ReasonCode) {
-        self.0 |= 1 << (code as u16);
+        self.0 |= 1 << (code as u32);
     }
     pub fn contains(self, code: ReasonCode) -> bool {
-        self.0 & (1 << (code as u16)) != 0
+        self.0 & (1 << (code as u32)) != 0
     }
     pub fn is_empty(self) -> bool {
         self.0 == 0
@@ -957,7 +1076,7 @@ fn constraint_stage(ctx: &DesignContext, cop: &crate::seat::CushionOperatingPoin
         ));
         codes.insert(ReasonCode::StrainAmplitudeAboveMax);
     }
-    c.exposure_broken(&row.objectives, &mut broken, &mut codes);
+    c.measured_broken(&row.objectives, &mut broken, &mut codes);
     if let Some(why) = &cop.clamped {
         broken.push(format!("clamped: {why}"));
     }
@@ -1054,6 +1173,7 @@ fn simulate_in_time(
     obj.seat_crest_factor = m.crest_factor;
     obj.max_cushion_strain = contact.max_cushion_strain;
     obj.lift_off_s = contact.lift_off_s;
+    obj.bottoming_s = contact.bottoming_s;
     if suspended {
         let stops = SuspensionSummary::of(ts.states.iter().copied(), 1.0 / rate);
         obj.end_stop_impacts = stops.end_stop_impacts as f64;
@@ -1213,7 +1333,16 @@ impl super::Checker<'_> {
                 .max_daily_vdv_m_s1_75
                 .map(|v| self.positive(&ck.key("max_daily_vdv_m_s1_75"), v))
                 .transpose()?,
+            max_cushion_strain: self.time_limit(raw, &ck, "max_cushion_strain", rc.max_cushion_strain)?,
+            max_lift_off_s: self.time_limit(raw, &ck, "max_lift_off_s", rc.max_lift_off_s)?,
+            max_bottoming_s: self.time_limit(raw, &ck, "max_bottoming_s", rc.max_bottoming_s)?,
         };
+        let bounds = rc
+            .bound
+            .iter()
+            .enumerate()
+            .map(|(i, b)| self.bound(raw, &ck.key("bound").index(i), b))
+            .collect::<Result<Vec<_>, _>>()?;
         let mk = root.key("monte_carlo");
         let rm = raw.monte_carlo.clone().unwrap_or_default();
         let block_size = rm.block_size.unwrap_or(4096);
@@ -1230,7 +1359,93 @@ impl super::Checker<'_> {
             strain_amplitude,
             block_size: block_size as u64,
             time_domain: None,
+            bounds,
         };
         Ok((setup, base))
+    }
+
+    /// A per-sample limit on what the time histories show: positive, and the study needs a
+    /// `[signal]` to simulate them.
+    fn time_limit(
+        &self,
+        raw: &super::spec::RawStudy,
+        at: &super::KeyPath,
+        key: &str,
+        value: Option<f64>,
+    ) -> Result<Option<f64>, super::StudyError> {
+        let Some(v) = value else {
+            return Ok(None);
+        };
+        if raw.signal.is_none() {
+            return Err(self.error(
+                &at.key(key),
+                "bounds what the time histories show, so the study needs a [signal] (every occupant is then simulated in \
+                 time)",
+            ));
+        }
+        let v = self.non_negative(&at.key(key), v)?;
+        Ok(Some(v))
+    }
+
+    /// One `[[constraints.bound]]`, checked against what the study measures.
+    fn bound(
+        &self,
+        raw: &super::spec::RawStudy,
+        at: &super::KeyPath,
+        b: &super::spec::RawBound,
+    ) -> Result<StatisticBound, super::StudyError> {
+        use super::objectives::{OBJECTIVE_COLUMNS, Objective, Statistic};
+        let objective = Objective::from_column(b.quantity.trim()).ok_or_else(|| {
+            self.error(
+                &at.key("quantity"),
+                format!(
+                    "unknown quantity \"{}\"; expected one of {}",
+                    b.quantity,
+                    OBJECTIVE_COLUMNS.join(", ")
+                ),
+            )
+        })?;
+        let needs = if objective.is_time_domain() && raw.signal.is_none() {
+            Some("is measured in time under a [signal], and the study has none")
+        } else if objective.is_suspension() && raw.suspension.is_none() {
+            Some("is the seat suspension's, and the study has no [suspension]")
+        } else if matches!(objective, Objective::A8 | Objective::DailyVdv) && raw.exposure.is_none() {
+            Some("is the daily exposure of [exposure], and the study has none")
+        } else {
+            None
+        };
+        if let Some(why) = needs {
+            return Err(self.error(&at.key("quantity"), format!("\"{}\" {why}", b.quantity)));
+        }
+        let name = b.statistic.as_deref().unwrap_or("mean");
+        let statistic = Statistic::parse(name).ok_or_else(|| {
+            let known: Vec<&str> = Statistic::ALL.iter().map(|s| s.as_str()).collect();
+            self.error(
+                &at.key("statistic"),
+                format!("unknown statistic \"{name}\"; expected one of {}", known.join(", ")),
+            )
+        })?;
+        let finite = |key: &str, v: Option<f64>| -> Result<Option<f64>, super::StudyError> {
+            match v {
+                Some(x) if !x.is_finite() => Err(self.error(&at.key(key), format!("must be a finite number, got {x}"))),
+                other => Ok(other),
+            }
+        };
+        let (min, max) = (finite("min", b.min)?, finite("max", b.max)?);
+        match (min, max) {
+            (None, None) => {
+                return Err(self.error(at, "needs max, min or both (in the quantity's unit)"));
+            }
+            (Some(lo), Some(hi)) if lo > hi => {
+                return Err(self.error(&at.key("max"), format!("must be at least min ({lo}), got {hi}")));
+            }
+            _ => {}
+        }
+        Ok(StatisticBound {
+            objective,
+            statistic,
+            min,
+            max,
+        })
     }
 }

@@ -555,6 +555,26 @@ pub struct RawConstraints {
     pub max_a8_ms2: Option<f64>,
     /// Per sample: at most this daily VDV, m/s^1.75 (needs `[exposure]` and a `[signal]`).
     pub max_daily_vdv_m_s1_75: Option<f64>,
+    /// Per sample, in time (needs a `[signal]`): at most this cushion strain ε0 + ε.
+    pub max_cushion_strain: Option<f64>,
+    /// Per sample, in time: at most this long lifted off the cushion, s.
+    pub max_lift_off_s: Option<f64>,
+    /// Per sample, in time: at most this long bottomed out, s.
+    pub max_bottoming_s: Option<f64>,
+    /// `[[constraints.bound]]`: per design, bounds on a statistic of a per-sample objective.
+    #[serde(default)]
+    pub bound: Vec<RawBound>,
+}
+
+/// `[[constraints.bound]]`: `quantity` (a per-sample objective), `statistic` (default "mean"),
+/// and `max`, `min` or both, in the quantity's unit.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBound {
+    pub quantity: String,
+    pub statistic: Option<String>,
+    pub max: Option<f64>,
+    pub min: Option<f64>,
 }
 
 /// `[monte_carlo]`: evaluation settings.
