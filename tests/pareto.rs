@@ -95,3 +95,55 @@ fn cli_resume_after_an_interruption_gives_the_same_front_and_refuses_a_changed_s
         assert!(front.column(col).is_ok(), "front.parquet lacks {col}");
     }
 }
+
+/// A committed front holds each design once: no two rows share every design variable, and the
+/// copies the last population held add up to at most its size.
+#[test]
+fn committed_fronts_hold_each_design_once() {
+    let mut checked = 0;
+    for name in ["pareto", "pareto_pothole", "pareto_suspension"] {
+        let path = common::root().join("results").join(name).join("front.parquet");
+        let df = frame(&path);
+        let variables: Vec<&str> = seatopt::study::design::VARIABLES
+            .iter()
+            .copied()
+            .filter(|v| df.column(v).is_ok())
+            .collect();
+        let rows: Vec<Vec<u64>> = (0..df.height())
+            .map(|i| {
+                variables
+                    .iter()
+                    .map(|v| {
+                        let c = df.column(v).unwrap().f64().unwrap();
+                        c.get(i).map_or(u64::MAX, f64::to_bits)
+                    })
+                    .collect()
+            })
+            .collect();
+        for i in 0..rows.len() {
+            for j in 0..i {
+                assert_ne!(rows[i], rows[j], "{name}: rows {j} and {i} are one design");
+            }
+        }
+        let copies: u64 = df
+            .column("copies")
+            .unwrap()
+            .u32()
+            .unwrap()
+            .into_no_null_iter()
+            .map(u64::from)
+            .sum();
+        let study = std::fs::read_to_string(common::root().join("studies").join(format!("{name}.toml"))).unwrap();
+        let population: u64 = study
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("population = "))
+            .and_then(|v| v.split_whitespace().next())
+            .map_or(40, |v| v.parse().unwrap());
+        assert!(
+            copies >= rows.len() as u64 && copies <= population,
+            "{name}: {copies} copies"
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 3);
+}

@@ -147,13 +147,13 @@ fn unit_suffixes_in_the_header_are_converted_and_stated() {
     assert_exit(&o, 0, "a record in ms and g");
     let (notes, seat) = results(&g_out);
     let (_, plain_seat) = results(&plain_out);
-    assert!(notes.contains("400.000000 Hz"), "{notes}");
+    assert!(notes.contains("samples at 400 Hz"), "{notes}");
     assert!(
         notes.contains("column \"time_ms\" read in ms: multiplied by 0.001 into s"),
         "{notes}"
     );
     assert!(
-        notes.contains("column \"acceleration_g\" read in g: multiplied by 9.80665 into m/s2"),
+        notes.contains("column \"acceleration_g\" read in g: multiplied by 9.80665 into m/s²"),
         "{notes}"
     );
     let worst = seat
@@ -177,7 +177,7 @@ fn unit_suffixes_in_the_header_are_converted_and_stated() {
     assert_exit(&o, 0, "a record in mm/s²");
     let (notes, _) = results(&mm_out);
     assert!(
-        notes.contains("column \"az_mm_s2\" read in mm/s2: multiplied by 0.001 into m/s2"),
+        notes.contains("column \"az_mm_s2\" read in mm/s²: multiplied by 0.001 into m/s²"),
         "{notes}"
     );
 

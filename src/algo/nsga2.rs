@@ -231,6 +231,22 @@ pub fn constraint_dominates(a: &Individual, b: &Individual) -> bool {
     }
 }
 
+/// The distinct designs among `members` (indices into `pop`): for each design vector (compared
+/// bit for bit), the index of its first occurrence and how many of `members` carry it, in order
+/// of first occurrence. A population holds copies of a design (a crossover of two equal parents,
+/// a choice gene that cannot move); a front counts each design once.
+pub fn distinct_designs(pop: &[Individual], members: &[usize]) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::with_capacity(members.len());
+    let same = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    for &i in members {
+        match out.iter_mut().find(|(j, _)| same(&pop[*j].design, &pop[i].design)) {
+            Some((_, copies)) => *copies += 1,
+            None => out.push((i, 1)),
+        }
+    }
+    out
+}
+
 /// Fronts of `pop` under constraint-domination, best first.
 pub fn constrained_fronts(pop: &[Individual]) -> Vec<Vec<usize>> {
     non_dominated_sort_by(pop.len(), |a, b| constraint_dominates(&pop[a], &pop[b]))
@@ -458,13 +474,14 @@ impl Nsga2 {
         self.pending.as_deref()
     }
 
-    /// The population's feasible non-dominated members (empty while no member is feasible).
+    /// The population's feasible non-dominated designs, each once (empty while no member is
+    /// feasible).
     pub fn front(&self) -> Vec<&Individual> {
         let fronts = constrained_fronts(&self.population);
         match fronts.first() {
-            Some(f) => f
-                .iter()
-                .map(|&i| &self.population[i])
+            Some(f) => distinct_designs(&self.population, f)
+                .into_iter()
+                .map(|(i, _)| &self.population[i])
                 .filter(|i| i.is_feasible())
                 .collect(),
             None => Vec::new(),
@@ -926,6 +943,26 @@ fn round_into(x: f64, lo: i64, hi: i64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn distinct_designs_counts_copies_once_in_first_order() {
+        let ind = |design: Vec<f64>| Individual {
+            design,
+            objectives: vec![0.0],
+            violation: 0.0,
+        };
+        let pop = vec![
+            ind(vec![1.0, 2.0]),
+            ind(vec![3.0, 4.0]),
+            ind(vec![1.0, 2.0]),
+            ind(vec![1.0, 2.0 + 1e-15]),
+            ind(vec![3.0, 4.0]),
+        ];
+        assert_eq!(distinct_designs(&pop, &[0, 1, 2, 3, 4]), vec![(0, 2), (1, 2), (3, 1)]);
+        // Only the members asked about: the copy outside them is not counted.
+        assert_eq!(distinct_designs(&pop, &[4, 2]), vec![(4, 1), (2, 1)]);
+        assert!(distinct_designs(&pop, &[]).is_empty());
+    }
     use approx::assert_abs_diff_eq;
     use proptest::prelude::*;
     use std::f64::consts::PI;

@@ -11,10 +11,13 @@ use std::fmt::Write as _;
 /// The text of `seatopt check` for any kind of study.
 pub fn check_text(study: &Study) -> Result<String, StudyError> {
     // A unit slip often causes an error itself: the warnings go with it.
-    let mut text = kind_text(study).map_err(|e| e.with_notes(&study.warnings))?;
+    // They come first, as `seatopt run` prints them.
+    let body = kind_text(study).map_err(|e| e.with_notes(&study.warnings))?;
+    let mut text = String::new();
     for w in &study.warnings {
         let _ = writeln!(text, "warning: {w}");
     }
+    text.push_str(&body);
     Ok(text)
 }
 
@@ -82,7 +85,7 @@ fn population(study: &Study, setup: &PopulationSetup, s: &mut String) {
         let _ = writeln!(
             s,
             "every sample simulated in time: signal {} ({:.1} s at {} Hz, {}), {} cushion, pre-roll {} s, {} \
-             substeps per sample, weighting {}",
+             integration step{} per sample, weighting {}",
             sig.label,
             sig.duration_s(),
             sig.sample_rate_hz,
@@ -90,6 +93,11 @@ fn population(study: &Study, setup: &PopulationSetup, s: &mut String) {
             td.settings.foam_model.as_str(),
             td.preroll_samples() as f64 / sig.sample_rate_hz,
             td.settings.substeps(sig.sample_rate_hz),
+            if td.settings.substeps(sig.sample_rate_hz) == 1 {
+                ""
+            } else {
+                "s"
+            },
             td.settings.weighting
         );
         if setup.strain_amplitude == crate::study::Amplitude::Auto {

@@ -1464,7 +1464,7 @@ fn simulate(
         ("MTVV/a_w", get("mtvv_ratio")),
         ("VDV/(a_w T^¼)", get("vdv_ratio")),
         ("max strain", get("max_cushion_strain")),
-        ("lift-off (s)", get("lift_off_s")),
+        ("lift-off, or tension of the linear law (s)", get("lift_off_s")),
         ("bottoming (s)", get("bottoming_s")),
     ];
     let models = strs(&summary, "foam_model");

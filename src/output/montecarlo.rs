@@ -28,7 +28,10 @@ pub fn samples_frame(
         Column::new("sample_id".into(), rows.iter().map(|r| r.sample_id).collect::<Vec<_>>()),
     ];
     for variable in DesignVariable::columns(design.suspension_stiffness_n_per_m.is_some()) {
-        cols.push(Column::new(variable.column().into(), vec![design.value(variable); n]));
+        cols.push(Column::new(
+            variable.column().into(),
+            vec![design.column_value(variable); n],
+        ));
     }
     cols.push(col("body_mass_kg", &|r| r.occupant.body_mass_kg));
     cols.push(col("seat_load_fraction", &|r| r.occupant.seat_load_fraction));
@@ -117,7 +120,7 @@ pub fn designs_frame(
     for variable in DesignVariable::columns(d.iter().any(|s| s.design.suspension_stiffness_n_per_m.is_some())) {
         cols.push(Column::new(
             variable.column().into(),
-            d.iter().map(|s| s.design.value(variable)).collect::<Vec<_>>(),
+            d.iter().map(|s| s.design.column_value(variable)).collect::<Vec<_>>(),
         ));
     }
     cols.push(Column::new(
@@ -253,13 +256,13 @@ pub fn summary_text(result: &MonteCarloResult, setup: &crate::study::sample::Pop
         "{:<12} {:>9} {:>9} {:>9} {:>8} {:>8}   {:>8} {:>8} {:>8}   {:>7} {:>7}",
         "design",
         "thick mm",
-        "rho",
-        "area m2",
+        "ρ kg/m³",
+        "area m²",
         "plate kg",
         "feas %",
-        "|M| p50",
-        "|M| p95",
-        "f p50",
+        "|M| p50 kg",
+        "|M| p95 kg",
+        "f p50 Hz",
         "SEAT p50",
         "SEAT p95"
     );

@@ -1,12 +1,13 @@
 //! Tables of a pareto study: `front.parquet` (the final population's first front, with rank and
 //! crowding distance), `archive.parquet` (every non-dominated design found during the search) and
 //! `generations.parquet` (hypervolume and feasibility per generation). Objectives are reported with
-//! their own sign (a maximised objective is not negated), named `<quantity>_<statistic>`.
+//! their own sign (a maximised objective is not negated), named `<quantity>_<statistic>`. A design
+//! the last population holds several times is one row of the front (`copies` says how many).
 
 use super::montecarlo::metadata;
 use super::parquet::{OutputError, write_parquet_atomic};
 use crate::algo::hypervolume::crowding_distance;
-use crate::algo::nsga2::{Individual, constrained_fronts};
+use crate::algo::nsga2::{Individual, constrained_fronts, distinct_designs};
 use crate::study::Study;
 use crate::study::design::DesignVariable;
 use crate::study::pareto::{Candidate, ParetoSpec, ParetoState, evaluate_candidate};
@@ -20,24 +21,30 @@ pub struct Member {
     pub candidate: Candidate,
     pub rank: u64,
     pub crowding: f64,
+    /// How many members of the last population carry this design (front only; 1 in the archive).
+    pub copies: u32,
 }
 
 /// The final front (rank 1 of the last population) and the archive, re-evaluated on the population.
 pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Member>, Vec<Member>) {
     let pop = state.optimiser.population();
     let fronts = constrained_fronts(pop);
-    let first: Vec<usize> = fronts.first().cloned().unwrap_or_default();
+    // Each design once: copies in the population are one design on the front (its crowding
+    // distance among the distinct designs), their number in `copies`.
+    let distinct = distinct_designs(pop, fronts.first().map_or(&[][..], |f| f.as_slice()));
+    let first: Vec<usize> = distinct.iter().map(|(i, _)| *i).collect();
     let objs: Vec<Vec<f64>> = pop.iter().map(|p| p.objectives.clone()).collect();
     let crowd = crowding_distance(&objs, &first);
     let eval = |ind: &Individual, id: u64| evaluate_candidate(study, spec, id, &ind.design);
-    let front = first
+    let front = distinct
         .par_iter()
         .zip(crowd)
         .enumerate()
-        .map(|(id, (&i, c))| Member {
+        .map(|(id, (&(i, copies), c))| Member {
             candidate: eval(&pop[i], id as u64),
             rank: 1,
             crowding: c,
+            copies: copies as u32,
         })
         .collect();
     let archive = state
@@ -49,6 +56,7 @@ pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Me
             candidate: eval(ind, id as u64),
             rank: 1,
             crowding: f64::NAN,
+            copies: 1,
         })
         .collect();
     (front, archive)
@@ -73,7 +81,7 @@ fn members_frame(
             variable.column().into(),
             members
                 .iter()
-                .map(|m| m.candidate.design.value(variable))
+                .map(|m| m.candidate.design.column_value(variable))
                 .collect::<Vec<_>>(),
         ));
     }
@@ -124,6 +132,10 @@ fn members_frame(
         cols.push(Column::new(
             "crowding_distance".into(),
             members.iter().map(|m| m.crowding).collect::<Vec<_>>(),
+        ));
+        cols.push(Column::new(
+            "copies".into(),
+            members.iter().map(|m| m.copies).collect::<Vec<_>>(),
         ));
     }
     DataFrame::new(n, cols)
@@ -208,7 +220,11 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
     );
     let mut order: Vec<&Member> = front.iter().collect();
     order.sort_by(|a, b| a.candidate.objectives[0].total_cmp(&b.candidate.objectives[0]));
-    let _ = write!(s, "{:>9} {:>7} {:>8} {:>8}", "thick mm", "rho", "area m2", "plate kg");
+    let _ = write!(
+        s,
+        "{:>4} {:>9} {:>8} {:>8} {:>8}",
+        "id", "thick mm", "ρ kg/m³", "area m²", "plate kg"
+    );
     let suspended = front
         .iter()
         .any(|m| m.candidate.design.suspension_stiffness_n_per_m.is_some());
@@ -223,7 +239,8 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
         let d = &m.candidate.design;
         let _ = write!(
             s,
-            "{:>9.1} {:>7.1} {:>8.4} {:>8.2}",
+            "{:>4} {:>9.1} {:>8.1} {:>8.4} {:>8.2}",
+            d.id,
             d.thickness_m * 1e3,
             d.density_kg_per_m3,
             d.contact_area_m2,

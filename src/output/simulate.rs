@@ -312,9 +312,14 @@ pub fn summary_text(spec: &SimulateSpec, result: &SimulateResult) -> String {
             let _ = write!(s, "; frequency-domain SEAT {:.3}", fd.value.seat);
         }
         if c.resolved.system.cushion().is_some() {
+            // The linear law carries tension: its "lift-off" is the time it pulls the occupant down.
+            let separation = match c.foam_model {
+                crate::seat::FoamModel::Linear => "in tension (the linear law pulls where a cushion lets go)",
+                crate::seat::FoamModel::Nonlinear => "lift-off",
+            };
             let _ = write!(
                 s,
-                "; {} cushion, max strain {:.3}, lift-off {:.3} s, bottoming {:.3} s",
+                "; {} cushion, max strain {:.3}, {separation} {:.3} s, bottoming {:.3} s",
                 c.foam_model.as_str(),
                 c.contact.max_cushion_strain,
                 c.contact.lift_off_s,

@@ -13,6 +13,7 @@
 
 use super::{Signal, SignalError, sample_count};
 use crate::iso2631::Spectrum;
+use crate::number::Short;
 use num_complex::Complex64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -63,9 +64,12 @@ pub fn multisine(
     FftPlanner::<f64>::new().plan_fft_inverse(n).process(&mut bins);
     let acceleration_m_s2: Vec<f64> = bins.iter().map(|c| c.re).collect();
     let mut notes = vec![format!(
-        "random-phase multisine: {lines} lines {df:.6} Hz apart in {}–{} Hz, phases seeded by {seed}, periodic in \
-         {period_s} s",
-        band_hz.0, band_hz.1
+        "random-phase multisine: {lines} lines {} Hz apart in {}–{} Hz, phases seeded by {seed}, periodic in \
+         {} s",
+        Short(df),
+        Short(band_hz.0),
+        Short(band_hz.1),
+        Short(period_s)
     )];
     if dropped > 0 {
         notes.push(format!(

@@ -22,6 +22,7 @@
 
 use super::{Signal, SignalError};
 use crate::csv_text;
+use crate::number::Short;
 use num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::path::Path;
@@ -294,31 +295,33 @@ pub fn read_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
     let dt = (time[n - 1] - time[0]) / (n - 1) as f64;
     if let Some(i) = (1..n).find(|&i| ((time[i] - time[i - 1]) - dt).abs() > STEP_TOLERANCE * dt) {
         return Err(format!(
-            "line {}: the step from {} s to {} s is {} s, but the record's mean step is {dt} s; a record must be \
+            "line {}: the step from {} s to {} s is {} s, but the record's mean step is {} s; a record must be \
              uniformly sampled (each step within {} % of the mean); resample it first",
             sample_lines[i],
-            time[i - 1],
-            time[i],
-            time[i] - time[i - 1],
+            Short(time[i - 1]),
+            Short(time[i]),
+            Short(time[i] - time[i - 1]),
+            Short(dt),
             STEP_TOLERANCE * 100.0
         ));
     }
     let rate = 1.0 / dt;
     if rate < MIN_SAMPLE_RATE_HZ {
         return Err(format!(
-            "is sampled at {rate:.6} Hz; the ISO 2631-1 weighting needs content up to 80 Hz, so a record must be \
+            "is sampled at {} Hz; the ISO 2631-1 weighting needs content up to 80 Hz, so a record must be \
              sampled at {MIN_SAMPLE_RATE_HZ} Hz or more (seatopt does not upsample: what lies above this record's \
-             Nyquist frequency of {:.6} Hz was never measured)",
-            rate / 2.0
+             Nyquist frequency of {} Hz was never measured)",
+            Short(rate),
+            Short(rate / 2.0)
         ));
     }
     let mut notes = Vec::new();
     notes.extend(dialect.note().map(|n| format!("{label}: {n}")));
-    for (name, unit, into) in [(&time_name, time_unit, "s"), (&acc_name, acc_unit, "m/s2")] {
+    for (name, unit, into) in [(&time_name, time_unit, "s"), (&acc_name, acc_unit, "m/s²")] {
         if let Some(u) = unit.filter(|u| u.factor != 1.0) {
             notes.push(format!(
                 "column \"{name}\" read in {}: multiplied by {} into {into}",
-                u.suffix.replace("_s2", "/s2"),
+                u.suffix.replace("_s2", "/s²"),
                 u.factor
             ));
         }
@@ -331,7 +334,10 @@ pub fn read_csv_str(text: &str, label: &str, columns: &RecordColumns, drift_cuto
     notes.extend(warnings.iter().map(|w| format!("warning: {w}")));
     let (mean, slope) = detrend(&mut acc, dt);
     notes.push(format!(
-        "record of {n} samples at {rate:.6} Hz; mean {mean:.6} m/s2 and linear trend {slope:.6} m/s3 removed"
+        "record of {n} samples at {} Hz; mean {} m/s² and linear trend {} m/s³ removed",
+        Short(rate),
+        Short(mean),
+        Short(slope)
     ));
     if drift_cutoff_hz > 0.0 {
         high_pass_zero_phase(&mut acc, rate, drift_cutoff_hz);

@@ -10,6 +10,7 @@
 //! its period and, over a whole number of periods, in its duration.
 
 use super::{Signal, SignalError, remove_mean, sample_count};
+use crate::number::Short;
 
 /// The shock train's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,8 +81,11 @@ impl HalfSineTrain {
         let mean = remove_mean(&mut a);
         let periods = self.duration_s / self.period_s;
         let mut notes = vec![format!(
-            "half-sine shocks of {} m/s2 lasting {} s every {} s; their mean {mean:.6} m/s2 removed",
-            self.peak_ms2, self.pulse_s, self.period_s
+            "half-sine shocks of {} m/s² lasting {} s every {} s; their mean {} m/s² removed",
+            Short(self.peak_ms2),
+            Short(self.pulse_s),
+            Short(self.period_s),
+            Short(mean)
         )];
         if (periods - periods.round()).abs() > 1e-9 {
             notes.push(format!(

@@ -189,6 +189,18 @@ pub struct Design {
 }
 
 impl Design {
+    /// The value of `variable` as a table writes it: `None` (null) for `excitation_rms_ms2` when the
+    /// design does not rescale the excitation, and for the suspension's without one.
+    pub fn column_value(&self, variable: DesignVariable) -> Option<f64> {
+        match variable {
+            DesignVariable::ExcitationRms => self.excitation_rms_ms2,
+            DesignVariable::SuspensionStiffness => self.suspension_stiffness_n_per_m,
+            DesignVariable::SuspensionDamping => self.suspension_damping_n_s_per_m,
+            DesignVariable::SuspensionTravel => self.suspension_travel_m,
+            v => Some(self.value(v)),
+        }
+    }
+
     /// The value of `variable` (`excitation_rms_ms2` and the suspension's NaN when not set).
     pub fn value(&self, variable: DesignVariable) -> f64 {
         match variable {

@@ -175,7 +175,7 @@ impl Excitation {
             self.spectrum
                 .clone()
                 .scaled_to_unweighted_rms(target_m_per_s2, self.band_hz.0, self.band_hz.1)?;
-        let label = format!("{} at {target_m_per_s2} m/s2 r.m.s.", self.label);
+        let label = format!("{} at {target_m_per_s2} m/s² r.m.s.", self.label);
         let mut e = Self::build(
             label,
             spectrum,
@@ -427,7 +427,7 @@ impl Checker<'_> {
                     RawRmsKind::Weighted => spectrum.scaled_to_weighted_rms(target, weighting, band_min, band_max),
                 }
                 .map_err(|e| iso("rms_ms2", e))?;
-                (scaled, format!("{label} scaled to {target} m/s2"))
+                (scaled, format!("{label} scaled to {target} m/s²"))
             }
         };
         let duration_s = raw

@@ -699,7 +699,7 @@ pub fn design_signal(signal: &crate::signal::Signal, design: &Design) -> Result<
     let factor = target / rms;
     let mut scaled = signal.clone();
     scaled.acceleration_m_s2.iter_mut().for_each(|a| *a *= factor);
-    scaled.label = format!("{} at {target} m/s2 r.m.s.", signal.label);
+    scaled.label = format!("{} at {target} m/s² r.m.s.", signal.label);
     scaled.notes.push(format!(
         "scaled by {factor:.6} to the design's excitation_rms_ms2 = {target} m/s² r.m.s."
     ));

@@ -457,7 +457,7 @@ impl Checker<'_> {
                 train.check().map_err(|(key, why)| self.error(&at.key(key), why))?;
                 let label = s.name.clone().unwrap_or_else(|| {
                     format!(
-                        "half-sine {} m/s2, {} s every {} s",
+                        "half-sine {} m/s², {} s every {} s",
                         peak, train.pulse_s, train.period_s
                     )
                 });
