@@ -671,18 +671,42 @@ fn monte_carlo(
         ));
     }
     // Population band of |M|: the first 200 occupants of each shown design, re-evaluated.
+    // A design's label names the variables the designs differ by (all of the cushion's when
+    // there is one design), so that the legends tell the designs apart.
+    use crate::study::design::DesignVariable;
+    let varying: Vec<DesignVariable> = DesignVariable::ALL
+        .into_iter()
+        .filter(|v| {
+            let first = spec.designs.first().and_then(|d| d.column_value(*v));
+            spec.designs.iter().any(|d| d.column_value(*v) != first)
+        })
+        .collect();
+    let labelled = if varying.is_empty() {
+        vec![
+            DesignVariable::Thickness,
+            DesignVariable::Density,
+            DesignVariable::ContactArea,
+        ]
+    } else {
+        varying
+    };
     let design_label = |d: &crate::study::design::Design| {
-        let mut l = format!(
-            "{}: h {:.0} mm, ρ {:.0} kg/m³, S {:.3} m²",
-            d.name,
-            d.thickness_m * 1e3,
-            d.density_kg_per_m3,
-            d.contact_area_m2
-        );
-        if let Some(a) = d.excitation_rms_ms2 {
-            l.push_str(&format!(", {a} m/s²"));
-        }
-        l
+        let short = crate::number::Short;
+        let parts: Vec<String> = labelled
+            .iter()
+            .filter_map(|v| d.column_value(*v).map(|x| (v, x)))
+            .map(|(v, x)| match v {
+                DesignVariable::Thickness => format!("h {} mm", short(x * 1e3)),
+                DesignVariable::Density => format!("ρ {} kg/m³", short(x)),
+                DesignVariable::ContactArea => format!("S {} m²", short(x)),
+                DesignVariable::PlateMass => format!("plate {} kg", short(x)),
+                DesignVariable::ExcitationRms => format!("{} m/s²", short(x)),
+                DesignVariable::SuspensionStiffness => format!("k {} N/m", short(x)),
+                DesignVariable::SuspensionDamping => format!("c {} N·s/m", short(x)),
+                DesignVariable::SuspensionTravel => format!("travel {} mm", short(x * 1e3)),
+            })
+            .collect();
+        format!("{}: {}", d.name, parts.join(", "))
     };
     let mut bands = Vec::new();
     let grid = study.grid.frequency_hz().to_vec();
@@ -738,12 +762,21 @@ fn monte_carlo(
     ));
     // Histograms of objectives from samples.parquet, thinned to a bounded number of samples per
     // design and read a slice at a time (memory flat in the sample count).
-    let objectives = [
+    // With a [signal], the time histories' dose, peaks and contact beside the frequency domain's.
+    let objectives: Vec<(&str, &str)> = [
         Objective::PeakApparentMass,
         Objective::PeakFrequency,
         Objective::SeatValue,
     ]
-    .map(|o| (o.column(), o.label()));
+    .into_iter()
+    .chain(TIME_REPORTED.into_iter().filter(|o| {
+        // A quantity that is 0 for every occupant (no lift-off, no bottoming) has no distribution.
+        f64s(&designs, &format!("{}_max", o.column()))
+            .iter()
+            .any(|v| *v != 0.0 && v.is_finite())
+    }))
+    .map(|o| (o.column(), o.label()))
+    .collect();
     // Every design is read (for the report's selector), the figures use the shown ones.
     let wanted: Vec<u64> = spec.designs.iter().map(|d| d.id).collect();
     let counts = designs
@@ -838,13 +871,20 @@ fn monte_carlo(
         "clamped %".into(),
         "outside table %".into(),
     ];
-    let reported = [
+    let reported: Vec<&str> = [
         Objective::PeakApparentMass,
         Objective::PeakFrequency,
         Objective::SeatValue,
     ]
-    .map(Objective::column);
-    for o in reported {
+    .into_iter()
+    .chain(
+        TIME_REPORTED
+            .into_iter()
+            .filter(|o| designs.column(&format!("{}_p95", o.column())).is_ok()),
+    )
+    .map(Objective::column)
+    .collect();
+    for o in &reported {
         headers.push(column_label(&format!("{o}_p50")));
         headers.push(column_label(&format!("{o}_p95")));
     }
@@ -1602,6 +1642,17 @@ fn seat_test(dir: &Path, fig: &Path, report: &mut Report, figures: &mut Figures)
     ));
     Ok(())
 }
+
+/// The time-domain objectives a population study's report shows beside the frequency domain's
+/// (when designs.parquet has them: the study has a `[signal]`).
+const TIME_REPORTED: [Objective; 6] = [
+    Objective::SeatVdv,
+    Objective::SeatMtvv,
+    Objective::SeatCrestFactor,
+    Objective::MaxCushionStrain,
+    Objective::LiftOff,
+    Objective::Bottoming,
+];
 
 fn bools(df: &DataFrame, name: &str) -> Vec<bool> {
     df.column(name)

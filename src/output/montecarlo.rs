@@ -307,6 +307,22 @@ pub fn summary_text(result: &MonteCarloResult, setup: &crate::study::sample::Pop
                 d.stats[Objective::MaxSuspensionTravel].quantile(0.95) * 1e3
             );
         }
+        if d.stats[Objective::SeatVdv].count() > 0 {
+            let q = |o: Objective, p: f64| d.stats[o].quantile(p);
+            let _ = writeln!(
+                s,
+                "{:<12} in time: seat VDV p50 {:.3}, p95 {:.3} m/s^1.75; MTVV p95 {:.3} m/s²; crest factor p95 {:.2}; \
+                 largest cushion strain p95 {:.3}; lift-off p95 {:.3} s; bottoming p95 {:.3} s",
+                "",
+                q(Objective::SeatVdv, 0.5),
+                q(Objective::SeatVdv, 0.95),
+                q(Objective::SeatMtvv, 0.95),
+                q(Objective::SeatCrestFactor, 0.95),
+                q(Objective::MaxCushionStrain, 0.95),
+                q(Objective::LiftOff, 0.95),
+                q(Objective::Bottoming, 0.95),
+            );
+        }
         if let Some((why, n)) = &d.top_reason {
             let _ = writeln!(s, "{:<12} most common problem: {why} ({n} samples)", "");
         }
