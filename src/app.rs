@@ -127,8 +127,13 @@ pub fn export_results(
 
 /// `seatopt compare DIR_A DIR_B [...] [--out DIR]`: the items of results folders of one kind side
 /// by side; prints the files written unless quiet.
-pub fn compare_results(dirs: &[std::path::PathBuf], out: Option<&Path>, quiet: bool) -> Result<u8, AppError> {
-    let compared = output::compare::compare_results(dirs, out)?;
+pub fn compare_results(
+    dirs: &[std::path::PathBuf],
+    out: Option<&Path>,
+    aliases: &[output::compare::LabelAlias],
+    quiet: bool,
+) -> Result<u8, AppError> {
+    let compared = output::compare::compare_results(dirs, out, aliases)?;
     if !quiet {
         for p in &compared.written {
             println!("wrote {}", p.display());

@@ -90,6 +90,10 @@ enum Command {
         /// Output folder (default: compare/ beside the first folder).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Pair an item of a later folder with one of the first folder by label: LATER=FIRST
+        /// (a renamed case); repeatable.
+        #[arg(long = "match", value_name = "LATER=FIRST")]
+        aliases: Vec<seatopt::output::compare::LabelAlias>,
         /// No file list.
         #[arg(long)]
         quiet: bool,
@@ -207,7 +211,12 @@ fn run(cli: Cli) -> Result<u8> {
             quiet,
         } => app::export_results(&dir, format, out.as_deref(), quiet)
             .with_context(|| format!("export {} failed", dir.display())),
-        Command::Compare { dirs, out, quiet } => app::compare_results(&dirs, out.as_deref(), quiet)
+        Command::Compare {
+            dirs,
+            out,
+            aliases,
+            quiet,
+        } => app::compare_results(&dirs, out.as_deref(), &aliases, quiet)
             .with_context(|| format!("compare {} failed", dirs[0].display())),
         Command::Check { study } => {
             print!("{}", app::check_study(&study)?);

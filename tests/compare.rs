@@ -34,7 +34,7 @@ struct Case {
     table: &'static str,
     /// The label of row `r` of a folder's table.
     label: fn(&DataFrame, usize) -> String,
-    /// Whether equal labels pair rows for the deltas (else the first folder's first row).
+    /// Whether equal labels pair rows for the deltas (else designs pair by their variables).
     by_label: bool,
     figure: &'static str,
 }
@@ -72,7 +72,7 @@ fn check_case(case: &Case) {
             let reference = if case.by_label {
                 first_labels.iter().position(|l| *l == label).unwrap_or(0)
             } else {
-                0
+                nearest_design(&tables[0].1, t, r, &tables)
             };
             for (name, column) in t.get_column_names().iter().zip(t.columns()) {
                 if !column.dtype().is_primitive_numeric() {
@@ -109,6 +109,110 @@ fn check_case(case: &Case) {
     );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("<svg"), "the report inlines its figure");
+}
+
+/// The row of `first` whose design variables are nearest those of row `r` of `t`, each variable
+/// scaled by its range over every folder's rows (recomputed here from the tables).
+fn nearest_design(first: &DataFrame, t: &DataFrame, r: usize, tables: &[(PathBuf, DataFrame)]) -> usize {
+    let variables: Vec<&str> = seatopt::study::design::VARIABLES
+        .iter()
+        .copied()
+        .filter(|v| tables.iter().all(|(_, df)| df.column(v).is_ok()))
+        .collect();
+    let mut best = (0, f64::INFINITY);
+    for rb in 0..first.height() {
+        let mut d2 = 0.0;
+        for v in &variables {
+            let all: Vec<f64> = tables.iter().flat_map(|(_, df)| values(df, v)).flatten().collect();
+            let range = all.iter().copied().fold(f64::MIN, f64::max) - all.iter().copied().fold(f64::MAX, f64::min);
+            if let (Some(a), Some(b)) = (values(t, v)[r], values(first, v)[rb])
+                && range > 0.0
+            {
+                d2 += ((a - b) / range).powi(2);
+            }
+        }
+        if d2 < best.1 {
+            best = (rb, d2);
+        }
+    }
+    best.0
+}
+
+/// Designs pair by their values, not their numbers: the DOE against itself pairs every design with
+/// itself ("exact design", distance 0, every delta 0), and `--match` pairs a renamed case.
+#[test]
+fn designs_pair_by_their_values_and_renamed_cases_by_match() {
+    let tmp = tempfile::tempdir().unwrap();
+    let doe = root().join("results/doe");
+    let o = compare(&[&doe, &doe], &tmp.path().join("doe"));
+    assert_exit(&o, 0, "doe vs doe");
+    let cmp = frame(&tmp.path().join("doe/compare.parquet"));
+    let (how, reference, item) = (
+        texts(&cmp, "match"),
+        texts(&cmp, "delta_reference"),
+        texts(&cmp, "item"),
+    );
+    let n = cmp.height() / 2;
+    assert_eq!(n, 27);
+    for r in n..2 * n {
+        assert_eq!(how[r], "exact design", "row {r}");
+        assert!(
+            reference[r].ends_with(&format!("| {}", item[r])),
+            "row {r}: {}",
+            reference[r]
+        );
+        assert_eq!(values(&cmp, "match_distance")[r], Some(0.0));
+        assert_eq!(values(&cmp, "peak_apparent_mass_kg_p95_delta")[r], Some(0.0));
+    }
+    assert!(how[..n].iter().all(|h| h == "itself"));
+    // A renamed case: iso_inputs' "rigid seat, EM6" against paper's "rigid seat".
+    let (paper, iso) = (root().join("results/paper"), root().join("results/iso_inputs"));
+    let out = tmp.path().join("renamed");
+    let o = bin()
+        .args([
+            "compare",
+            paper.to_str().unwrap(),
+            iso.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--match", "rigid seat, EM6=rigid seat"])
+        .output()
+        .unwrap();
+    assert_exit(&o, 0, "compare --match");
+    let cmp = frame(&out.join("compare.parquet"));
+    let (how, reference, item) = (
+        texts(&cmp, "match"),
+        texts(&cmp, "delta_reference"),
+        texts(&cmp, "item"),
+    );
+    let r = item.iter().position(|i| i == "rigid seat, EM6").unwrap();
+    assert_eq!(how[r], "label");
+    assert!(reference[r].ends_with("| rigid seat"), "{}", reference[r]);
+    let other = item.iter().position(|i| i == "foam cushion, EM6").unwrap();
+    assert_eq!(how[other], "first row");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("paired with") && report.contains("rigid seat (label)"),
+        "the report names the pairing"
+    );
+    // A malformed pairing is a usage error naming the rule.
+    let o = bin()
+        .args([
+            "compare",
+            paper.to_str().unwrap(),
+            iso.to_str().unwrap(),
+            "--match",
+            "rigid seat",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("LATER=FIRST"),
+        "{}",
+        shown(&o)
+    );
 }
 
 fn column_text(df: &DataFrame, column: &str, r: usize) -> String {

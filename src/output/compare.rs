@@ -9,12 +9,14 @@
 //!
 //! `compare.parquet` has one row per compared item: `folder` (as given), `item` (the case,
 //! design or row label), `delta_reference` (`folder | item` of the row the deltas are taken
-//! against), every column of the kind's table (the union over the folders, null where a folder
-//! lacks it), then `<column>_delta` for every numeric column: the value minus the reference's.
-//! The reference of a row is the item of the same label in the first folder when the kind's labels
-//! name the same thing across studies (cases, Sobol' pairs, fitted parameters) and the first folder
-//! has it; otherwise (monte-carlo designs and pareto designs, labelled by number only, or a label
-//! the first folder lacks) the first folder's first row.
+//! against), `match` (how it was paired: "itself", "label", "exact design", "nearest design",
+//! "first row") and `match_distance`, every column of the kind's table (the union over the
+//! folders, null where a folder lacks it), then `<column>_delta` for every numeric column: the
+//! value minus the reference's. Designs (monte-carlo, pareto) are paired by their design-variable
+//! values: the first folder's design with the same values, else the nearest in the design space
+//! with each variable scaled by its range over all rows (Euclidean, in `match_distance`). Other
+//! items (cases, Sobol' pairs, fitted parameters) are paired by label, `--match LATER=FIRST`
+//! pairing renamed ones; an item with no partner is taken against the first folder's first row.
 //!
 //! Beside it, `report.html` and `report.md` show the folders, the main columns with their deltas,
 //! and an overlay figure where the kind has one: |M| curves of evaluate folders (from
@@ -89,6 +91,8 @@ pub struct CompareKind {
     pub label: ItemLabel,
     /// Whether equal labels in two studies name the same thing (then deltas pair them).
     pub labels_match_across_studies: bool,
+    /// Whether rows are designs, paired by their design-variable values (monte-carlo, pareto).
+    pub match_by_design: bool,
 }
 
 impl CompareKind {
@@ -108,6 +112,7 @@ impl CompareKind {
             table,
             label,
             labels_match_across_studies,
+            match_by_design: matches!(kind, "monte-carlo" | "pareto"),
         })
     }
 }
@@ -193,7 +198,7 @@ struct FolderTable {
 
 /// Compare the results folders `dirs` (at least two, of one kind) into `out` (default:
 /// `compare/` beside the first folder); see the module doc.
-pub fn compare_results(dirs: &[PathBuf], out: Option<&Path>) -> Result<Compared, CompareError> {
+pub fn compare_results(dirs: &[PathBuf], out: Option<&Path>, aliases: &[LabelAlias]) -> Result<Compared, CompareError> {
     if dirs.len() < 2 {
         return Err(CompareError::TooFew(dirs.len()));
     }
@@ -236,7 +241,7 @@ pub fn compare_results(dirs: &[PathBuf], out: Option<&Path>) -> Result<Compared,
             .unwrap_or(Path::new("."))
             .join("compare")
     });
-    let mut table = comparison_table(&folders, spec)?;
+    let mut table = comparison_table(&folders, spec, aliases)?;
     let parquet = out.join("compare.parquet");
     let metadata = vec![
         ("seatopt.version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
@@ -294,8 +299,150 @@ impl ColumnType {
     }
 }
 
+/// `--match A=B`: an item labelled `A` in a later folder is paired with the first folder's `B` (a
+/// renamed case).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LabelAlias {
+    pub later: String,
+    pub first: String,
+}
+
+impl std::str::FromStr for LabelAlias {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text.split_once('=') {
+            Some((a, b)) if !a.trim().is_empty() && !b.trim().is_empty() => Ok(LabelAlias {
+                later: a.trim().to_owned(),
+                first: b.trim().to_owned(),
+            }),
+            _ => Err(format!(
+                "`{text}`: give LATER=FIRST, the item's label in a later folder and the first folder's label it is paired with"
+            )),
+        }
+    }
+}
+
+/// How a row was paired with its reference row of the first folder (the `match` column).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pairing {
+    /// A row of the first folder: its own reference.
+    Itself,
+    /// The same label (or a `--match` alias).
+    Label,
+    /// The same design-variable values.
+    Exact,
+    /// The nearest design in the normalised design space (`match_distance`).
+    Nearest(f64),
+    /// Nothing to pair by: the first folder's first row.
+    FirstRow,
+}
+
+impl Pairing {
+    fn as_str(self) -> &'static str {
+        match self {
+            Pairing::Itself => "itself",
+            Pairing::Label => "label",
+            Pairing::Exact => "exact design",
+            Pairing::Nearest(_) => "nearest design",
+            Pairing::FirstRow => "first row",
+        }
+    }
+
+    fn distance(self) -> Option<f64> {
+        match self {
+            Pairing::Exact => Some(0.0),
+            Pairing::Nearest(d) => Some(d),
+            _ => None,
+        }
+    }
+}
+
+/// For each row of every folder (in order), its reference row of the first folder and how it was
+/// paired: designs by their design-variable values (exact, else the nearest after scaling each
+/// variable by its range over all rows), other items by label.
+fn pairings(folders: &[FolderTable], spec: CompareKind, aliases: &[LabelAlias]) -> Vec<(usize, Pairing)> {
+    let first = &folders[0];
+    let variables: Vec<&str> = if spec.match_by_design {
+        crate::study::design::VARIABLES
+            .iter()
+            .copied()
+            .filter(|v| folders.iter().all(|f| f.frame.column(v).is_ok()))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let values: Vec<Vec<Vec<Option<f64>>>> = folders
+        .iter()
+        .map(|f| variables.iter().map(|v| f64_values(&f.frame, v)).collect())
+        .collect();
+    // Each variable's range over all rows (0: constant, left out of the distance).
+    let ranges: Vec<f64> = (0..variables.len())
+        .map(|k| {
+            let all = values.iter().flat_map(|f| f[k].iter().flatten().copied());
+            let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            if hi > lo { hi - lo } else { 0.0 }
+        })
+        .collect();
+    let distance = |fa: usize, ra: usize, rb: usize| -> f64 {
+        let mut sum = 0.0;
+        for k in 0..variables.len() {
+            let (a, b) = (values[fa][k][ra], values[0][k][rb]);
+            match (a, b) {
+                (Some(a), Some(b)) if ranges[k] > 0.0 => sum += ((a - b) / ranges[k]).powi(2),
+                (Some(a), Some(b)) if a != b => return f64::INFINITY,
+                (None, Some(_)) | (Some(_), None) => return f64::INFINITY,
+                _ => {}
+            }
+        }
+        sum.sqrt()
+    };
+    let mut out = Vec::new();
+    for (fi, f) in folders.iter().enumerate() {
+        for (r, label) in f.labels.iter().enumerate() {
+            if fi == 0 {
+                out.push((r, Pairing::Itself));
+                continue;
+            }
+            if spec.match_by_design && !variables.is_empty() && first.frame.height() > 0 {
+                let (best, d) = (0..first.frame.height())
+                    .map(|rb| (rb, distance(fi, r, rb)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .expect("the first folder has rows");
+                if d.is_finite() {
+                    out.push((
+                        best,
+                        if d <= 1e-12 {
+                            Pairing::Exact
+                        } else {
+                            Pairing::Nearest(d)
+                        },
+                    ));
+                    continue;
+                }
+            }
+            let wanted = aliases
+                .iter()
+                .find(|a| &a.later == label)
+                .map_or(label.as_str(), |a| a.first.as_str());
+            let by_label = (spec.labels_match_across_studies || aliases.iter().any(|a| &a.later == label))
+                .then(|| first.labels.iter().position(|l| l == wanted))
+                .flatten();
+            out.push(match by_label {
+                Some(i) => (i, Pairing::Label),
+                None => (0, Pairing::FirstRow),
+            });
+        }
+    }
+    out
+}
+
 /// compare.parquet's frame; see the module doc.
-fn comparison_table(folders: &[FolderTable], spec: CompareKind) -> Result<DataFrame, CompareError> {
+fn comparison_table(
+    folders: &[FolderTable],
+    spec: CompareKind,
+    aliases: &[LabelAlias],
+) -> Result<DataFrame, CompareError> {
     // The union of the columns, in first-seen order; a float anywhere makes a numeric column float.
     let mut columns: Vec<(String, ColumnType)> = Vec::new();
     for f in folders {
@@ -315,13 +462,11 @@ fn comparison_table(folders: &[FolderTable], spec: CompareKind) -> Result<DataFr
     let mut reference_row = Vec::with_capacity(rows);
     let mut reference_col = Vec::with_capacity(rows);
     let first = &folders[0];
+    let paired = pairings(folders, spec, aliases);
+    let mut next = paired.iter();
     for f in folders {
         for label in &f.labels {
-            let r = spec
-                .labels_match_across_studies
-                .then(|| first.labels.iter().position(|l| l == label))
-                .flatten()
-                .unwrap_or(0);
+            let &(r, _) = next.next().expect("one pairing per row");
             folder_col.push(f.dir.display().to_string());
             item_col.push(label.clone());
             reference_row.push(r);
@@ -336,6 +481,14 @@ fn comparison_table(folders: &[FolderTable], spec: CompareKind) -> Result<DataFr
         Column::new("folder".into(), folder_col),
         Column::new("item".into(), item_col),
         Column::new("delta_reference".into(), reference_col),
+        Column::new(
+            "match".into(),
+            paired.iter().map(|(_, p)| p.as_str()).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "match_distance".into(),
+            paired.iter().map(|(_, p)| p.distance()).collect::<Vec<_>>(),
+        ),
     ];
     let mut deltas = Vec::new();
     for (name, t) in &columns {
@@ -424,9 +577,11 @@ fn write_report(
             .join(" vs ")
     ));
     report.paragraph(format!(
-        "Results folders of kind {kind} compared item by item ({} folders); deltas are against the first folder, {} \
-         (the same item there when its label names the same thing, else its first row). Every \
-         column and its delta is in compare.parquet.",
+        "Results folders of kind {kind} compared item by item ({} folders); deltas are against the first folder, {}: \
+         a design against the design there with the same design-variable values, else the nearest one in the \
+         design space scaled by each variable's range (the distance in match_distance); another item against the \
+         item of the same label (or of its --match alias), else the first row. The column \"paired with\" names \
+         the reference of each row. Every column and its delta is in compare.parquet.",
         folders.len(),
         folders[0].dir.display()
     ));
@@ -446,13 +601,16 @@ fn write_report(
         .filter(|c| table.column(&format!("{c}_delta")).is_ok())
         .take(4)
         .collect();
-    let mut headers = vec!["folder".to_owned(), "item".to_owned()];
+    let mut headers = vec!["folder".to_owned(), "item".to_owned(), "paired with".to_owned()];
     for c in &shown {
         headers.push((*c).to_owned());
         headers.push(format!("Δ {c}"));
     }
     let items = text_values(table, "item");
     let folder_col = text_values(table, "folder");
+    let references = text_values(table, "delta_reference");
+    let how = text_values(table, "match");
+    let distance = f64_values(table, "match_distance");
     let values: Vec<ShownColumn> = shown
         .iter()
         .map(|c| ShownColumn {
@@ -462,7 +620,13 @@ fn write_report(
         .collect();
     let rows: Vec<Vec<String>> = (0..table.height().min(200))
         .map(|r| {
-            let mut row = vec![folder_col[r].clone(), items[r].clone()];
+            let reference = references[r].rsplit(" | ").next().unwrap_or("").to_owned();
+            let paired = match (how[r].as_str(), distance[r]) {
+                ("itself", _) => "–".to_owned(),
+                ("nearest design", Some(d)) => format!("{reference} (nearest, distance {})", short(Some(d))),
+                (h, _) => format!("{reference} ({h})"),
+            };
+            let mut row = vec![folder_col[r].clone(), items[r].clone(), paired];
             for column in &values {
                 row.push(short(column.values[r]));
                 row.push(short(column.deltas[r]));
