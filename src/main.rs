@@ -193,6 +193,7 @@ fn run(cli: Cli) -> Result<u8> {
                 no_plots,
                 force,
                 keep_signal_handlers: false,
+                resume_hint: None,
             };
             let mut progress = TerminalProgress::new(quiet);
             app::run_study(&study, &options, &mut progress).with_context(|| format!("study {} failed", study.display()))

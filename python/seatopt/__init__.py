@@ -48,6 +48,18 @@ def _frequencies(frequency_hz: Any) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(frequency_hz, dtype=np.float64).ravel())
 
 
+def _seat(foam: Table, seat: Table) -> Optional[Dict[str, Any]]:
+    """The seat table: without a foam and a seat, the rigid seat with no plate (the body alone)."""
+    if seat is None and foam is None:
+        return {"plate_mass_kg": 0.0}
+    if seat is None:
+        raise StudyError(
+            "seat: a cushion needs its seat: a dict with the keys of [seat] (thickness_m, contact_area_m2, "
+            "plate_mass_kg, pre_strain, strain_amplitude)"
+        )
+    return dict(seat)
+
+
 def _table(value: Table) -> Optional[Dict[str, Any]]:
     return None if value is None else dict(value)
 
@@ -56,11 +68,13 @@ Occupants = Union[Mapping[str, Any], Sequence[Mapping[str, Any]]]
 
 
 def _curves(frequency_hz: Any, occupant: Occupants, foam: Table, seat: Table, which: int) -> np.ndarray:
+    shape = np.shape(frequency_hz)
     f = _frequencies(frequency_hz)
+    seat_table = _seat(foam, seat)
     if isinstance(occupant, Mapping):
-        return _seatopt.curves_py(f, dict(occupant), _table(foam), _table(seat))[which]
-    rows = [_seatopt.curves_py(f, dict(o), _table(foam), _table(seat))[which] for o in occupant]
-    return np.stack(rows) if rows else np.empty((0, f.size), dtype=np.complex128)
+        return _seatopt.curves_py(f, dict(occupant), _table(foam), seat_table)[which].reshape(shape)
+    rows = [_seatopt.curves_py(f, dict(o), _table(foam), seat_table)[which].reshape(shape) for o in occupant]
+    return np.stack(rows) if rows else np.empty((0,) + shape, dtype=np.complex128)
 
 
 def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Table = None) -> np.ndarray:
@@ -69,7 +83,8 @@ def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, se
     frequency_hz: frequencies in Hz (any array-like, > 0).
     occupant, foam, seat: dicts with the keys of a study's ``[occupant]``, ``[foam]`` and ``[seat]``
     tables. Without ``foam`` the seat is rigid (M is the body's own apparent mass, Eq. 1).
-    A list of occupant dicts gives one row per occupant (shape: occupants × frequencies).
+    A list of occupant dicts gives one row per occupant (shape: occupants × frequencies). The
+    result has the shape of ``frequency_hz`` (a (20, 20) grid gives (20, 20) values).
 
     The values are those ``seatopt run`` writes to curves.parquet for the same frequencies (bit for
     bit: the same kernel). ``abs(M)`` is |M| in kg and ``np.angle(M, deg=True)`` its phase.
@@ -99,7 +114,7 @@ def peak(
     The peak is searched on ``frequency_hz`` and refined between grid points to 1e-5 Hz, as
     ``seatopt run`` does for summary.parquet's ``peak_apparent_mass_kg`` / ``peak_frequency_hz``.
     """
-    p = _seatopt.peaks(_frequencies(frequency_hz), dict(occupant), _table(foam), _table(seat))
+    p = _seatopt.peaks(_frequencies(frequency_hz), dict(occupant), _table(foam), _seat(foam, seat))
     if quantity == "apparent_mass":
         return p["peak_apparent_mass_kg"], p["peak_frequency_hz"]
     if quantity == "transmissibility":
@@ -121,10 +136,14 @@ def seat_value(occupant: Mapping[str, Any], foam: Table, seat: Table, excitation
 
     excitation: the keys of a study's ``[excitation]`` table (e.g. ``{"spectrum": "EM6", "weighting":
     "Wk"}``). Returns a dict: ``seat_value`` (SEAT as a ratio, not %), ``floor_weighted_rms_ms2``,
-    ``seat_weighted_rms_ms2`` (m/s²), ``comfort`` (the ISO 2631-1 Annex C phrase) and ``evdv_m_s1_75``
-    (estimated VDV, m/s^1.75, when the excitation has a ``duration_s``) — summary.parquet's values.
+    ``seat_weighted_rms_ms2`` (m/s²), ``comfort`` (the ISO 2631-1 Annex C phrase) and
+    ``vdv_m_s1_75`` (the VDV estimated from the spectrum, m/s^1.75, when the excitation has a
+    ``duration_s``; also under its older name ``evdv_m_s1_75``) — summary.parquet's values.
     """
-    return _seatopt.seat_value(dict(occupant), _table(foam), _table(seat), dict(excitation))
+    d = _seatopt.seat_value(dict(occupant), _table(foam), _seat(foam, seat), dict(excitation))
+    # summary.parquet's name for the same value.
+    d["vdv_m_s1_75"] = d.get("evdv_m_s1_75")
+    return d
 
 
 class BodyFit(dict):

@@ -389,6 +389,7 @@ fn run(
         no_plots,
         force,
         keep_signal_handlers: true,
+        resume_hint: Some("resume=True"),
         ..RunOptions::default()
     };
     let pool = rayon::ThreadPoolBuilder::new()

@@ -117,6 +117,23 @@ def test_a_list_of_occupants_gives_one_row_each():
     assert seatopt.transmissibility(f, [light], None, seat).shape == (1, f.size)
 
 
+def test_rigid_seat_without_a_seat_and_frequency_grids_keep_their_shape():
+    occupant = {"from": "studies/occupants/paper.toml"}
+    f = np.linspace(0.5, 20.0, 400).reshape(20, 20)
+    # Without a foam and a seat: the rigid seat, no plate (the body's own apparent mass, Eq. 1).
+    m = seatopt.apparent_mass(f, occupant)
+    assert m.shape == (20, 20)
+    with_plate = seatopt.apparent_mass(f, occupant, None, {"plate_mass_kg": 0.0})
+    assert np.array_equal(m, with_plate)
+    assert np.array_equal(m.ravel(), seatopt.apparent_mass(f.ravel(), occupant))
+    assert seatopt.apparent_mass(f, [occupant, occupant]).shape == (2, 20, 20)
+    # At 0.5 Hz the body moves as one: |M| is near the seated mass (62.25 kg).
+    assert abs(m[0, 0]) == pytest.approx(62.25, rel=0.02)
+    # A foam without its seat is named, not a TOML key of a generated file.
+    with pytest.raises(seatopt.StudyError, match="seat: a cushion needs its seat"):
+        seatopt.apparent_mass(f, occupant, {"from": "studies/foams/pu40.toml"})
+
+
 def test_peaks_and_seat_values_equal_the_summary(paper_run):
     curves, summary = paper_run
     for name, occupant, foam, seat, excitation in cases_of("paper.toml"):
@@ -133,6 +150,7 @@ def test_peaks_and_seat_values_equal_the_summary(paper_run):
         assert iso["floor_weighted_rms_ms2"] == row["floor_weighted_rms_ms2"], name
         assert iso["comfort"] == row["comfort"], name
         assert iso["evdv_m_s1_75"] == row["vdv_m_s1_75"], name
+        assert iso["vdv_m_s1_75"] == row["vdv_m_s1_75"], name
 
 
 def test_seat_values_of_other_spectra_equal_the_cli(tmp_path):
@@ -266,7 +284,8 @@ def test_interrupt_and_resume_from_python(tmp_path):
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, (stdout, stderr)
     assert "KEYBOARDINTERRUPT" in stdout
-    assert "interrupted" in stderr and "--resume" in stderr, stderr
+    # The message says how Python continues, not the CLI's flag.
+    assert "interrupted" in stderr and "resume=True" in stderr and "--resume" not in stderr, stderr
     assert (out / "checkpoint.json").exists()
 
     resumed = subprocess.run(

@@ -131,6 +131,8 @@ pub struct Run<'a> {
     pub dir: &'a Path,
     pub shard: Option<Shard>,
     pub resume: bool,
+    /// How the caller continues an interrupted run (`--resume`, or `resume=True` from Python).
+    pub resume_hint: &'static str,
     /// The file whose presence, written for this study, means the run is complete.
     pub completion: PathBuf,
     pub observer: &'a mut dyn Observer,
@@ -344,15 +346,19 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         observer.finish(false);
         let text = if next_unit > first_unit_here || is_resumed {
             format!(
-                "interrupted: {} of {} {} done and checkpointed in {}; continue with --resume",
+                "interrupted: {} of {} {} done and checkpointed in {}; continue with {}",
                 thousands(weight_of(range.start..next_unit)),
                 thousands(total_weight),
                 job.unit_label(),
-                checkpoint_path.display()
+                checkpoint_path.display(),
+                run.resume_hint
             )
         } else {
-            "interrupted before the first unit of work finished: nothing to checkpoint; run again (--resume starts fresh)"
-                .to_owned()
+            format!(
+                "interrupted before the first unit of work finished: nothing to checkpoint; run again ({} starts \
+                 fresh)",
+                run.resume_hint
+            )
         };
         observer.notice(&text);
         let mut report = Report::new(Outcome::Interrupted);

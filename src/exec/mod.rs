@@ -103,6 +103,9 @@ pub struct RunOptions {
     /// Leave SIGINT to the embedding program (the Python module), which calls
     /// [`interrupt::request`] itself; `seatopt run` installs its own handler.
     pub keep_signal_handlers: bool,
+    /// How the caller continues an interrupted run, for the message (default `--resume`; the
+    /// Python module says `resume=True`).
+    pub resume_hint: Option<&'static str>,
 }
 
 /// How a run ended.
@@ -534,6 +537,7 @@ fn run<'a>(
         dir,
         shard: options.shard,
         resume: options.resume,
+        resume_hint: options.resume_hint.unwrap_or("--resume"),
         completion,
         observer,
     }
