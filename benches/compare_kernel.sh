@@ -9,7 +9,8 @@ crit_args=(--noplot)
 [ "${SEATOPT_BENCH_SMOKE:-0}" = 1 ] && crit_args+=(--quick --nresamples 1000)
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
-if ! cargo bench --bench kernel -- "${crit_args[@]}" >"$log" 2>&1; then
+# The Eq. 13 group only (the group frequency_suspension compares the suspended passes, not numpy).
+if ! cargo bench --bench kernel -- eq13_kernel "${crit_args[@]}" >"$log" 2>&1; then
     tail -30 "$log"
     echo "cargo bench --bench kernel failed" >&2
     exit 1

@@ -50,7 +50,7 @@ mod system;
 mod transient;
 
 pub use grid::{FrequencyGrid, Spacing};
-pub use kernel::{Curve, CurveKernel, FractionalPowers, GridFraction};
+pub use kernel::{Curve, CurveKernel, FractionalPowers, GridFraction, MountedSums};
 pub use operating_point::{CushionInputs, CushionOperatingPoint, resolve_operating_point};
 pub use peak::{PEAK_TOLERANCE_HZ, Peak, Response, refine_peak};
 pub use suspension::{Clearances, DamperCurve, LinearSuspension, RidePosition, Suspension, SuspensionError};

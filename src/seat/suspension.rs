@@ -83,6 +83,8 @@ pub enum RidePosition {
 pub struct DamperCurve {
     velocity_m_s: Vec<f64>,
     force_n: Vec<f64>,
+    /// Each segment's slope dF/dv, N·s/m (computed once from the points).
+    slope_n_s_per_m: Vec<f64>,
 }
 
 impl DamperCurve {
@@ -116,7 +118,14 @@ impl DamperCurve {
                  (positive in rebound, negative in compression), so it only dissipates"
             ));
         }
-        let curve = DamperCurve { velocity_m_s, force_n };
+        let slope_n_s_per_m = (0..velocity_m_s.len() - 1)
+            .map(|i| (force_n[i + 1] - force_n[i]) / (velocity_m_s[i + 1] - velocity_m_s[i]))
+            .collect();
+        let curve = DamperCurve {
+            velocity_m_s,
+            force_n,
+            slope_n_s_per_m,
+        };
         // Continued beyond the ends with the end slopes: those must not reverse the force's sign.
         let (first, last) = (curve.slope(0), curve.slope(curve.velocity_m_s.len() - 2));
         if first < 0.0 || last < 0.0 {
@@ -133,7 +142,7 @@ impl DamperCurve {
     }
 
     fn slope(&self, i: usize) -> f64 {
-        (self.force_n[i + 1] - self.force_n[i]) / (self.velocity_m_s[i + 1] - self.velocity_m_s[i])
+        self.slope_n_s_per_m[i]
     }
 
     /// The force at velocity `v` and its slope dF/dv.
@@ -141,6 +150,30 @@ impl DamperCurve {
         let x = &self.velocity_m_s;
         let n = x.len();
         let i = x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1;
+        self.on_segment(i, v)
+    }
+
+    /// [`DamperCurve::force_and_slope`], looking first in the segment `hint` holds (and leaving
+    /// there the segment used): a time integration moves along the curve a little per step, so the
+    /// search is nearly always skipped. The value does not depend on the hint.
+    pub fn force_and_slope_near(&self, v: f64, hint: &std::cell::Cell<usize>) -> (f64, f64) {
+        let x = &self.velocity_m_s;
+        let n = x.len();
+        let h = hint.get();
+        // Segment i serves (x[i], x[i+1]]'s left-closed range, the first and last also beyond the
+        // ends (the search's clamp).
+        let holds = h < n - 1 && (h == 0 || x[h] <= v) && (h == n - 2 || v < x[h + 1]);
+        if holds {
+            return self.on_segment(h, v);
+        }
+        let i = x.partition_point(|&xi| xi <= v).clamp(1, n - 1) - 1;
+        hint.set(i);
+        self.on_segment(i, v)
+    }
+
+    #[inline]
+    fn on_segment(&self, i: usize, v: f64) -> (f64, f64) {
+        let x = &self.velocity_m_s;
         let s = self.slope(i);
         // Points beyond the ends follow the end segment's slope; the curve holds 0 at v = 0 only
         // when a point says so, so the force is also clipped to the velocity's sign.
@@ -312,6 +345,13 @@ impl Suspension {
     /// linearised by the probability of reaching them, which vanishes for small motion.)
     pub fn has_nonlinear_damping(&self) -> bool {
         self.friction_n > 0.0 || self.damper.is_some()
+    }
+
+    /// Whether nothing in it depends on the motion: no friction, no damper curve, no stops (whose
+    /// linearisation depends on the travel). Its frequency-domain equivalent is then its
+    /// [`Suspension::linear_part`], without a linearisation step.
+    pub fn is_linear(&self) -> bool {
+        !self.has_nonlinear_damping() && self.end_stop_stiffness_n_per_m == 0.0
     }
 
     /// The spring and viscous damper alone.
@@ -486,6 +526,26 @@ mod tests {
         assert!(DamperCurve::new(vec![1.0, 0.0], vec![1.0, 0.0]).is_err());
         let e = DamperCurve::new(vec![-1.0, 1.0], vec![100.0, 200.0]).unwrap_err();
         assert!(e.to_string().contains("only dissipates"), "{e}");
+    }
+
+    /// The hinted lookup gives the search's values bit for bit, whatever the hint holds.
+    #[test]
+    fn the_hinted_damper_lookup_is_the_search() {
+        let d = DamperCurve::new(vec![-1.0, -0.1, 0.0, 0.1, 1.0], vec![-450.0, -60.0, 0.0, 80.0, 800.0]).unwrap();
+        let hint = std::cell::Cell::new(0);
+        for i in -3000..=3000 {
+            let v = i as f64 * 7e-4;
+            for h in [hint.get(), 0, 1, 2, 3, 7] {
+                let probe = std::cell::Cell::new(h);
+                assert_eq!(d.force_and_slope_near(v, &probe), d.force_and_slope(v), "{v} from {h}");
+            }
+            assert_eq!(d.force_and_slope_near(v, &hint), d.force_and_slope(v), "{v}");
+        }
+        for v in [-1.0, -0.1, 0.0, 0.1, 1.0, f64::NAN] {
+            let probe = std::cell::Cell::new(2);
+            let (a, b) = (d.force_and_slope_near(v, &probe), d.force_and_slope(v));
+            assert!(a == b || (a.0.is_nan() && b.0.is_nan()), "{v}");
+        }
     }
 
     #[test]

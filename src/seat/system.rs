@@ -18,7 +18,7 @@
 //! T_s = (k + iωc)/(k + iωc − ω² M_c) and the floor sees M = T_s·M_c, the cushion top T = T_s·T_c
 //! ([`super::suspension`]). [`SeatSystem::response_parts`] gives the three factors apart.
 
-use super::kernel::passes::{CoupledConstants, closing_terms};
+use super::kernel::passes::{CoupledConstants, SuspensionConstants, closing_terms, plate_numerator, suspended_sq};
 use super::suspension::LinearSuspension;
 use crate::body::BodyModel;
 use crate::foam::FractionalZener;
@@ -177,8 +177,10 @@ impl<B: BodyModel> SeatSystem<B> {
     /// (|M(ω)|², |T(ω)|²), what the peak search maximises, in the batch kernel's algebra: with
     /// H = A/B ([`BodyModel::apparent_mass_fraction`]), P = k·D + C1 + C2·w, D = 1 + b·w,
     /// w = (iω)^α and Q = B·S·P − ω²h·A·D, M = (ms·Q + A·S·P)/Q and T = B·S·P/Q, so each
-    /// magnitude costs one real division and no complex one. Equal to [`SeatSystem::response`]'s
-    /// magnitudes to rounding (a test checks 1e-12).
+    /// magnitude costs one real division and no complex one. On a suspension, with N = ms·Q + A·S·P,
+    /// Z = k + iωc and E = Z·Q − ω²N, the floor's M = Z·N/E and T = Z·B·S·P/E: still one real
+    /// division for both. Equal to [`SeatSystem::response`]'s magnitudes to rounding (a test
+    /// checks 1e-12).
     pub fn response_sq(&self, omega_rad_s: f64) -> (f64, f64) {
         self.response_sq_with(omega_rad_s, &|c: &Cushion| c.law.power(omega_rad_s))
     }
@@ -186,22 +188,37 @@ impl<B: BodyModel> SeatSystem<B> {
     /// [`SeatSystem::response_sq`] with (iω)^α from `power` (the peak search computes it from a
     /// nearby grid point's, [`NearPower`](super::peak::NearPower)).
     pub(super) fn response_sq_with(&self, omega_rad_s: f64, power: &dyn Fn(&Cushion) -> Complex64) -> (f64, f64) {
-        if self.suspension.is_some() {
-            let (m, t) = self.response(omega_rad_s);
-            return (m.norm_sqr(), t.norm_sqr());
-        }
         let (a, b) = self.body.apparent_mass_fraction(omega_rad_s);
+        let omega_sq = omega_rad_s * omega_rad_s;
         match &self.cushion {
-            None => ((a + b * self.plate_mass_kg).norm_sqr() / b.norm_sqr(), 1.0),
+            None => match self.suspension {
+                None => ((a + b * self.plate_mass_kg).norm_sqr() / b.norm_sqr(), 1.0),
+                // M_c = (ms·B + A)/B, T_c = 1.
+                Some(s) => {
+                    let n = a + b * self.plate_mass_kg;
+                    suspended_sq(
+                        (omega_rad_s, omega_sq),
+                        (n.re, n.im),
+                        (b.re, b.im),
+                        (b.re, b.im),
+                        SuspensionConstants::of(&s),
+                    )
+                }
+            },
             Some(c) => {
                 let w = power(c);
                 let t = closing_terms(
-                    omega_rad_s * omega_rad_s,
+                    omega_sq,
                     (w.re, w.im),
                     (a.re, a.im),
                     (b.re, b.im),
                     CoupledConstants::new(self.plate_mass_kg, c),
                 );
+                if let Some(s) = self.suspension {
+                    // At the floor: |M|² = |Z|²|N|²/|E|², |T|² = |Z|²|B·S·P|²/|E|², M_c = N/Q.
+                    let n = plate_numerator((a.re, a.im), &t, self.plate_mass_kg);
+                    return suspended_sq((omega_rad_s, omega_sq), n, t.q, t.bsp, SuspensionConstants::of(&s));
+                }
                 let (q, sp, bsp) = (
                     Complex64::new(t.q.0, t.q.1),
                     Complex64::new(t.sp.0, t.sp.1),

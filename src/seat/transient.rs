@@ -335,6 +335,9 @@ struct SuspensionState {
     z: f64,
     v: f64,
     a: f64,
+    /// z̈ one step before (the Newton's predictor extrapolates the acceleration).
+    a_prev: f64,
+    a_prev2: f64,
     /// Total mass over the suspension (plate, frame, branches).
     m_total: f64,
     /// The coupling ∂R0/∂z = ∂R1/∂u0 = m0·A + Σ κ_p m_p A / D_p and ∂R1/∂z without the suspension
@@ -349,6 +352,8 @@ struct SuspensionState {
     /// No friction, no damper curve: the step is linear off the stops.
     linear_off_stops: bool,
     inv_v_eps: f64,
+    /// The damper curve's segment of the last velocity (the search's hint).
+    damper_segment: std::cell::Cell<usize>,
     /// Newton's scale for z, m.
     scale_m: f64,
     /// Resisting force R_d (F_d·v ≥ 0) of the dampers and friction at the current time, the
@@ -366,22 +371,29 @@ struct SuspensionForce {
     slope_n_per_m: f64,
     resisting_n: f64,
     stop_n: f64,
+    /// |d²F/dz²| of the regularised friction at z, N/m² (0 without friction; the other parts are
+    /// piecewise linear): F_c (B/v_ε)² |tanh″(ż/v_ε)|, tanh″ = −2 tanh (1 − tanh²).
+    friction_curvature: f64,
 }
 
 impl SuspensionState {
-    #[inline]
+    #[inline(always)]
     fn force(&self, z: f64, v: f64, big_b: f64) -> SuspensionForce {
         let s = &self.spec.suspension;
         let (k, c) = (s.stiffness_n_per_m, s.damping_n_s_per_m);
         let mut resisting = c * v;
         let mut d_resisting = c;
+        let mut friction_curvature = 0.0;
         if s.friction_n > 0.0 {
-            let t = (v * self.inv_v_eps).tanh();
+            let t = tanh_by_exp(v * self.inv_v_eps);
+            let bend = 1.0 - t * t;
             resisting += s.friction_n * t;
-            d_resisting += s.friction_n * (1.0 - t * t) * self.inv_v_eps;
+            d_resisting += s.friction_n * bend * self.inv_v_eps;
+            let g = big_b * self.inv_v_eps;
+            friction_curvature = s.friction_n * g * g * (2.0 * t * bend).abs();
         }
         if let Some(d) = &s.damper {
-            let (f, slope) = d.force_and_slope(v);
+            let (f, slope) = d.force_and_slope_near(v, &self.damper_segment);
             resisting += f;
             d_resisting += slope;
         }
@@ -416,6 +428,7 @@ impl SuspensionState {
             slope_n_per_m: -d_elastic - big_b * d_resisting,
             resisting_n: resisting,
             stop_n: stop,
+            friction_curvature,
         }
     }
 }
@@ -505,6 +518,8 @@ impl Simulator {
                 z: 0.0,
                 v: 0.0,
                 a: 0.0,
+                a_prev: 0.0,
+                a_prev2: 0.0,
                 m_total,
                 q,
                 p,
@@ -513,6 +528,7 @@ impl Simulator {
                 inv_det,
                 linear_off_stops: s.friction_n == 0.0 && s.damper.is_none(),
                 inv_v_eps: 1.0 / spec.friction_velocity_m_s,
+                damper_segment: std::cell::Cell::new(0),
                 scale_m: (cl.extension_m + cl.compression_m).min(0.1),
                 resisting_n: 0.0,
                 stop_force_n: 0.0,
@@ -716,49 +732,58 @@ impl Simulator {
                 } else {
                     None
                 };
-                let (u0, z) = match direct {
-                    Some(solution) => solution,
+                // The Newton gives z alone: u0 follows from R1 (affine in u0) at the force at z,
+                // below.
+                let (newton, z) = match direct {
+                    Some((_, z)) => (false, z),
                     None => {
                         // The 2×2 Newton: R1 is affine in u0 (slope q > 0), so each iterate solves
                         // it exactly, u0(z) = −(p z + r1 − F)/q, leaving the scalar Φ(z) = −R0(u0(z), z),
                         // increasing (its slope is det J / q > 0) and piecewise smooth.
                         let state = &*s;
                         let cushion = self.cushion.as_ref();
+                        // The regularised friction's bend: |Φ″| ≤ (|R0′|/q)·|F″|, and |F″| at z + s
+                        // is at most its value at z plus F_c (B/v_ε)³·2|s| (|tanh‴| ≤ 2).
+                        let bend_slope = {
+                            let g = big_b * state.inv_v_eps;
+                            2.0 * state.spec.suspension.friction_n * g * g * g
+                        };
+                        let inv_q = 1.0 / q;
                         let residual = |z: f64| {
                             let f = state.force(z, big_b * z + hat_vz, big_b);
                             let h = p * z + r1 - f.force_n;
                             let dh = p - f.slope_n_per_m;
                             match cushion {
-                                None => (h, dh, true),
+                                None => (h, dh, true, (f.friction_curvature, bend_slope)),
                                 Some(cushion) => {
                                     let (g, dg, contact) = cushion.residual(lin, constant, -h / q);
-                                    (-(g + q * z), dg * dh / q - q, contact)
+                                    let share = dg.abs() * inv_q;
+                                    (
+                                        -(g + q * z),
+                                        dg * dh / q - q,
+                                        contact,
+                                        (share * f.friction_curvature, share * bend_slope),
+                                    )
                                 }
                             }
                         };
-                        let guess = s.z + dt * s.v + 0.5 * dt * dt * s.a;
+                        // The guess: Newmark's z_n+1 = z + Δt ż + Δt²/4 (z̈ + z̈_n+1) with z̈_n+1
+                        // extrapolated from the last two steps (2 z̈ − z̈_n−1), an error of order
+                        // Δt⁴: the first Newton step is then usually below the friction's bend.
+                        let guess = s.z + dt * s.v + 0.25 * dt * dt * (4.0 * s.a - 3.0 * s.a_prev + s.a_prev2);
                         // A first Newton step below 1e-7 of the scale is taken as converged (as for
-                        // the cushion alone) unless friction is regularised: tanh's curvature
-                        // near rest is not small.
-                        let first_step = if s.spec.suspension.friction_n == 0.0 {
-                            1e-7 * s.scale_m
-                        } else {
-                            0.0
-                        };
-                        let (z, contact, iterations) = solve_monotone(residual, guess, s.scale_m, first_step);
+                        // the cushion alone) when the friction's bend over it leaves an error
+                        // below the tolerance (quadratic convergence: |Φ″|·s²/(2|Φ′|)).
+                        let (z, contact, iterations) =
+                            solve_monotone_bent(residual, guess, s.scale_m, 1e-7 * s.scale_m);
                         self.newton_iterations += iterations;
-                        let u0 = match self.cushion.as_mut() {
-                            None => 0.0,
-                            Some(cushion) => {
-                                cushion.in_contact = contact;
-                                let f = s.force(z, big_b * z + hat_vz, big_b);
-                                -(p * z + r1 - f.force_n) / q
-                            }
-                        };
-                        (u0, z)
+                        if let Some(cushion) = self.cushion.as_mut() {
+                            cushion.in_contact = contact;
+                        }
+                        (true, z)
                     }
                 };
-                if direct.is_some()
+                if let Some((u0, _)) = direct
                     && let Some(cushion) = self.cushion.as_mut()
                 {
                     cushion.in_contact = cushion.spec.seat_stress_pa
@@ -769,8 +794,15 @@ impl Simulator {
                 // The suspension's state and the work of its resisting force over the step.
                 let v = big_b * z + hat_vz;
                 let f = s.force(z, v, big_b);
+                let u0 = match direct {
+                    Some((u0, _)) => u0,
+                    None if newton && self.cushion.is_some() => -(p * z + r1 - f.force_n) / q,
+                    None => 0.0,
+                };
                 s.dissipated_j += 0.5 * dt * (s.resisting_n * s.v + f.resisting_n * v);
                 (s.resisting_n, s.stop_force_n) = (f.resisting_n, f.stop_n);
+                s.a_prev2 = s.a_prev;
+                s.a_prev = s.a;
                 s.a = big_a * z + hat_az;
                 s.v = v;
                 s.z = z;
@@ -794,12 +826,49 @@ impl Simulator {
     }
 }
 
+/// tanh y from one `exp`: tanh |y| = (1 − e)/(1 + e), e = exp(−2|y|), with y's sign. The
+/// rounding of e leaves it within 3e-16 of tanh y (absolute; the friction force within
+/// 3e-16·F_c), cheaper than libm's tanh (which goes through expm1). From |y| = 19 on, e < 2⁻⁵⁴
+/// and the quotient rounds to 1, so the exp is skipped there (sliding faster than 19 v_ε). The
+/// regularisation (module docs) is the same function.
+#[inline]
+fn tanh_by_exp(y: f64) -> f64 {
+    if y.abs() >= 19.0 {
+        return 1.0f64.copysign(y);
+    }
+    let e = (-2.0 * y.abs()).exp();
+    ((1.0 - e) / (1.0 + e)).copysign(y)
+}
+
 /// Root of an increasing, piecewise smooth R (value, derivative, contact) near `guess`: Newton,
 /// kept inside a bracket that is widened until it holds the root and shrunk by each iterate;
 /// bisection when Newton would leave it. `scale_m` sets the tolerance (a step below 1e-12 of it);
 /// a first Newton step below `first_step_m` is taken as converged (0: never).
+#[inline]
 fn solve_monotone(
     residual: impl Fn(f64) -> (f64, f64, bool),
+    guess: f64,
+    scale_m: f64,
+    first_step_m: f64,
+) -> (f64, bool, u64) {
+    solve_monotone_bent(
+        |x| {
+            let (r, dr, contact) = residual(x);
+            (r, dr, contact, (0.0, 0.0))
+        },
+        guess,
+        scale_m,
+        first_step_m,
+    )
+}
+
+/// [`solve_monotone`] for an R whose curvature is not small everywhere (the regularised
+/// friction): `residual` also gives (c0, c1) with |R″| ≤ c0 + c1·|s| between x and x − s, and the
+/// first Newton step s is taken as converged only when, besides |s| ≤ `first_step_m`, the error it
+/// leaves, (c0 + c1|s|)·s²/(2|R′|) (quadratic convergence), is below the tolerance.
+#[inline]
+fn solve_monotone_bent(
+    residual: impl Fn(f64) -> (f64, f64, bool, (f64, f64)),
     guess: f64,
     scale_m: f64,
     first_step_m: f64,
@@ -808,7 +877,7 @@ fn solve_monotone(
     let (mut x, mut iterations) = (guess, 0u64);
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     loop {
-        let (r, dr, contact) = residual(x);
+        let (r, dr, contact, (c0, c1)) = residual(x);
         iterations += 1;
         if r == 0.0 {
             return (x, contact, iterations);
@@ -824,7 +893,11 @@ fn solve_monotone(
         // magnitude above the cushion's curvature term (and a contact kink crossed by such a step
         // moves the root by less than the step times the cushion's share of R', ~1e-3). So it is
         // taken as is. (The regularised friction's curvature is not small: no such shortcut.)
-        if step.abs() <= tolerance || (iterations == 1 && step.abs() <= first_step_m) {
+        if step.abs() <= tolerance
+            || (iterations == 1
+                && step.abs() <= first_step_m
+                && (c0 + c1 * step.abs()) * (step * step) <= 2.0 * dr.abs() * tolerance)
+        {
             // Converged: the Newton step is below the tolerance (it may round to x itself, which
             // the bracket test below would take for a step outside the bracket).
             return (x - step, contact, iterations);
@@ -1536,6 +1609,32 @@ mod tests {
         assert_relative_eq!(c.end_stop_s, 0.03, max_relative = 1e-12);
         assert_eq!(c.max_end_stop_force_n, 900.0);
         assert_eq!(c.max_suspension_travel_m, 0.06);
+    }
+
+    /// The friction's tanh by one exp ([`tanh_by_exp`]) against libm's tanh: within 3e-16
+    /// absolute over the friction's range and beyond, odd, and exactly ±1 far out.
+    #[test]
+    fn tanh_by_exp_is_tanh_to_rounding() {
+        let mut worst: f64 = 0.0;
+        for i in -40_000..=40_000 {
+            let y = i as f64 * 1e-3 + 1e-7;
+            worst = worst.max((tanh_by_exp(y) - y.tanh()).abs());
+            assert_eq!(tanh_by_exp(-y), -tanh_by_exp(y));
+        }
+        for y in [1e-300, 1e-12, 1e-6] {
+            assert!((tanh_by_exp(y) - y.tanh()).abs() <= 3e-16, "{y}");
+        }
+        assert!(worst <= 3e-16, "{worst:e}");
+        assert_eq!(tanh_by_exp(25.0), 1.0);
+        // The shortcut from 19 on gives what the quotient gives there.
+        for y in [19.0, 19.5, 30.0] {
+            let e = (-2.0f64 * y).exp();
+            assert_eq!((1.0 - e) / (1.0 + e), 1.0, "{y}");
+            assert_eq!(tanh_by_exp(y), 1.0, "{y}");
+            assert!((1.0 - y.tanh()).abs() <= 1.2e-16, "{y}");
+        }
+        assert_eq!(tanh_by_exp(-1e300), -1.0);
+        assert_eq!(tanh_by_exp(0.0), 0.0);
     }
 
     #[test]

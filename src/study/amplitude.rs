@@ -219,8 +219,6 @@ impl StrainInput for SignalLines {
 #[derive(Debug, Clone)]
 pub struct AmplitudeScratch {
     pub kernel: CurveKernel,
-    /// M_c and T_c on the nodes (a suspended seat's passes).
-    curve: crate::seat::Curve,
 }
 
 impl AmplitudeScratch {
@@ -228,7 +226,6 @@ impl AmplitudeScratch {
     pub fn new<I: StrainInput + ?Sized>(input: &I) -> Self {
         Self {
             kernel: CurveKernel::new(crate::seat::FrequencyGrid::from_frequencies(input.nodes_hz().to_vec())),
-            curve: crate::seat::Curve::default(),
         }
     }
 }
@@ -262,10 +259,12 @@ pub fn strain_and_seat<I: StrainInput + ?Sized>(
     (strain_sum.sqrt() / cushion.thickness_m(), seat_sum.sqrt())
 }
 
-/// [`strain_and_seat`] on a suspension: the plate's M_c and T_c on the nodes by the kernel, the
-/// suspension linearised under the input for that M_c ([`super::suspension::linearise`]), then
-/// εa = √(Σ d·|T_s|²·|1 − T_c|²) / h and a_wS = √(Σ q·|T_s·T_c|²). `cushion = None`: the rigid
-/// seat (T_c = 1, no strain).
+/// [`strain_and_seat`] on a suspension: the plate's terms on the nodes by the kernel
+/// ([`CurveKernel::mount`]), the suspension linearised under the input for that M_c
+/// ([`super::suspension::linearise_with`]), then εa = √(Σ d·|T_s|²·|1 − T_c|²) / h and
+/// a_wS = √(Σ q·|T_s·T_c|²), from the same kernel pass as the linearisation's last step
+/// ([`CurveKernel::mounted_sums`]: one real division per node; a linear suspension takes one
+/// fused pass, [`CurveKernel::mount_and_sum`]). `cushion = None`: the rigid seat (T_c = 1, no strain).
 pub fn mounted_strain_and_seat<I: StrainInput + ?Sized>(
     body: &ParallelBody,
     cushion: Option<&Cushion>,
@@ -273,34 +272,28 @@ pub fn mounted_strain_and_seat<I: StrainInput + ?Sized>(
     input: &I,
     scratch: &mut AmplitudeScratch,
 ) -> Result<(f64, f64, super::suspension::Linearised), AmplitudeError> {
-    use num_complex::Complex64;
-    let curve = &mut scratch.curve;
-    scratch.kernel.evaluate(body, mount.plate_mass_kg, cushion, curve);
-    let omega = scratch.kernel.grid().omega_rad_s();
-    let m_c: Vec<Complex64> = (0..curve.len())
-        .map(|i| Complex64::new(curve.apparent_mass_re_kg[i], curve.apparent_mass_im_kg[i]))
-        .collect();
-    let lin = super::suspension::linearise(
-        mount.suspension,
-        &mount.clearances,
-        omega,
-        &m_c,
-        input.displacement_weights(),
-    )
-    .map_err(AmplitudeError::Suspension)?;
-    let (mut strain, mut seat) = (0.0, 0.0);
-    for (i, (&w, (&d, &q))) in omega
-        .iter()
-        .zip(input.displacement_weights().iter().zip(input.seat_weights()))
-        .enumerate()
-    {
-        let ts = lin.equivalent.transmissibility(w, m_c[i]);
-        let tc = Complex64::new(curve.transmissibility_re[i], curve.transmissibility_im[i]);
-        strain += d * ts.norm_sqr() * (1.0 - tc).norm_sqr();
-        seat += q * (ts * tc).norm_sqr();
+    let kernel = &mut scratch.kernel;
+    let (d, q) = (input.displacement_weights(), input.seat_weights());
+    let mut last = None;
+    let lin = if mount.suspension.is_linear() {
+        // Nothing to linearise: one fused pass under the given spring and damper.
+        super::suspension::linearise_with(mount.suspension, &mount.clearances, |s| {
+            let sums = kernel.mount_and_sum(body, mount.plate_mass_kg, cushion, s, (d, q));
+            last = Some(sums);
+            (sums.travel_sq.sqrt(), sums.velocity_sq.sqrt())
+        })
+    } else {
+        kernel.mount(body, mount.plate_mass_kg, cushion);
+        super::suspension::linearise_with(mount.suspension, &mount.clearances, |s| {
+            let sums = kernel.mounted_sums(s, d, q);
+            last = Some(sums);
+            (sums.travel_sq.sqrt(), sums.velocity_sq.sqrt())
+        })
     }
+    .map_err(AmplitudeError::Suspension)?;
+    let sums = last.expect("the linearisation takes at least one step");
     let h = cushion.map_or(f64::NAN, |c| c.thickness_m());
-    Ok((strain.sqrt() / h, seat.sqrt(), lin))
+    Ok((sums.strain_sq.sqrt() / h, sums.seat_sq.sqrt(), lin))
 }
 
 /// Solve εa = g(εa) (module docs), starting from `inputs.strain_amplitude` when it is a positive

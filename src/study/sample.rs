@@ -904,6 +904,13 @@ fn frequency_stage(
                 .magnitudes_sq(system.body(), system.plate_mass_kg(), &cushion);
             Response::locate_sq(&system, &ctx.study.grid, m_sq, t_sq)
         }
+        Some(s) if !scratch.keep_curve => {
+            let (m_sq, t_sq) =
+                scratch
+                    .kernel
+                    .suspended_magnitudes_sq(system.body(), system.plate_mass_kg(), &cushion, s);
+            Response::locate_sq(&system, &ctx.study.grid, m_sq, t_sq)
+        }
         _ => {
             scratch.kernel.evaluate(
                 system.body(),

@@ -82,10 +82,22 @@ pub fn linearise(
     m_c: &[Complex64],
     d: &[f64],
 ) -> Result<Linearised, String> {
+    linearise_with(suspension, clearances, |s| rms_motion(s, omega, m_c, d))
+}
+
+/// [`linearise`] with the r.m.s. extension and velocity of a candidate (k_eq, c_eq) given by
+/// `rms_motion` (the amplitude iteration's kernel pass,
+/// [`CurveKernel::mounted_sums`](crate::seat::CurveKernel::mounted_sums)). Its last call is
+/// with the returned equivalent; a linear suspension (no friction, damper curve or stops) takes
+/// one call and no iteration.
+pub fn linearise_with(
+    suspension: &Suspension,
+    clearances: &Clearances,
+    mut rms_motion: impl FnMut(&LinearSuspension) -> (f64, f64),
+) -> Result<Linearised, String> {
     let mut eq = suspension.linear_part();
-    let nonlinear = suspension.has_nonlinear_damping() || suspension.end_stop_stiffness_n_per_m() > 0.0;
-    let (mut sz, mut sv) = rms_motion(&eq, omega, m_c, d);
-    if !nonlinear {
+    let (mut sz, mut sv) = rms_motion(&eq);
+    if suspension.is_linear() {
         return Ok(Linearised {
             equivalent: eq,
             rms_travel_m: sz,
@@ -108,7 +120,7 @@ pub fn linearise(
         } else {
             next
         };
-        (sz, sv) = rms_motion(&eq, omega, m_c, d);
+        (sz, sv) = rms_motion(&eq);
         if !(sz.is_finite() && sv.is_finite()) {
             return Err("the suspension's linearised response is not finite".into());
         }

@@ -10,7 +10,9 @@
 //! that keeps A, B, M and T in registers ([`super::passes::magnitudes_pass`]); the buffers are then
 //! left as they were.
 
-use super::passes::{BranchTerms, CoupledConstants, branch_pass, magnitudes_pass};
+use super::passes::{
+    BranchTerms, CoupledConstants, SuspensionConstants, branch_pass, magnitudes_pass, suspended_fused_pass,
+};
 use super::simd::simd_dispatch;
 use crate::body::Branch;
 use crate::seat::FrequencyGrid;
@@ -96,6 +98,8 @@ pub(super) enum Filled {
 pub(super) struct FusedMagnitudes<'k> {
     pub(super) powers: (&'k [f64], &'k [f64]),
     pub(super) constants: CoupledConstants,
+    /// The plate's suspension: |M|² and |T|² at the floor ([`suspended_fused_pass`]).
+    pub(super) suspension: Option<SuspensionConstants>,
     pub(super) out: (&'k mut [f64], &'k mut [f64]),
 }
 
@@ -203,7 +207,10 @@ fn fused_pass(grid: &FrequencyGrid, m0: f64, branches: &[Branch], fused: &mut Fu
     macro_rules! fused {
         ($n:literal) => {{
             let t: [BranchTerms; $n] = std::array::from_fn(|p| BranchTerms::of(&branches[p]));
-            simd_dispatch!(magnitudes_pass(w, w2, (p_re, p_im), (m0, &t), c, out))
+            match fused.suspension {
+                None => simd_dispatch!(magnitudes_pass(w, w2, (p_re, p_im), (m0, &t), c, out)),
+                Some(s) => simd_dispatch!(suspended_fused_pass(w, w2, (p_re, p_im), (m0, &t), c, s, out)),
+            }
         }};
     }
     match branches.len() {

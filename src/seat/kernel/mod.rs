@@ -27,7 +27,10 @@ pub(in crate::seat) mod simd;
 pub use fraction::GridFraction;
 
 use self::fraction::{Filled, FractionBuffers, FusedMagnitudes};
-use self::passes::{CoupledConstants, SumsBasis, SumsConstants, basis_pass, coupled_pass, lane_sums, sums_pass};
+use self::passes::{
+    CoupledConstants, MountTerms, SumsBasis, SumsConstants, SuspensionConstants, basis_pass, coupled_pass, lane_sums,
+    mount_pass, mounted_sums_pass, mounted_terms_pass, sums_pass, suspended_magnitudes_pass,
+};
 use self::simd::simd_dispatch;
 use crate::body::BodyModel;
 use crate::seat::{Cushion, FrequencyGrid};
@@ -141,6 +144,26 @@ pub struct CurveKernel {
     /// |M|² and |T|² of [`CurveKernel::magnitudes_sq`].
     m_sq: Vec<f64>,
     t_sq: Vec<f64>,
+    /// The plate's terms of [`CurveKernel::mount`] and the per-node extension and velocity terms
+    /// of [`CurveKernel::mounted_sums`] (its strain and seat terms go to `strain_terms` and
+    /// `seat_terms`).
+    mount_terms: MountTerms,
+    travel_terms: Vec<f64>,
+    velocity_terms: Vec<f64>,
+}
+
+/// The weighted sums over an input's nodes of a cushion on a suspended plate
+/// ([`CurveKernel::mounted_sums`]), with d the floor-displacement weights and q the seat weights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MountedSums {
+    /// Σ d·|T_s − 1|²: the suspension's mean-square extension, m².
+    pub travel_sq: f64,
+    /// Σ d·ω²·|T_s − 1|²: its mean-square velocity, m²/s².
+    pub velocity_sq: f64,
+    /// Σ d·|T_s|²·|1 − T_c|²: the cushion's mean-square compression, m².
+    pub strain_sq: f64,
+    /// Σ q·|T_s·T_c|²: the seat's weighted mean square, m²/s⁴.
+    pub seat_sq: f64,
 }
 
 impl CurveKernel {
@@ -156,6 +179,9 @@ impl CurveKernel {
             sums_basis: SumsBasis::zeros(n),
             m_sq: vec![0.0; n],
             t_sq: vec![0.0; n],
+            mount_terms: MountTerms::default(),
+            travel_terms: Vec::new(),
+            velocity_terms: Vec::new(),
         }
     }
 
@@ -250,6 +276,7 @@ impl CurveKernel {
             FusedMagnitudes {
                 powers: (&powers.re, &powers.im),
                 constants: CoupledConstants::new(plate_mass_kg, cushion),
+                suspension: None,
                 out: (&mut self.m_sq, &mut self.t_sq),
             },
         );
@@ -273,6 +300,164 @@ impl CurveKernel {
         (&self.m_sq, &self.t_sq)
     }
 
+    /// |M|² and |T|² at the floor of `body` on `plate_mass_kg` and `cushion`, the plate on
+    /// `suspension`, over the grid: the closing step's Q, B·S·P and N = ms·Q + A·S·P (M_c = N/Q)
+    /// per point, then |M|² = |Z|²|N|²/|E|² and |T|² = |Z|²|B·S·P|²/|E|² with Z = k + iωc and
+    /// E = Z·Q − ω²N, one real division per point ([`SeatSystem::response_sq`](crate::seat::SeatSystem::response_sq)'s
+    /// algebra); for a parallel body of up to four branches in one pass that keeps A, B and the
+    /// closing terms in registers, as [`CurveKernel::magnitudes_sq`]. Equal to the magnitudes of
+    /// [`CurveKernel::evaluate`] then [`CurveKernel::suspend`] to rounding.
+    pub fn suspended_magnitudes_sq<B: BodyModel>(
+        &mut self,
+        body: &B,
+        plate_mass_kg: f64,
+        cushion: &Cushion,
+        suspension: &crate::seat::LinearSuspension,
+    ) -> (&[f64], &[f64]) {
+        self.set_powers(cushion.law.alpha());
+        let powers = self.powers.as_ref().expect("set above");
+        let mut batch = GridFraction::for_magnitudes(
+            &self.grid,
+            &mut self.fraction,
+            FusedMagnitudes {
+                powers: (&powers.re, &powers.im),
+                constants: CoupledConstants::new(plate_mass_kg, cushion),
+                suspension: Some(SuspensionConstants::of(suspension)),
+                out: (&mut self.m_sq, &mut self.t_sq),
+            },
+        );
+        body.apparent_mass_on_grid(&mut batch);
+        match batch.finish() {
+            Filled::Magnitudes => return (&self.m_sq, &self.t_sq),
+            Filled::Buffers => self.sums_key = None,
+            Filled::Kept | Filled::Nothing => {}
+        }
+        let f = &self.fraction;
+        simd_dispatch!(suspended_magnitudes_pass(
+            (&self.grid.omega_rad_s, &self.grid.omega_sq),
+            (&powers.re, &powers.im),
+            (&f.a_re, &f.a_im, &f.b_re, &f.b_im),
+            (
+                CoupledConstants::new(plate_mass_kg, cushion),
+                SuspensionConstants::of(suspension)
+            ),
+            (&mut self.m_sq, &mut self.t_sq),
+        ));
+        (&self.m_sq, &self.t_sq)
+    }
+
+    /// The plate's side of `body` on `plate_mass_kg` and `cushion` (None: the rigid seat), for
+    /// [`CurveKernel::mounted_sums`] under one suspension or several (the linearisation's steps):
+    /// per node Q and N (M_c = N/Q), |ω²h·A·D|² and |B·S·P|², from the body's [`SumsBasis`] as in
+    /// [`CurveKernel::strain_and_seat_sums`] (kept while the body, α and h stay).
+    pub fn mount<B: BodyModel>(&mut self, body: &B, plate_mass_kg: f64, cushion: Option<&Cushion>) {
+        let n = self.grid.len();
+        self.set_body(body);
+        self.mount_terms.resize(n);
+        let Some(cushion) = cushion else {
+            // Rigid seat: M_c = ms + A/B = (ms·B + A)/B, T_c = 1.
+            let (f, t) = (&self.fraction, &mut self.mount_terms);
+            for i in 0..n {
+                let w2 = self.grid.omega_sq[i];
+                (t.q_re[i], t.q_im[i]) = (f.b_re[i], f.b_im[i]);
+                t.wn_re[i] = w2 * (plate_mass_kg * f.b_re[i] + f.a_re[i]);
+                t.wn_im[i] = w2 * (plate_mass_kg * f.b_im[i] + f.a_im[i]);
+                t.strain_sq[i] = 0.0;
+                t.seat_sq[i] = f.b_re[i] * f.b_re[i] + f.b_im[i] * f.b_im[i];
+            }
+            return;
+        };
+        self.set_powers(cushion.law.alpha());
+        self.set_sums_basis(cushion);
+        let (f, powers) = (&self.fraction, self.powers.as_ref().expect("set above"));
+        simd_dispatch!(mount_pass(
+            &self.grid.omega_sq,
+            (&powers.re, &powers.im),
+            (&f.a_re, &f.a_im, &f.b_re, &f.b_im),
+            &self.sums_basis,
+            (Self::sums_constants(cushion), plate_mass_kg),
+            &mut self.mount_terms,
+        ));
+    }
+
+    /// The weighted sums of the plate of the last [`CurveKernel::mount`] on `suspension`, under
+    /// the floor-displacement weights `d` and seat weights `q` of the grid's nodes: with
+    /// Z = k + iωc and E = Z·Q − ω²N, T_s − 1 = ω²N/E, |T_s|²|1 − T_c|² = |Z|²|ω²h·A·D|²/|E|² and
+    /// |T_s T_c|² = |Z|²|B·S·P|²/|E|², one real division per node and no complex one. The sums
+    /// use [`lane_sums`]' fixed order.
+    pub fn mounted_sums(&mut self, suspension: &crate::seat::LinearSuspension, d: &[f64], q: &[f64]) -> MountedSums {
+        let n = self.grid.len();
+        assert!(d.len() == n && q.len() == n && self.mount_terms.q_re.len() == n);
+        self.travel_terms.resize(n, 0.0);
+        self.velocity_terms.resize(n, 0.0);
+        simd_dispatch!(mounted_terms_pass(
+            &self.grid.omega_rad_s,
+            &self.mount_terms,
+            SuspensionConstants::of(suspension),
+            (d, q),
+            (
+                &mut self.travel_terms,
+                &mut self.velocity_terms,
+                &mut self.strain_terms,
+                &mut self.seat_terms
+            ),
+        ));
+        MountedSums {
+            travel_sq: lane_sums(&self.travel_terms),
+            velocity_sq: lane_sums(&self.velocity_terms),
+            strain_sq: lane_sums(&self.strain_terms),
+            seat_sq: lane_sums(&self.seat_terms),
+        }
+    }
+
+    /// [`CurveKernel::mount`] then [`CurveKernel::mounted_sums`] under one `suspension` in one
+    /// pass (the same bits): for a suspension taken as it is (a linear one, which has nothing to
+    /// linearise), as [`CurveKernel::strain_and_seat_sums`] is for the plate on the floor.
+    pub fn mount_and_sum<B: BodyModel>(
+        &mut self,
+        body: &B,
+        plate_mass_kg: f64,
+        cushion: Option<&Cushion>,
+        suspension: &crate::seat::LinearSuspension,
+        (d, q): (&[f64], &[f64]),
+    ) -> MountedSums {
+        let Some(cushion) = cushion else {
+            self.mount(body, plate_mass_kg, None);
+            return self.mounted_sums(suspension, d, q);
+        };
+        let n = self.grid.len();
+        assert!(d.len() == n && q.len() == n);
+        self.set_body(body);
+        self.set_powers(cushion.law.alpha());
+        self.set_sums_basis(cushion);
+        self.travel_terms.resize(n, 0.0);
+        self.velocity_terms.resize(n, 0.0);
+        let (f, powers) = (&self.fraction, self.powers.as_ref().expect("set above"));
+        simd_dispatch!(mounted_sums_pass(
+            (&self.grid.omega_rad_s, &self.grid.omega_sq),
+            (&powers.re, &powers.im),
+            (&f.a_re, &f.a_im, &f.b_re, &f.b_im),
+            &self.sums_basis,
+            (
+                (Self::sums_constants(cushion), plate_mass_kg),
+                SuspensionConstants::of(suspension)
+            ),
+            (d, q),
+            (
+                &mut self.travel_terms,
+                &mut self.velocity_terms,
+                &mut self.strain_terms,
+                &mut self.seat_terms
+            ),
+        ));
+        MountedSums {
+            travel_sq: lane_sums(&self.travel_terms),
+            velocity_sq: lane_sums(&self.velocity_terms),
+            strain_sq: lane_sums(&self.strain_terms),
+            seat_sq: lane_sums(&self.seat_terms),
+        }
+    }
+
     /// The two quadrature sums of a cushion under an excitation, without storing the curve:
     /// (Σ w_strain·|1 − T|², Σ w_seat·|T|²) over the grid. With Q = B·S·P − ω²h·A·D,
     /// 1 − T = −ω²h·A·D / Q and T = B·S·P / Q, so each point needs |Q|² and no complex division.
@@ -288,10 +473,24 @@ impl CurveKernel {
         assert!(strain_weights.len() == self.grid.len() && seat_weights.len() == self.grid.len());
         self.set_body(body);
         self.set_powers(cushion.law.alpha());
+        self.set_sums_basis(cushion);
         let f = &self.fraction;
+        simd_dispatch!(sums_pass(
+            (&f.b_re, &f.b_im),
+            &self.sums_basis,
+            Self::sums_constants(cushion),
+            (strain_weights, seat_weights),
+            (&mut self.strain_terms, &mut self.seat_terms),
+        ));
+        (lane_sums(&self.strain_terms), lane_sums(&self.seat_terms))
+    }
+
+    /// The [`SumsBasis`] of the body in the buffers at the cushion's (α, h), unless already there
+    /// (the powers set for its α).
+    fn set_sums_basis(&mut self, cushion: &Cushion) {
         let key = (cushion.law.alpha().to_bits(), cushion.thickness_m.to_bits());
         if self.sums_key != Some(key) {
-            let powers = self.powers.as_ref().expect("set above");
+            let (f, powers) = (&self.fraction, self.powers.as_ref().expect("set by the caller"));
             simd_dispatch!(basis_pass(
                 &self.grid.omega_sq,
                 (&powers.re, &powers.im),
@@ -301,20 +500,17 @@ impl CurveKernel {
             ));
             self.sums_key = Some(key);
         }
+    }
+
+    /// The cushion's scalars of the sums passes: B·S·P = p·B + r·B·w, ω²h·A·D = U + b·U·w.
+    fn sums_constants(cushion: &Cushion) -> SumsConstants {
         let law = &cushion.law;
         let a = cushion.contact_area_m2;
-        simd_dispatch!(sums_pass(
-            (&f.b_re, &f.b_im),
-            &self.sums_basis,
-            SumsConstants {
-                p: a * (law.k_pa() + law.c1_pa()),
-                r: a * (law.k_pa() * law.b_s_alpha() + law.c2_pa_s_alpha()),
-                b: law.b_s_alpha(),
-            },
-            (strain_weights, seat_weights),
-            (&mut self.strain_terms, &mut self.seat_terms),
-        ));
-        (lane_sums(&self.strain_terms), lane_sums(&self.seat_terms))
+        SumsConstants {
+            p: a * (law.k_pa() + law.c1_pa()),
+            r: a * (law.k_pa() * law.b_s_alpha() + law.c2_pa_s_alpha()),
+            b: law.b_s_alpha(),
+        }
     }
 
     /// H = A/B of `body` in the buffers ([`BodyModel::apparent_mass_on_grid`]; a parallel body's is
@@ -368,6 +564,86 @@ mod tests {
                 assert!((t_sq - t.norm_sqr()).abs() <= 1e-12 * t.norm_sqr(), "|T|² at {w}");
             }
         }
+    }
+
+    /// The suspended passes (|M|², |T|² at the floor; the plate's terms and the input sums)
+    /// against the direct formula with complex T_s = (k + iωc)/(k + iωc − ω²M_c): equal to
+    /// rounding (1e-12), for the fused parallel body, a five-branch one (the buffers' path) and the
+    /// rigid seat; the fused sums give the two-pass sums' bits.
+    #[test]
+    fn suspended_passes_match_the_direct_formula() {
+        use crate::seat::LinearSuspension;
+        let grid = FrequencyGrid::new(0.3, 40.0, 157, Spacing::Log).unwrap();
+        let n = grid.len();
+        let d: Vec<f64> = grid.frequency_hz().iter().map(|f| 1e-3 / (1.0 + f.powi(4))).collect();
+        let q: Vec<f64> = grid.frequency_hz().iter().map(|f| 0.1 / (1.0 + 0.01 * f * f)).collect();
+        let five = ParallelBody::new(
+            4.0,
+            (0..5)
+                .map(|p| Branch::modal(10.0, 3.0 + 2.0 * p as f64, 0.3).unwrap())
+                .collect(),
+        )
+        .unwrap();
+        let suspension = LinearSuspension {
+            stiffness_n_per_m: 18_000.0,
+            damping_n_s_per_m: 900.0,
+        };
+        let other = LinearSuspension {
+            stiffness_n_per_m: 30_000.0,
+            damping_n_s_per_m: 250.0,
+        };
+        let mut kernel = CurveKernel::new(grid.clone());
+        let close = |got: f64, want: f64| (got - want).abs() <= 1e-12 * want.abs();
+        for body in [paper_body(), five] {
+            for cushion in [Some(paper_cushion(0.1)), None] {
+                let plate = SeatSystem::new(body.clone(), 12.0, cushion).unwrap();
+                let seat = plate.clone().with_suspension(Some(suspension));
+                if let Some(c) = &cushion {
+                    let (m_sq, t_sq) = kernel.suspended_magnitudes_sq(&body, 12.0, c, &suspension);
+                    let (m_sq, t_sq) = (m_sq.to_vec(), t_sq.to_vec());
+                    for (i, &w) in grid.omega_rad_s().iter().enumerate() {
+                        let (m, t) = seat.response(w);
+                        assert!(close(m_sq[i], m.norm_sqr()), "|M|² at {w}");
+                        assert!(close(t_sq[i], t.norm_sqr()), "|T|² at {w}");
+                        let (m1, t1) = seat.response_sq(w);
+                        assert!(close(m1, m.norm_sqr()) && close(t1, t.norm_sqr()), "response_sq at {w}");
+                    }
+                } else {
+                    for &w in grid.omega_rad_s() {
+                        let (m, t) = seat.response(w);
+                        let (m1, t1) = seat.response_sq(w);
+                        assert!(close(m1, m.norm_sqr()) && close(t1, t.norm_sqr()), "rigid at {w}");
+                    }
+                }
+                for s in [suspension, other] {
+                    // The sums by complex T_s and T_c.
+                    let (mut z2, mut v2, mut strain, mut seat_sum) = (0.0, 0.0, 0.0, 0.0);
+                    for (i, &w) in grid.omega_rad_s().iter().enumerate() {
+                        let parts = plate.response_parts(w);
+                        let ts = s.transmissibility(w, parts.plate_apparent_mass_kg);
+                        let tc = parts.cushion_transmissibility;
+                        let rel = (ts - 1.0).norm_sqr() * d[i];
+                        z2 += rel;
+                        v2 += rel * w * w;
+                        strain += d[i] * ts.norm_sqr() * (1.0 - tc).norm_sqr();
+                        seat_sum += q[i] * (ts * tc).norm_sqr();
+                    }
+                    kernel.mount(&body, 12.0, cushion.as_ref());
+                    let two = kernel.mounted_sums(&s, &d, &q);
+                    let one = kernel.mount_and_sum(&body, 12.0, cushion.as_ref(), &s, (&d, &q));
+                    assert_eq!(one, two);
+                    assert_relative_eq!(two.travel_sq, z2, max_relative = 1e-12);
+                    assert_relative_eq!(two.velocity_sq, v2, max_relative = 1e-12);
+                    assert_relative_eq!(two.seat_sq, seat_sum, max_relative = 1e-12);
+                    if cushion.is_some() {
+                        assert_relative_eq!(two.strain_sq, strain, max_relative = 1e-12);
+                    } else {
+                        assert_eq!(two.strain_sq, 0.0);
+                    }
+                }
+            }
+        }
+        assert_eq!(kernel.grid().len(), n);
     }
 
     #[test]

@@ -327,3 +327,275 @@ pub(super) fn lane_sums(x: &[f64]) -> f64 {
     }
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail.iter().sum::<f64>()
 }
+
+/// A (linearised) suspension's spring k and damper c below the plate, in the mounted passes.
+#[derive(Debug, Clone, Copy)]
+pub(in crate::seat) struct SuspensionConstants {
+    pub(in crate::seat) k: f64,
+    pub(in crate::seat) c: f64,
+}
+
+impl SuspensionConstants {
+    pub(in crate::seat) fn of(s: &crate::seat::LinearSuspension) -> Self {
+        Self {
+            k: s.stiffness_n_per_m,
+            c: s.damping_n_s_per_m,
+        }
+    }
+}
+
+/// The floor's side of a suspended plate at one point: with M_c = N/Q the plate's apparent mass
+/// and Z = k + iωc, T_s = Z/(Z − ω² M_c) = Z·Q/E with E = Z·Q − ω²N. Returns (|Z|², 1/|E|²) for
+/// `wn` = ω²N: every magnitude at the floor is then a product with one real division shared.
+#[inline(always)]
+pub(in crate::seat) fn floor_terms(
+    omega: f64,
+    (wn_re, wn_im): (f64, f64),
+    (q_re, q_im): (f64, f64),
+    s: SuspensionConstants,
+) -> (f64, f64) {
+    let z_im = omega * s.c;
+    let e_re = s.k * q_re - z_im * q_im - wn_re;
+    let e_im = s.k * q_im + z_im * q_re - wn_im;
+    (s.k * s.k + z_im * z_im, 1.0 / (e_re * e_re + e_im * e_im))
+}
+
+/// |M|² and |T|² at the floor of a plate on a suspension at one point, from the plate's
+/// M_c = N/Q and T_c = B·S·P/Q: M = T_s·M_c = Z·N/E and T = T_s·T_c = Z·B·S·P/E
+/// ([`floor_terms`]), so |M|² = |Z|²|N|²/|E|² and |T|² = |Z|²|B·S·P|²/|E|², one real division.
+#[inline(always)]
+pub(in crate::seat) fn suspended_sq(
+    (omega, omega_sq): (f64, f64),
+    (n_re, n_im): (f64, f64),
+    q: (f64, f64),
+    (bsp_re, bsp_im): (f64, f64),
+    s: SuspensionConstants,
+) -> (f64, f64) {
+    let (zz, inv) = floor_terms(omega, (omega_sq * n_re, omega_sq * n_im), q, s);
+    (
+        zz * (n_re * n_re + n_im * n_im) * inv,
+        zz * (bsp_re * bsp_re + bsp_im * bsp_im) * inv,
+    )
+}
+
+/// N = ms·Q + A·S·P, the numerator of M_c = N/Q (Eq. 13: M_c = ms + A·S·P/Q).
+#[inline(always)]
+pub(in crate::seat) fn plate_numerator((a_re, a_im): (f64, f64), t: &ClosingTerms, plate_mass_kg: f64) -> (f64, f64) {
+    let (sp_re, sp_im) = t.sp;
+    (
+        plate_mass_kg * t.q.0 + (a_re * sp_re - a_im * sp_im),
+        plate_mass_kg * t.q.1 + (a_re * sp_im + a_im * sp_re),
+    )
+}
+
+/// |M|² and |T|² at the floor of a suspended plate over the grid: [`closing_terms`], then
+/// [`suspended_sq`] per point (no complex division).
+#[inline(always)]
+pub(super) fn suspended_magnitudes_pass(
+    (omega, omega_sq): (&[f64], &[f64]),
+    (w_re, w_im): (&[f64], &[f64]),
+    (a_re, a_im, b_re, b_im): (&[f64], &[f64], &[f64], &[f64]),
+    (c, s): (CoupledConstants, SuspensionConstants),
+    (m_sq, t_sq): (&mut [f64], &mut [f64]),
+) {
+    let n = omega.len();
+    let (omega, omega_sq, w_re, w_im) = (&omega[..n], &omega_sq[..n], &w_re[..n], &w_im[..n]);
+    let (a_re, a_im, b_re, b_im) = (&a_re[..n], &a_im[..n], &b_re[..n], &b_im[..n]);
+    let (m_sq, t_sq) = (&mut m_sq[..n], &mut t_sq[..n]);
+    for i in 0..n {
+        let a = (a_re[i], a_im[i]);
+        let t = closing_terms(omega_sq[i], (w_re[i], w_im[i]), a, (b_re[i], b_im[i]), c);
+        let num = plate_numerator(a, &t, c.plate_mass_kg);
+        (m_sq[i], t_sq[i]) = suspended_sq((omega[i], omega_sq[i]), num, t.q, t.bsp, s);
+    }
+}
+
+/// The per-node terms of a cushion on a suspended plate that do not depend on the suspension
+/// ([`CurveKernel::mount`](super::CurveKernel::mount)): Q, ω²N (M_c = N/Q), |ω²h·A·D|²
+/// (|1 − T_c|² = that over |Q|²) and |B·S·P|² (|T_c|² = that over |Q|²).
+#[derive(Debug, Clone, Default)]
+pub(in crate::seat) struct MountTerms {
+    pub(super) q_re: Vec<f64>,
+    pub(super) q_im: Vec<f64>,
+    pub(super) wn_re: Vec<f64>,
+    pub(super) wn_im: Vec<f64>,
+    pub(super) strain_sq: Vec<f64>,
+    pub(super) seat_sq: Vec<f64>,
+}
+
+impl MountTerms {
+    pub(super) fn resize(&mut self, n: usize) {
+        for v in [
+            &mut self.q_re,
+            &mut self.q_im,
+            &mut self.wn_re,
+            &mut self.wn_im,
+            &mut self.strain_sq,
+            &mut self.seat_sq,
+        ] {
+            v.resize(n, 0.0);
+        }
+    }
+}
+
+/// One node of a plate on a cushion, from the body's [`SumsBasis`]: B·S·P = p·B + r·B·w,
+/// ω²h·A·D = U + b·U·w, Q = B·S·P − ω²h·A·D and, with S·P = p + r·w, N = ms·Q + p·A + r·A·w.
+/// Returns (Q, ω²N, |ω²h·A·D|², |B·S·P|²).
+#[inline(always)]
+fn mount_step(
+    omega_sq: f64,
+    (w_re, w_im): (f64, f64),
+    (a_re, a_im, b_re, b_im): (f64, f64, f64, f64),
+    (bw_re, bw_im, u_re, u_im, uw_re, uw_im): (f64, f64, f64, f64, f64, f64),
+    (c, plate_mass_kg): (SumsConstants, f64),
+) -> ((f64, f64), (f64, f64), f64, f64) {
+    let bsp_re = c.p * b_re + c.r * bw_re;
+    let bsp_im = c.p * b_im + c.r * bw_im;
+    let ad_re = u_re + c.b * uw_re;
+    let ad_im = u_im + c.b * uw_im;
+    let (q_re, q_im) = (bsp_re - ad_re, bsp_im - ad_im);
+    let aw_re = a_re * w_re - a_im * w_im;
+    let aw_im = a_re * w_im + a_im * w_re;
+    let n_re = plate_mass_kg * q_re + (c.p * a_re + c.r * aw_re);
+    let n_im = plate_mass_kg * q_im + (c.p * a_im + c.r * aw_im);
+    (
+        (q_re, q_im),
+        (omega_sq * n_re, omega_sq * n_im),
+        ad_re * ad_re + ad_im * ad_im,
+        bsp_re * bsp_re + bsp_im * bsp_im,
+    )
+}
+
+/// One node's four weighted terms under a suspension ([`floor_terms`]): with T_s − 1 = ω²N/E,
+/// d·|T_s − 1|² (extension) and d·ω²|T_s − 1|² (velocity), d·|T_s|²|1 − T_c|² =
+/// d·|Z|²|ω²h·A·D|²/|E|² (cushion strain) and q·|T_s T_c|² = q·|Z|²|B·S·P|²/|E|² (seat).
+#[inline(always)]
+fn mounted_step(
+    omega: f64,
+    (q, wn, strain_sq, seat_sq): ((f64, f64), (f64, f64), f64, f64),
+    s: SuspensionConstants,
+    (d, w_seat): (f64, f64),
+) -> (f64, f64, f64, f64) {
+    let (zz, inv) = floor_terms(omega, wn, q, s);
+    let rel = d * ((wn.0 * wn.0 + wn.1 * wn.1) * inv);
+    let zi = zz * inv;
+    (
+        rel,
+        rel * (omega * omega),
+        d * (zi * strain_sq),
+        w_seat * (zi * seat_sq),
+    )
+}
+
+/// [`MountTerms`] of the body (A, B) in the buffers on a cushion ([`mount_step`]).
+#[inline(always)]
+pub(super) fn mount_pass(
+    omega_sq: &[f64],
+    (w_re, w_im): (&[f64], &[f64]),
+    (a_re, a_im, b_re, b_im): (&[f64], &[f64], &[f64], &[f64]),
+    basis: &SumsBasis,
+    c: (SumsConstants, f64),
+    out: &mut MountTerms,
+) {
+    let n = omega_sq.len();
+    let (omega_sq, w_re, w_im) = (&omega_sq[..n], &w_re[..n], &w_im[..n]);
+    let (a_re, a_im, b_re, b_im) = (&a_re[..n], &a_im[..n], &b_re[..n], &b_im[..n]);
+    let (bw_re, bw_im) = (&basis.bw_re[..n], &basis.bw_im[..n]);
+    let (u_re, u_im) = (&basis.u_re[..n], &basis.u_im[..n]);
+    let (uw_re, uw_im) = (&basis.uw_re[..n], &basis.uw_im[..n]);
+    let (q_re, q_im) = (&mut out.q_re[..n], &mut out.q_im[..n]);
+    let (wn_re, wn_im) = (&mut out.wn_re[..n], &mut out.wn_im[..n]);
+    let (strain_sq, seat_sq) = (&mut out.strain_sq[..n], &mut out.seat_sq[..n]);
+    for i in 0..n {
+        ((q_re[i], q_im[i]), (wn_re[i], wn_im[i]), strain_sq[i], seat_sq[i]) = mount_step(
+            omega_sq[i],
+            (w_re[i], w_im[i]),
+            (a_re[i], a_im[i], b_re[i], b_im[i]),
+            (bw_re[i], bw_im[i], u_re[i], u_im[i], uw_re[i], uw_im[i]),
+            c,
+        );
+    }
+}
+
+/// The four weighted terms per node of a suspended plate ([`MountTerms`]) under a suspension
+/// ([`mounted_step`]), stored for [`lane_sums`].
+#[inline(always)]
+pub(super) fn mounted_terms_pass(
+    omega: &[f64],
+    terms: &MountTerms,
+    s: SuspensionConstants,
+    (d, q): (&[f64], &[f64]),
+    (travel, velocity, strain, seat): (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+) {
+    let n = omega.len();
+    let (omega, d, q) = (&omega[..n], &d[..n], &q[..n]);
+    let (q_re, q_im) = (&terms.q_re[..n], &terms.q_im[..n]);
+    let (wn_re, wn_im) = (&terms.wn_re[..n], &terms.wn_im[..n]);
+    let (strain_sq, seat_sq) = (&terms.strain_sq[..n], &terms.seat_sq[..n]);
+    let (travel, velocity) = (&mut travel[..n], &mut velocity[..n]);
+    let (strain, seat) = (&mut strain[..n], &mut seat[..n]);
+    for i in 0..n {
+        let node = ((q_re[i], q_im[i]), (wn_re[i], wn_im[i]), strain_sq[i], seat_sq[i]);
+        (travel[i], velocity[i], strain[i], seat[i]) = mounted_step(omega[i], node, s, (d[i], q[i]));
+    }
+}
+
+/// [`mount_pass`] and [`mounted_terms_pass`] in one, for a suspension taken once (a linear one:
+/// nothing to linearise): the same steps, so the same bits, without storing [`MountTerms`].
+#[inline(always)]
+pub(super) fn mounted_sums_pass(
+    (omega, omega_sq): (&[f64], &[f64]),
+    (w_re, w_im): (&[f64], &[f64]),
+    (a_re, a_im, b_re, b_im): (&[f64], &[f64], &[f64], &[f64]),
+    basis: &SumsBasis,
+    (c, s): ((SumsConstants, f64), SuspensionConstants),
+    (d, q): (&[f64], &[f64]),
+    (travel, velocity, strain, seat): (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+) {
+    let n = omega.len();
+    let (omega, omega_sq, w_re, w_im) = (&omega[..n], &omega_sq[..n], &w_re[..n], &w_im[..n]);
+    let (a_re, a_im, b_re, b_im) = (&a_re[..n], &a_im[..n], &b_re[..n], &b_im[..n]);
+    let (bw_re, bw_im) = (&basis.bw_re[..n], &basis.bw_im[..n]);
+    let (u_re, u_im) = (&basis.u_re[..n], &basis.u_im[..n]);
+    let (uw_re, uw_im) = (&basis.uw_re[..n], &basis.uw_im[..n]);
+    let (d, q) = (&d[..n], &q[..n]);
+    let (travel, velocity) = (&mut travel[..n], &mut velocity[..n]);
+    let (strain, seat) = (&mut strain[..n], &mut seat[..n]);
+    for i in 0..n {
+        let node = mount_step(
+            omega_sq[i],
+            (w_re[i], w_im[i]),
+            (a_re[i], a_im[i], b_re[i], b_im[i]),
+            (bw_re[i], bw_im[i], u_re[i], u_im[i], uw_re[i], uw_im[i]),
+            c,
+        );
+        (travel[i], velocity[i], strain[i], seat[i]) = mounted_step(omega[i], node, s, (d[i], q[i]));
+    }
+}
+
+/// [`magnitudes_pass`] for a plate on a suspension: the branches, the closing step and
+/// [`suspended_sq`] per point in registers.
+#[inline(always)]
+pub(super) fn suspended_fused_pass<const N: usize>(
+    omega: &[f64],
+    omega_sq: &[f64],
+    (w_re, w_im): (&[f64], &[f64]),
+    (frame_mass_kg, branches): (f64, &[BranchTerms; N]),
+    c: CoupledConstants,
+    s: SuspensionConstants,
+    (m_sq, t_sq): (&mut [f64], &mut [f64]),
+) {
+    let n = omega.len();
+    let (omega, omega_sq, w_re, w_im) = (&omega[..n], &omega_sq[..n], &w_re[..n], &w_im[..n]);
+    let (m_sq, t_sq) = (&mut m_sq[..n], &mut t_sq[..n]);
+    for i in 0..n {
+        let mut ab = (frame_mass_kg, 0.0, 1.0, 0.0);
+        for t in branches {
+            ab = branch_step(omega[i], omega_sq[i], ab, *t);
+        }
+        let a = (ab.0, ab.1);
+        let t = closing_terms(omega_sq[i], (w_re[i], w_im[i]), a, (ab.2, ab.3), c);
+        let num = plate_numerator(a, &t, c.plate_mass_kg);
+        (m_sq[i], t_sq[i]) = suspended_sq((omega[i], omega_sq[i]), num, t.q, t.bsp, s);
+    }
+}

@@ -53,7 +53,9 @@ macro_rules! variants {
     ($name:ident, $features:literal) => {
         pub(in crate::seat) mod $name {
             use crate::seat::kernel::Curve;
-            use crate::seat::kernel::passes::{self, BranchTerms, CoupledConstants, SumsBasis, SumsConstants};
+            use crate::seat::kernel::passes::{
+                self, BranchTerms, CoupledConstants, MountTerms, SumsBasis, SumsConstants, SuspensionConstants,
+            };
             use crate::seat::peak;
             #[target_feature(enable = $features)]
             pub unsafe fn branch_pass(
@@ -111,6 +113,61 @@ macro_rules! variants {
                 passes::magnitudes_pass::<N>(omega, omega_sq, w, body, c, out)
             }
             #[target_feature(enable = $features)]
+            pub unsafe fn suspended_magnitudes_pass(
+                omega: (&[f64], &[f64]),
+                w: (&[f64], &[f64]),
+                ab: (&[f64], &[f64], &[f64], &[f64]),
+                cs: (CoupledConstants, SuspensionConstants),
+                out: (&mut [f64], &mut [f64]),
+            ) {
+                passes::suspended_magnitudes_pass(omega, w, ab, cs, out)
+            }
+            #[target_feature(enable = $features)]
+            pub unsafe fn mount_pass(
+                omega_sq: &[f64],
+                w: (&[f64], &[f64]),
+                ab: (&[f64], &[f64], &[f64], &[f64]),
+                basis: &SumsBasis,
+                c: (SumsConstants, f64),
+                out: &mut MountTerms,
+            ) {
+                passes::mount_pass(omega_sq, w, ab, basis, c, out)
+            }
+            #[target_feature(enable = $features)]
+            pub unsafe fn mounted_terms_pass(
+                omega: &[f64],
+                terms: &MountTerms,
+                s: SuspensionConstants,
+                weights: (&[f64], &[f64]),
+                out: (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+            ) {
+                passes::mounted_terms_pass(omega, terms, s, weights, out)
+            }
+            #[target_feature(enable = $features)]
+            pub unsafe fn suspended_fused_pass<const N: usize>(
+                omega: &[f64],
+                omega_sq: &[f64],
+                w: (&[f64], &[f64]),
+                body: (f64, &[BranchTerms; N]),
+                c: CoupledConstants,
+                s: SuspensionConstants,
+                out: (&mut [f64], &mut [f64]),
+            ) {
+                passes::suspended_fused_pass::<N>(omega, omega_sq, w, body, c, s, out)
+            }
+            #[target_feature(enable = $features)]
+            pub unsafe fn mounted_sums_pass(
+                omega: (&[f64], &[f64]),
+                w: (&[f64], &[f64]),
+                ab: (&[f64], &[f64], &[f64], &[f64]),
+                basis: &SumsBasis,
+                cs: ((SumsConstants, f64), SuspensionConstants),
+                weights: (&[f64], &[f64]),
+                out: (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+            ) {
+                passes::mounted_sums_pass(omega, w, ab, basis, cs, weights, out)
+            }
+            #[target_feature(enable = $features)]
             pub unsafe fn argmax_in(x: &[f64]) -> (usize, f64) {
                 peak::argmax_in(x)
             }
@@ -125,7 +182,9 @@ variants!(avx512, "avx512f,avx2,fma");
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::super::super::fixtures::{paper_body, paper_cushion};
-    use super::super::passes::{self, BranchTerms, CoupledConstants, SumsBasis, SumsConstants};
+    use super::super::passes::{
+        self, BranchTerms, CoupledConstants, MountTerms, SumsBasis, SumsConstants, SuspensionConstants,
+    };
     use super::super::{Curve, FractionalPowers};
     use super::*;
     use crate::seat::peak;
@@ -203,6 +262,46 @@ mod tests {
                     (&mut strain, &mut seat)
                 )
             );
+            // The suspended passes.
+            let s = SuspensionConstants { k: 18_000.0, c: 900.0 };
+            let (mut sm, mut st) = (vec![0.0; n], vec![0.0; n]);
+            at_level!(
+                level,
+                suspended_magnitudes_pass((w, w2), p, ab, (c, s), (&mut sm, &mut st))
+            );
+            let (mut fm, mut ft) = (vec![0.0; n], vec![0.0; n]);
+            at_level!(
+                level,
+                suspended_fused_pass(w, w2, p, (8.0, &terms), c, s, (&mut fm, &mut ft))
+            );
+            let mut mount = MountTerms::default();
+            mount.resize(n);
+            at_level!(level, mount_pass(w2, p, ab, &basis, (k, 8.1), &mut mount));
+            let mut four: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; n]);
+            let [a1, a2, a3, a4] = &mut four;
+            at_level!(
+                level,
+                mounted_terms_pass(w, &mount, s, (&weights, &weights), (a1, a2, a3, a4))
+            );
+            let mut fused: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; n]);
+            let [b1, b2, b3, b4] = &mut fused;
+            at_level!(
+                level,
+                mounted_sums_pass(
+                    (w, w2),
+                    p,
+                    ab,
+                    &basis,
+                    ((k, 8.1), s),
+                    (&weights, &weights),
+                    (b1, b2, b3, b4)
+                )
+            );
+            assert!(
+                four == fused,
+                "level {level}: the fused mounted pass differs from the two passes"
+            );
+            let suspended = (sm, st, fm, ft, four);
             let peaks = (
                 at_level!(
                     level,
@@ -210,7 +309,7 @@ mod tests {
                 ),
                 at_level!(level, argmax_in(&m_sq)),
             );
-            (curve, m_sq, t_sq, strain, seat, peaks)
+            (curve, m_sq, t_sq, strain, seat, peaks, suspended)
         };
         let baseline = run(0);
         for level in 1..=simd_level() {
