@@ -1093,7 +1093,10 @@ mod tests {
         let mut opt = Nsga2::new(config.clone(), constr_dims(), 4).unwrap();
         opt.run(constr, 100).unwrap();
         let front = opt.front();
-        assert_eq!(front.len(), 60, "the whole population reaches the feasible front");
+        let first = constrained_fronts(opt.population())[0].clone();
+        assert_eq!(first.len(), 60, "the whole population reaches the feasible front");
+        // front() holds each of its designs once.
+        assert_eq!(front.len(), distinct_designs(opt.population(), &first).len());
         let mut worst: f64 = 0.0;
         let mut close = 0;
         for ind in &front {
@@ -1205,7 +1208,9 @@ mod tests {
             assert!([0.0, 1.0, 2.0, 3.0].contains(&ind.design[2]));
         }
         let front = opt.front();
-        assert_eq!(front.len(), 40);
+        let first = constrained_fronts(opt.population())[0].clone();
+        assert_eq!(first.len(), 40);
+        assert_eq!(front.len(), distinct_designs(opt.population(), &first).len());
         for ind in &front {
             assert_eq!((ind.design[1], ind.design[2]), (13.0, 1.0), "{:?}", ind.design);
             assert_abs_diff_eq!(ind.objectives[0] + ind.objectives[1], 1.0, epsilon = 1e-12);

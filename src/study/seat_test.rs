@@ -62,6 +62,8 @@ pub const DEFAULT_DAMPING_MASS_KG: f64 = 75.0;
 pub const DEFAULT_DAMPING_MIN_HZ: f64 = 0.5;
 pub const DEFAULT_DAMPING_MAX_HZ: f64 = 5.0;
 pub const DEFAULT_DAMPING_POINTS: usize = 46;
+/// The band a damping sweep may cover, Hz.
+pub const DAMPING_BAND_HZ: (f64, f64) = (0.1, 50.0);
 /// Cycles of the sinusoid run before the measured ones (pre-roll over the periodic tail).
 pub const DAMPING_SETTLE_CYCLES: usize = 20;
 /// Whole cycles the amplitudes are measured over.
@@ -491,6 +493,17 @@ impl Checker<'_> {
                 &at.key("damping_max_hz"),
                 format!("must be above damping_min_hz ({min_hz}), got {max_hz}"),
             ));
+        }
+        for (key, v) in [("damping_min_hz", min_hz), ("damping_max_hz", max_hz)] {
+            if !(DAMPING_BAND_HZ.0..=DAMPING_BAND_HZ.1).contains(&v) {
+                return Err(self.error(
+                    &at.key(key),
+                    format!(
+                        "must lie in {}–{} Hz (a seat suspension's resonance is near 1–3 Hz), got {v}",
+                        DAMPING_BAND_HZ.0, DAMPING_BAND_HZ.1
+                    ),
+                ));
+            }
         }
         let points = match st.damping_points {
             None => DEFAULT_DAMPING_POINTS,

@@ -47,8 +47,13 @@ use rayon::prelude::*;
 
 /// Default pre-roll of a periodic signal, s.
 pub const DEFAULT_PREROLL_S: f64 = 10.0;
+/// Longest pre-roll accepted, s.
+pub const MAX_PREROLL_S: f64 = 1000.0;
 /// Default largest integration step, s.
 pub const DEFAULT_MAX_STEP_S: f64 = 0.5e-3;
+/// Smallest `max_step_s` accepted, s: below it a record of a minute takes more than 6·10⁸ steps
+/// (a typo, not a study).
+pub const MIN_STEP_S: f64 = 1e-7;
 /// Time constant of the running r.m.s. (ISO 2631-1 §6.3.1), s.
 pub const RUNNING_RMS_TAU_S: f64 = 1.0;
 
@@ -243,7 +248,16 @@ impl Checker<'_> {
         let preroll_s = match (sim.preroll_s, periodic) {
             (None | Some(AutoOr::Auto), true) => DEFAULT_PREROLL_S,
             (None | Some(AutoOr::Auto), false) => 0.0,
-            (Some(AutoOr::Value(v)), true) => self.non_negative(&at.key("preroll_s"), v)?,
+            (Some(AutoOr::Value(v)), true) => {
+                let v = self.non_negative(&at.key("preroll_s"), v)?;
+                if v > MAX_PREROLL_S {
+                    return Err(self.error(
+                        &at.key("preroll_s"),
+                        format!("must be at most {MAX_PREROLL_S} s (the default is {DEFAULT_PREROLL_S} s), got {v}"),
+                    ));
+                }
+                v
+            }
             (Some(AutoOr::Value(0.0)), false) => 0.0,
             (Some(AutoOr::Value(v)), false) => {
                 return Err(self.error(
@@ -256,6 +270,15 @@ impl Checker<'_> {
             }
         };
         let max_step_s = self.positive(&at.key("max_step_s"), sim.max_step_s.unwrap_or(DEFAULT_MAX_STEP_S))?;
+        if max_step_s < MIN_STEP_S {
+            return Err(self.error(
+                &at.key("max_step_s"),
+                format!(
+                    "must be at least {MIN_STEP_S} s (ten million steps a second; the default is {DEFAULT_MAX_STEP_S} s), \
+                     got {max_step_s}"
+                ),
+            ));
+        }
         let band = ModeBand::default();
         let min_hz = self.positive(&at.key("modes_min_hz"), sim.modes_min_hz.unwrap_or(band.min_hz))?;
         let max_hz = self.positive(&at.key("modes_max_hz"), sim.modes_max_hz.unwrap_or(band.max_hz))?;
