@@ -291,3 +291,83 @@ fn folders_of_different_kinds_are_refused() {
     let o = bin().args(["compare", paper.to_str().unwrap()]).output().unwrap();
     assert_exit(&o, 64, "a single folder");
 }
+
+/// Two pareto folders of one search space are compared by the hypervolume of their fronts
+/// against one reference point (each objective's worst front value plus a tenth of its range):
+/// recomputed here in two dimensions by summing the dominated rectangles.
+#[test]
+fn pareto_fronts_compare_by_a_common_reference_hypervolume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = common::study_text(
+        "pareto_pothole.toml",
+        &[
+            ("size = 48", "size = 8"),
+            ("population = 20", "population = 8"),
+            ("generations = 10", "generations = 2"),
+            ("duration_s = 20.0", "duration_s = 5.0"),
+            ("preroll_s = 5.0", "preroll_s = 1.0"),
+        ],
+    );
+    let study = common::write_study(tmp.path(), "short.toml", &text);
+    let short = tmp.path().join("short");
+    assert_exit(
+        &common::run(&study, &short, &["--no-plots", "--quiet"]),
+        0,
+        "short search",
+    );
+    let full = root().join("results/pareto_pothole");
+    let out = tmp.path().join("cmp");
+    assert_exit(&compare(&[&full, &short], &out), 0, "compare fronts");
+    let objectives = ["seat_vdv_m_s1_75_p95", "foam_mass_kg"];
+    let fronts: Vec<Vec<(f64, f64)>> = [&full, &short]
+        .iter()
+        .map(|d| {
+            let f = frame(&d.join("front.parquet"));
+            let violation = values(&f, "violation");
+            let (x, y) = (values(&f, objectives[0]), values(&f, objectives[1]));
+            (0..f.height())
+                .filter(|&r| violation[r].is_none_or(|v| v <= 0.0))
+                .map(|r| (x[r].unwrap(), y[r].unwrap()))
+                .collect()
+        })
+        .collect();
+    let all: Vec<(f64, f64)> = fronts.iter().flatten().copied().collect();
+    let reference = |k: usize| {
+        let v: Vec<f64> = all.iter().map(|p| if k == 0 { p.0 } else { p.1 }).collect();
+        let (lo, hi) = (
+            v.iter().copied().fold(f64::MAX, f64::min),
+            v.iter().copied().fold(f64::MIN, f64::max),
+        );
+        hi + 0.1 * (hi - lo)
+    };
+    let (rx, ry) = (reference(0), reference(1));
+    // The staircase of a front (both objectives minimised): sweep in the first objective, the
+    // area between each point and the next under the best second objective so far.
+    let hv = |points: &[(f64, f64)]| {
+        let mut p = points.to_vec();
+        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut xs: Vec<f64> = p.iter().map(|q| q.0).collect();
+        xs.push(rx);
+        let (mut area, mut best_y) = (0.0, ry);
+        for i in 0..p.len() {
+            best_y = best_y.min(p[i].1);
+            area += (xs[i + 1] - xs[i]) * (ry - best_y);
+        }
+        area
+    };
+    let expected = [hv(&fronts[0]), hv(&fronts[1])];
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("common-reference hypervolume"), "{report}");
+    for (dir, h) in [&full, &short].iter().zip(expected) {
+        let line = report
+            .lines()
+            .find(|l| {
+                // Markdown escapes the underscores of a path.
+                let shown = dir.display().to_string().replace('_', "\\_");
+                l.starts_with(&format!("| {shown} |")) && l.matches('|').count() == 4
+            })
+            .unwrap_or_else(|| panic!("no hypervolume row for {}: {report}", dir.display()));
+        let cell: f64 = line.split('|').nth(2).unwrap().trim().parse().unwrap();
+        assert!((cell / h - 1.0).abs() < 1e-3, "{}: {cell} vs {h}", dir.display());
+    }
+}

@@ -649,6 +649,29 @@ fn write_report(
             if let Some(note) = note {
                 report.paragraph(note);
             }
+            if let Some(hv) = common_hypervolume(folders)? {
+                let rows: Vec<Vec<String>> = folders
+                    .iter()
+                    .zip(&hv.hypervolume)
+                    .map(|(f, v)| {
+                        vec![
+                            f.dir.display().to_string(),
+                            crate::number::Short(*v).to_string(),
+                            crate::number::Short(v / hv.hypervolume[0]).to_string(),
+                        ]
+                    })
+                    .collect();
+                report.table(
+                    &format!(
+                        "Fronts by a common-reference hypervolume (objectives {}, reference point [{}]: each objective's \
+                         worst front value over all folders plus a tenth of its range)",
+                        hv.objectives.join(", "),
+                        hv.reference.iter().map(|r| short(Some(*r))).collect::<Vec<_>>().join(", ")
+                    ),
+                    &["folder", "hypervolume", "ratio to the first"],
+                    &rows,
+                );
+            }
             paths
         }
         _ => None,
@@ -764,11 +787,88 @@ fn statistics_bars(folders: &[FolderTable], fig: &Path) -> Result<Option<Figure>
 
 /// The objective columns of a pareto folder, from its study.
 fn pareto_objectives(dir: &Path) -> Result<Vec<String>, CompareError> {
+    Ok(pareto_senses(dir)?.into_iter().map(|(name, _)| name).collect())
+}
+
+/// Each objective of a pareto folder's study: its column name and whether it is maximised.
+fn pareto_senses(dir: &Path) -> Result<Vec<(String, bool)>, CompareError> {
     let study = super::figures::study_of(dir).map_err(|e| CompareError::read(dir, e))?;
     Ok(match &study.kind {
-        crate::study::StudyKind::Pareto(spec) => spec.objectives.iter().map(|o| o.name()).collect(),
+        crate::study::StudyKind::Pareto(spec) => spec.objectives.iter().map(|o| (o.name(), o.maximise)).collect(),
         _ => Vec::new(),
     })
+}
+
+/// The fronts' hypervolumes against one reference point, on the objectives every folder shares
+/// (each in the sense it is searched in: a maximised one negated). The reference is, per
+/// objective, the worst value of any folder's feasible front member plus a tenth of the range
+/// over all of them, so every member dominates it and the folders are measured alike.
+struct CommonHypervolume {
+    /// The shared objectives' columns.
+    objectives: Vec<String>,
+    /// The reference point, in the objectives' own sign.
+    reference: Vec<f64>,
+    /// Per folder, in order.
+    hypervolume: Vec<f64>,
+}
+
+fn common_hypervolume(folders: &[FolderTable]) -> Result<Option<CommonHypervolume>, CompareError> {
+    let senses: Vec<Vec<(String, bool)>> = folders
+        .iter()
+        .map(|f| pareto_senses(&f.dir))
+        .collect::<Result<_, _>>()?;
+    let shared: Vec<(String, bool)> = senses[0]
+        .iter()
+        .filter(|o| senses.iter().all(|s| s.contains(o)))
+        .cloned()
+        .collect();
+    if shared.len() < 2 {
+        return Ok(None);
+    }
+    // Every folder's feasible front members in the searched sense.
+    let points: Vec<Vec<Vec<f64>>> = folders
+        .iter()
+        .map(|f| {
+            let violation = f64_values(&f.frame, "violation");
+            let columns: Vec<Vec<Option<f64>>> = shared.iter().map(|(o, _)| f64_values(&f.frame, o)).collect();
+            (0..f.frame.height())
+                .filter(|&r| violation.get(r).copied().flatten().is_none_or(|v| v <= 0.0))
+                .filter_map(|r| {
+                    shared
+                        .iter()
+                        .zip(&columns)
+                        .map(|((_, max), c)| c[r].filter(|v| v.is_finite()).map(|v| if *max { -v } else { v }))
+                        .collect::<Option<Vec<f64>>>()
+                })
+                .collect()
+        })
+        .collect();
+    let all: Vec<&Vec<f64>> = points.iter().flatten().collect();
+    if all.is_empty() {
+        return Ok(None);
+    }
+    let searched_reference: Vec<f64> = (0..shared.len())
+        .map(|k| {
+            let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p[k]), b.max(p[k]))
+            });
+            let span = if hi > lo { hi - lo } else { hi.abs().max(1.0) };
+            hi + 0.1 * span
+        })
+        .collect();
+    let hypervolume = points
+        .iter()
+        .map(|p| crate::algo::hypervolume::hypervolume(p, &searched_reference).unwrap_or(f64::NAN))
+        .collect();
+    Ok(Some(CommonHypervolume {
+        reference: shared
+            .iter()
+            .zip(&searched_reference)
+            .map(|((_, max), r)| if *max { -r } else { *r })
+            .collect(),
+        objectives: shared.into_iter().map(|(o, _)| o).collect(),
+        hypervolume,
+    }))
 }
 
 /// The fronts on the first two objectives every pareto folder has, each sorted along the first;
@@ -840,9 +940,13 @@ fn front_overlay(folders: &[FolderTable], fig: &Path) -> Result<(Option<Figure>,
         });
     }
     let chart = plot::LineChart {
-        title: format!("Pareto fronts: {yo} against {xo}"),
-        x_label: xo.to_owned(),
-        y_label: yo.to_owned(),
+        title: format!(
+            "Pareto fronts: {} against {}",
+            crate::study::objectives::column_label(yo),
+            crate::study::objectives::column_label(xo)
+        ),
+        x_label: crate::study::objectives::column_label(xo),
+        y_label: crate::study::objectives::column_label(yo),
         series,
         ..Default::default()
     };
