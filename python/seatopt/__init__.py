@@ -67,24 +67,49 @@ def _table(value: Table) -> Optional[Dict[str, Any]]:
 Occupants = Union[Mapping[str, Any], Sequence[Mapping[str, Any]]]
 
 
-def _curves(frequency_hz: Any, occupant: Occupants, foam: Table, seat: Table, which: int) -> np.ndarray:
+Seats = Union[Mapping[str, Any], Sequence[Mapping[str, Any]], None]
+
+
+def _seats(foam: Table, seat: Seats) -> Tuple[bool, list]:
+    """(whether a sweep was given, the seat tables): a list of seat dicts is a design sweep."""
+    if seat is None or isinstance(seat, Mapping):
+        return False, [_seat(foam, seat)]
+    if isinstance(seat, (str, bytes)):
+        raise StudyError(f"seat: a dict with the keys of [seat], or a list of them, got {seat!r}")
+    seats = list(seat)
+    for i, one in enumerate(seats):
+        if not isinstance(one, Mapping):
+            raise StudyError(f"seat[{i}]: a dict with the keys of [seat], got {type(one).__name__}")
+    return True, [_seat(foam, one) for one in seats]
+
+
+def _curves(frequency_hz: Any, occupant: Occupants, foam: Table, seat: Seats, which: int) -> np.ndarray:
     shape = np.shape(frequency_hz)
     f = _frequencies(frequency_hz)
-    seat_table = _seat(foam, seat)
-    if isinstance(occupant, Mapping):
-        return _seatopt.curves_py(f, dict(occupant), _table(foam), seat_table)[which].reshape(shape)
-    rows = [_seatopt.curves_py(f, dict(o), _table(foam), seat_table)[which].reshape(shape) for o in occupant]
-    return np.stack(rows) if rows else np.empty((0,) + shape, dtype=np.complex128)
+    sweep, seats = _seats(foam, seat)
+    one = isinstance(occupant, Mapping)
+    occupants = [occupant] if one else list(occupant)
+
+    def row(o: Mapping[str, Any], s: Dict[str, Any]) -> np.ndarray:
+        return _seatopt.curves_py(f, dict(o), _table(foam), s)[which].reshape(shape)
+
+    grid = [[row(o, s) for s in seats] for o in occupants]
+    if not occupants:
+        return np.empty((0,) + ((len(seats),) if sweep else ()) + shape, dtype=np.complex128)
+    out = np.stack([np.stack(r) if sweep else r[0] for r in grid])
+    return out[0] if one else out
 
 
-def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Table = None) -> np.ndarray:
+def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Seats = None) -> np.ndarray:
     """Apparent mass M(f) at the seat plate, kg, as a complex array (paper Eq. 13).
 
     frequency_hz: frequencies in Hz (any array-like, > 0).
     occupant, foam, seat: dicts with the keys of a study's ``[occupant]``, ``[foam]`` and ``[seat]``
     tables. Without ``foam`` the seat is rigid (M is the body's own apparent mass, Eq. 1).
-    A list of occupant dicts gives one row per occupant (shape: occupants × frequencies). The
-    result has the shape of ``frequency_hz`` (a (20, 20) grid gives (20, 20) values).
+    A list of occupant dicts gives one row per occupant (shape: occupants × frequencies), a list of
+    seat dicts one row per seat (a design sweep: seats × frequencies; both lists: occupants × seats
+    × frequencies). The frequencies keep the shape of ``frequency_hz`` (a (20, 20) grid gives
+    (20, 20) values).
 
     The values are those ``seatopt run`` writes to curves.parquet for the same frequencies (bit for
     bit: the same kernel). ``abs(M)`` is |M| in kg and ``np.angle(M, deg=True)`` its phase.
@@ -93,7 +118,7 @@ def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, se
     return _curves(frequency_hz, occupant, foam, seat, 0)
 
 
-def transmissibility(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Table = None) -> np.ndarray:
+def transmissibility(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Seats = None) -> np.ndarray:
     """Transmissibility T(f) from the seat plate to the cushion top (dimensionless, complex array).
 
     Same arguments as :func:`apparent_mass` (a list of occupants gives one row each); for a rigid
@@ -106,20 +131,27 @@ def peak(
     frequency_hz: Any,
     occupant: Mapping[str, Any],
     foam: Table = None,
-    seat: Table = None,
+    seat: Seats = None,
     quantity: str = "apparent_mass",
 ) -> Tuple[float, float]:
     """(value, frequency_hz) of the peak of |M| (kg) or, with ``quantity="transmissibility"``, of |T|.
 
     The peak is searched on ``frequency_hz`` and refined between grid points to 1e-5 Hz, as
     ``seatopt run`` does for summary.parquet's ``peak_apparent_mass_kg`` / ``peak_frequency_hz``.
+    A list of seat dicts (a design sweep) gives a list of (value, frequency_hz), one per seat.
     """
-    p = _seatopt.peaks(_frequencies(frequency_hz), dict(occupant), _table(foam), _seat(foam, seat))
-    if quantity == "apparent_mass":
-        return p["peak_apparent_mass_kg"], p["peak_frequency_hz"]
-    if quantity == "transmissibility":
-        return p["peak_transmissibility"], p["peak_transmissibility_frequency_hz"]
-    raise StudyError(f"quantity: must be \"apparent_mass\" or \"transmissibility\", got {quantity!r}")
+    if quantity not in ("apparent_mass", "transmissibility"):
+        raise StudyError(f"quantity: must be \"apparent_mass\" or \"transmissibility\", got {quantity!r}")
+    sweep, seats = _seats(foam, seat)
+    f = _frequencies(frequency_hz)
+    found = []
+    for s in seats:
+        p = _seatopt.peaks(f, dict(occupant), _table(foam), s)
+        if quantity == "apparent_mass":
+            found.append((p["peak_apparent_mass_kg"], p["peak_frequency_hz"]))
+        else:
+            found.append((p["peak_transmissibility"], p["peak_transmissibility_frequency_hz"]))
+    return found if sweep else found[0]
 
 
 def weighting(name: str, frequency_hz: Any) -> Tuple[np.ndarray, np.ndarray]:
@@ -131,19 +163,24 @@ def weighting(name: str, frequency_hz: Any) -> Tuple[np.ndarray, np.ndarray]:
     return _seatopt.weighting(name, _frequencies(frequency_hz))
 
 
-def seat_value(occupant: Mapping[str, Any], foam: Table, seat: Table, excitation: Mapping[str, Any]) -> Dict[str, Any]:
+def seat_value(occupant: Mapping[str, Any], foam: Table, seat: Seats, excitation: Mapping[str, Any]) -> Any:
     """SEAT and the weighted r.m.s. accelerations under an input spectrum.
 
     excitation: the keys of a study's ``[excitation]`` table (e.g. ``{"spectrum": "EM6", "weighting":
     "Wk"}``). Returns a dict: ``seat_value`` (SEAT as a ratio, not %), ``floor_weighted_rms_ms2``,
     ``seat_weighted_rms_ms2`` (m/s²), ``comfort`` (the ISO 2631-1 Annex C phrase) and
     ``vdv_m_s1_75`` (the VDV estimated from the spectrum, m/s^1.75, when the excitation has a
-    ``duration_s``; also under its older name ``evdv_m_s1_75``) — summary.parquet's values.
+    ``duration_s``; also under its older name ``evdv_m_s1_75``) — summary.parquet's values. A list
+    of seat dicts (a design sweep) gives a list of such dicts, one per seat.
     """
-    d = _seatopt.seat_value(dict(occupant), _table(foam), _seat(foam, seat), dict(excitation))
-    # summary.parquet's name for the same value.
-    d["vdv_m_s1_75"] = d.get("evdv_m_s1_75")
-    return d
+    sweep, seats = _seats(foam, seat)
+    rows = []
+    for s in seats:
+        d = _seatopt.seat_value(dict(occupant), _table(foam), s, dict(excitation))
+        # summary.parquet's name for the same value.
+        d["vdv_m_s1_75"] = d.get("evdv_m_s1_75")
+        rows.append(d)
+    return rows if sweep else rows[0]
 
 
 class BodyFit(dict):

@@ -12,18 +12,19 @@ __version__: str
 
 Table = Optional[Mapping[str, Any]]
 Occupants = Union[Mapping[str, Any], Sequence[Mapping[str, Any]]]
+Seats = Union[Mapping[str, Any], Sequence[Mapping[str, Any]], None]
 ArrayLike = npt.ArrayLike
 
 class StudyError(ValueError):
     """A study, or a dict standing for one of its tables, broke a rule (the message names the key)."""
 
 def apparent_mass(
-    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Table = None
+    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Seats = None
 ) -> npt.NDArray[np.complex128]:
-    """Apparent mass M(f) at the seat plate, kg (complex); one row per occupant for a list."""
+    """Apparent mass M(f) at the seat plate, kg (complex); one row per occupant or seat for a list."""
 
 def transmissibility(
-    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Table = None
+    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Seats = None
 ) -> npt.NDArray[np.complex128]:
     """Transmissibility T(f), seat plate to cushion top (complex, dimensionless)."""
 
@@ -31,18 +32,19 @@ def peak(
     frequency_hz: ArrayLike,
     occupant: Mapping[str, Any],
     foam: Table = None,
-    seat: Table = None,
+    seat: Seats = None,
     quantity: str = "apparent_mass",
-) -> Tuple[float, float]:
-    """(peak value, its frequency in Hz) of |M| (kg) or |T|."""
+) -> Union[Tuple[float, float], List[Tuple[float, float]]]:
+    """(peak value, its frequency in Hz) of |M| (kg) or |T|; a list of them for a list of seats."""
 
 def weighting(name: str, frequency_hz: ArrayLike) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(factor, phase_deg) of an ISO 2631-1 weighting."""
 
 def seat_value(
-    occupant: Mapping[str, Any], foam: Table, seat: Table, excitation: Mapping[str, Any]
-) -> Dict[str, Any]:
-    """SEAT (ratio), floor and seat weighted r.m.s. (m/s²), comfort phrase, eVDV (m/s^1.75)."""
+    occupant: Mapping[str, Any], foam: Table, seat: Seats, excitation: Mapping[str, Any]
+) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+    """SEAT (ratio), floor and seat weighted r.m.s. (m/s²), comfort phrase, VDV (m/s^1.75); a list
+    of them for a list of seats."""
 
 class BodyFit(Dict[str, Any]):
     @property

@@ -134,6 +134,31 @@ def test_rigid_seat_without_a_seat_and_frequency_grids_keep_their_shape():
         seatopt.apparent_mass(f, occupant, {"from": "studies/foams/pu40.toml"})
 
 
+def test_a_list_of_seats_is_a_design_sweep_one_row_each():
+    f = np.linspace(0.5, 20.0, 60)
+    occupant = {"from": "studies/occupants/paper.toml"}
+    foam = {"from": "studies/foams/pu40.toml"}
+    seats = [
+        {"thickness_m": h, "contact_area_m2": 0.111, "plate_mass_kg": 8.1, "strain_amplitude": 0.05}
+        for h in (0.06, 0.08, 0.10, 0.12)
+    ]
+    m = seatopt.apparent_mass(f, occupant, foam, seats)
+    assert m.shape == (4, f.size)
+    for row, seat in zip(m, seats):
+        assert np.array_equal(row, seatopt.apparent_mass(f, occupant, foam, seat))
+    assert seatopt.apparent_mass(f, [occupant, occupant], foam, seats).shape == (2, 4, f.size)
+    peaks = seatopt.peak(f, occupant, foam, seats)
+    assert peaks == [seatopt.peak(f, occupant, foam, s) for s in seats]
+    # A thicker cushion is softer: its resonance is lower.
+    assert [p[1] for p in peaks] == sorted((p[1] for p in peaks), reverse=True)
+    iso = seatopt.seat_value(occupant, foam, seats, {"spectrum": "EM6", "weighting": "Wk"})
+    assert [d["seat_value"] for d in iso] == [
+        seatopt.seat_value(occupant, foam, s, {"spectrum": "EM6", "weighting": "Wk"})["seat_value"] for s in seats
+    ]
+    with pytest.raises(seatopt.StudyError, match=r"seat\[1\]: a dict"):
+        seatopt.apparent_mass(f, occupant, foam, [seats[0], 3])
+
+
 def test_peaks_and_seat_values_equal_the_summary(paper_run):
     curves, summary = paper_run
     for name, occupant, foam, seat, excitation in cases_of("paper.toml"):
