@@ -348,7 +348,7 @@ impl CurveKernel {
 
     /// The plate's side of `body` on `plate_mass_kg` and `cushion` (None: the rigid seat), for
     /// [`CurveKernel::mounted_sums`] under one suspension or several (the linearisation's steps):
-    /// per node Q and N (M_c = N/Q), |ω²h·A·D|² and |B·S·P|², from the body's [`SumsBasis`] as in
+    /// per node Q and N (M_c = N/Q), |ω²h·A·D|² and |B·S·P|², from the body's `SumsBasis` as in
     /// [`CurveKernel::strain_and_seat_sums`] (kept while the body, α and h stay).
     pub fn mount<B: BodyModel>(&mut self, body: &B, plate_mass_kg: f64, cushion: Option<&Cushion>) {
         let n = self.grid.len();
@@ -384,7 +384,7 @@ impl CurveKernel {
     /// the floor-displacement weights `d` and seat weights `q` of the grid's nodes: with
     /// Z = k + iωc and E = Z·Q − ω²N, T_s − 1 = ω²N/E, |T_s|²|1 − T_c|² = |Z|²|ω²h·A·D|²/|E|² and
     /// |T_s T_c|² = |Z|²|B·S·P|²/|E|², one real division per node and no complex one. The sums
-    /// use [`lane_sums`]' fixed order.
+    /// use `lane_sums`' fixed order.
     pub fn mounted_sums(&mut self, suspension: &crate::seat::LinearSuspension, d: &[f64], q: &[f64]) -> MountedSums {
         let n = self.grid.len();
         assert!(d.len() == n && q.len() == n && self.mount_terms.q_re.len() == n);
