@@ -5,8 +5,9 @@
 (function () {
   "use strict";
   var SVGNS = "http://www.w3.org/2000/svg";
-  var COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
-    "#7f7f7f", "#bcbd22"];
+  // The static figures' palette (src/output/plot/style.rs), so a case or design has one colour in
+  // the interactive and the static charts of a report.
+  var COLOURS = ["#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#333333", "#8c564b"];
 
   function svg(tag, attrs, parent) {
     var e = document.createElementNS(SVGNS, tag);

@@ -155,6 +155,30 @@ impl View {
 mod tests {
     use super::*;
 
+    /// The interactive charts colour series as the static figures do: the script's palette is
+    /// the plots' one, in the same order.
+    #[test]
+    fn the_script_uses_the_static_figures_palette() {
+        let line = SCRIPT
+            .lines()
+            .find(|l| l.contains("var COLOURS = ["))
+            .expect("the script names its colours");
+        let script: Vec<String> = line
+            .split('"')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_ascii_lowercase)
+            .collect();
+        let figures: Vec<String> = (0..script.len().max(8))
+            .map(|i| {
+                let (r, g, b) = super::super::plot::series_colour(i);
+                format!("#{r:02x}{g:02x}{b:02x}")
+            })
+            .collect();
+        assert_eq!(script.len(), 8, "{script:?}");
+        assert_eq!(script, figures[..8]);
+    }
+
     #[test]
     fn histograms_share_edges_and_count_every_finite_value() {
         let h = Histograms::binned(
