@@ -354,6 +354,18 @@ impl Suspension {
         !self.has_nonlinear_damping() && self.end_stop_stiffness_n_per_m == 0.0
     }
 
+    /// The same suspension without friction, damper curve and stops: its spring and viscous
+    /// damper on the same stroke and ride position.
+    pub fn spring_and_damper(&self) -> Suspension {
+        Suspension {
+            end_stop_stiffness_n_per_m: 0.0,
+            end_stop_damping_n_s_per_m: 0.0,
+            friction_n: 0.0,
+            damper: None,
+            ..self.clone()
+        }
+    }
+
     /// The spring and viscous damper alone.
     pub fn linear_part(&self) -> LinearSuspension {
         LinearSuspension {

@@ -634,7 +634,15 @@ fn damping_test(study: &Study, spec: &SeatTestSpec, test: &DampingTest) -> Resul
         ),
         other => other,
     };
-    let point = |f: f64, refined: bool| damping_point(&mass_study, spec, test, f, refined).map_err(wrap);
+    // The cushion's operating point under the mass (its "auto" strain amplitude) and the stops'
+    // clearances come from the suspension's spring and damper alone: friction and stops act in time
+    // only (a sinusoid is not the Gaussian motion their statistical linearisation assumes).
+    let mut linear = mass_study.clone();
+    linear.suspension = mass_study
+        .suspension
+        .as_ref()
+        .map(crate::seat::Suspension::spring_and_damper);
+    let point = |f: f64, refined: bool| damping_point((&mass_study, &linear), spec, test, f, refined).map_err(wrap);
     let mut points = test
         .frequencies_hz
         .par_iter()
@@ -696,8 +704,10 @@ fn damping_test(study: &Study, spec: &SeatTestSpec, test: &DampingTest) -> Resul
 }
 
 /// The seat with the inert mass under the sinusoid at `f`, in its periodic steady state.
+/// `studies`: the mass on the seat, and the same with the suspension's spring and damper alone
+/// (for the operating point).
 fn damping_point(
-    mass_study: &Study,
+    (mass_study, linear): (&Study, &Study),
     spec: &SeatTestSpec,
     test: &DampingTest,
     f: f64,
@@ -729,28 +739,7 @@ fn damping_point(
         max_step_s: template.max_step_s,
         mode_band: template.mode_band,
     };
-    // The cushion's operating point (its "auto" strain amplitude) and the stops' clearances from
-    // the suspension's spring and damper alone: friction and stops act in time only (a sinusoid is
-    // not the Gaussian motion their statistical linearisation assumes).
-    let mut linear = mass_study.clone();
-    linear.suspension = mass_study
-        .suspension
-        .as_ref()
-        .map(|s| {
-            crate::seat::Suspension::new(
-                s.stiffness_n_per_m(),
-                s.damping_n_s_per_m(),
-                s.travel_m(),
-                s.ride_position(),
-                0.0,
-                0.0,
-                0.0,
-                None,
-            )
-        })
-        .transpose()
-        .map_err(|e| mass_study.error(&KeyPath::root().key("suspension"), e.to_string()))?;
-    let resolved = super::evaluate::resolve_case_on(&linear, &run.cases[0].case, Some(&run.lines))?;
+    let resolved = super::evaluate::resolve_case_on(linear, &run.cases[0].case, Some(&run.lines))?;
     let result = run_resolved(mass_study, &run, &run.cases[0], resolved)?;
     let amplitude = |x: &[f64]| -> f64 {
         let sum: Complex64 = x

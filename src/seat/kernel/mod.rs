@@ -402,6 +402,11 @@ impl CurveKernel {
                 &mut self.seat_terms
             ),
         ));
+        self.mounted_sums_of_terms()
+    }
+
+    /// The four sums of the per-node terms the mounted passes left (fixed lane order).
+    fn mounted_sums_of_terms(&self) -> MountedSums {
         MountedSums {
             travel_sq: lane_sums(&self.travel_terms),
             velocity_sq: lane_sums(&self.velocity_terms),
@@ -450,12 +455,7 @@ impl CurveKernel {
                 &mut self.seat_terms
             ),
         ));
-        MountedSums {
-            travel_sq: lane_sums(&self.travel_terms),
-            velocity_sq: lane_sums(&self.velocity_terms),
-            strain_sq: lane_sums(&self.strain_terms),
-            seat_sq: lane_sums(&self.seat_terms),
-        }
+        self.mounted_sums_of_terms()
     }
 
     /// The two quadrature sums of a cushion under an excitation, without storing the curve:
