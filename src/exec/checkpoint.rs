@@ -28,8 +28,9 @@ use std::path::Path;
 /// table, a design summary its count of samples outside the table. Version 5: fifteen objectives
 /// (the time-domain seat a_w, A(8) and the daily VDV added), a design summary its counts of
 /// samples above the Directive 2002/44/EC values. Version 6: eighteen objectives (the bottoming
-/// time added beside the suspension's two).
-pub const SCHEMA_VERSION: u32 = 6;
+/// time added beside the suspension's two). Version 7: a design names its foam (the foam as a
+/// design choice).
+pub const SCHEMA_VERSION: u32 = 7;
 
 /// What a checkpoint file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

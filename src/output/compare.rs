@@ -188,6 +188,17 @@ fn f64_values(df: &DataFrame, column: &str) -> Vec<Option<f64>> {
     }
 }
 
+/// A text column's values (`None` where null or absent).
+fn str_values(df: &DataFrame, column: &str) -> Vec<Option<String>> {
+    match df.column(column).and_then(|c| c.cast(&DataType::String)) {
+        Ok(c) => match c.str() {
+            Ok(ca) => ca.iter().map(|v| v.map(str::to_owned)).collect(),
+            Err(_) => vec![None; df.height()],
+        },
+        Err(_) => vec![None; df.height()],
+    }
+}
+
 /// One folder's table, read for comparison.
 struct FolderTable {
     dir: PathBuf,
@@ -384,7 +395,22 @@ fn pairings(folders: &[FolderTable], spec: CompareKind, aliases: &[LabelAlias]) 
             if hi > lo { hi - lo } else { 0.0 }
         })
         .collect();
+    // The foam is categorical: a design pairs with one of the same foam when the two folders
+    // share a foam (a study of two foams against another); folders of different foams (one study
+    // per foam) pair by the other variables alone.
+    let foams: Vec<Vec<Option<String>>> = folders.iter().map(|f| str_values(&f.frame, "foam")).collect();
+    let shares_foam: Vec<bool> = foams
+        .iter()
+        .map(|f| {
+            f.iter()
+                .flatten()
+                .any(|name| foams[0].iter().flatten().any(|x| x == name))
+        })
+        .collect();
     let distance = |fa: usize, ra: usize, rb: usize| -> f64 {
+        if spec.match_by_design && shares_foam[fa] && foams[fa][ra] != foams[0][rb] {
+            return f64::INFINITY;
+        }
         let mut sum = 0.0;
         for k in 0..variables.len() {
             let (a, b) = (values[fa][k][ra], values[0][k][rb]);

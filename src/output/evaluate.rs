@@ -139,6 +139,10 @@ pub fn summary_frame(result: &EvaluateResult) -> PolarsResult<DataFrame> {
             cushion.iter().map(|c| c.is_some()).collect::<Vec<_>>(),
         ),
         Column::new(
+            "foam".into(),
+            result.cases.iter().map(|c| c.resolved.foam.clone()).collect::<Vec<_>>(),
+        ),
+        Column::new(
             "peak_apparent_mass_kg".into(),
             result
                 .cases

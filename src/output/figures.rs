@@ -198,6 +198,17 @@ fn strs(df: &DataFrame, name: &str) -> Vec<String> {
         .unwrap_or_default()
 }
 
+/// A table's `foam` column when the foam is a design choice there (two names or more), else
+/// empty: a report shows the foam only where it tells designs apart.
+fn varying_foams(df: &DataFrame) -> Vec<String> {
+    let foams = strs(df, "foam");
+    if foams.iter().any(|f| Some(f) != foams.first()) {
+        foams
+    } else {
+        Vec::new()
+    }
+}
+
 /// The study a results folder was made from (embedded in its Parquet metadata).
 pub fn study_of(dir: &Path) -> Result<Study, OutputError> {
     use polars::prelude::SerReader as _;
@@ -681,7 +692,9 @@ fn monte_carlo(
             spec.designs.iter().any(|d| d.column_value(*v) != first)
         })
         .collect();
-    let labelled = if varying.is_empty() {
+    let first_foam = spec.designs.first().and_then(|d| d.foam.as_ref());
+    let foams_vary = spec.designs.iter().any(|d| d.foam.as_ref() != first_foam);
+    let labelled = if varying.is_empty() && !foams_vary {
         vec![
             DesignVariable::Thickness,
             DesignVariable::Density,
@@ -706,6 +719,8 @@ fn monte_carlo(
                 DesignVariable::SuspensionTravel => format!("travel {} mm", short(x * 1e3)),
             })
             .collect();
+        let foam = d.foam.as_ref().filter(|_| foams_vary).map(|f| f.name.clone());
+        let parts: Vec<String> = foam.into_iter().chain(parts).collect();
         format!("{}: {}", d.name, parts.join(", "))
     };
     let mut bands = Vec::new();
@@ -862,15 +877,19 @@ fn monte_carlo(
     }
     // Design statistics table.
     let names = strs(&designs, "design");
-    let mut headers: Vec<String> = vec![
-        "design".into(),
+    let foams = varying_foams(&designs);
+    let mut headers: Vec<String> = vec!["design".into()];
+    if !foams.is_empty() {
+        headers.push("foam".into());
+    }
+    headers.extend([
         "thickness (mm)".into(),
         "density (kg/m³)".into(),
         "area (m²)".into(),
         "feasible %".into(),
         "clamped %".into(),
         "outside table %".into(),
-    ];
+    ]);
     let reported: Vec<&str> = [
         Objective::PeakApparentMass,
         Objective::PeakFrequency,
@@ -905,15 +924,16 @@ fn monte_carlo(
     const TABLE_DESIGNS: usize = 500;
     let rows: Vec<Vec<String>> = (0..names.len().min(TABLE_DESIGNS))
         .map(|i| {
-            let mut r = vec![
-                names[i].clone(),
+            let mut r = vec![names[i].clone()];
+            r.extend(foams.get(i).cloned());
+            r.extend([
                 fmt(th[i] * 1e3),
                 fmt(rho[i]),
                 fmt(area[i]),
                 fmt(100.0 * share[i]),
                 fmt(100.0 * clamped.get(i).copied().unwrap_or(f64::NAN)),
                 fmt(100.0 * extrapolated.get(i).copied().unwrap_or(f64::NAN)),
-            ];
+            ]);
             r.extend(stats.iter().map(|s| fmt(s[i])));
             r
         })
@@ -999,12 +1019,18 @@ fn pareto(
         )
         .map_err(pe)?,
     ));
-    let mut headers = vec![
+    let front_foams = varying_foams(&front);
+    let mut headers: Vec<String> = if front_foams.is_empty() {
+        vec![]
+    } else {
+        vec!["foam".to_owned()]
+    };
+    headers.extend([
         "thickness (mm)".to_owned(),
         "density (kg/m³)".into(),
         "area (m²)".into(),
         "plate (kg)".into(),
-    ];
+    ]);
     headers.extend(names.iter().map(|n| column_label(n)));
     headers.push("feasible %".into());
     headers.push("clamped %".into());
@@ -1095,7 +1121,8 @@ fn pareto(
     let rows: Vec<Vec<String>> = order
         .iter()
         .map(|&i| {
-            let mut r = vec![fmt(th[i] * 1e3), fmt(rho[i]), fmt(area[i]), fmt(plate[i])];
+            let mut r: Vec<String> = front_foams.get(i).cloned().into_iter().collect();
+            r.extend([fmt(th[i] * 1e3), fmt(rho[i]), fmt(area[i]), fmt(plate[i])]);
             r.extend(cols.iter().map(|c| fmt(c[i])));
             r.push(fmt(100.0 * share[i]));
             r.push(percent(&clamped, i));

@@ -33,6 +33,9 @@ pub fn samples_frame(
             vec![design.column_value(variable); n],
         ));
     }
+    if let Some(foam) = &design.foam {
+        cols.push(Column::new("foam".into(), vec![foam.name.clone(); n]));
+    }
     cols.push(col("body_mass_kg", &|r| r.occupant.body_mass_kg));
     cols.push(col("seat_load_fraction", &|r| r.occupant.seat_load_fraction));
     cols.push(col("seated_mass_kg", &|r| r.occupant.seated_mass_kg()));
@@ -121,6 +124,14 @@ pub fn designs_frame(
         cols.push(Column::new(
             variable.column().into(),
             d.iter().map(|s| s.design.column_value(variable)).collect::<Vec<_>>(),
+        ));
+    }
+    if d.iter().all(|s| s.design.foam.is_some()) {
+        cols.push(Column::new(
+            "foam".into(),
+            d.iter()
+                .map(|s| s.design.foam.as_ref().map(|f| f.name.clone()))
+                .collect::<Vec<_>>(),
         ));
     }
     cols.push(Column::new(
@@ -251,7 +262,9 @@ pub fn write_designs(
 pub fn summary_text(result: &MonteCarloResult, setup: &crate::study::sample::PopulationSetup) -> String {
     let mut s = String::new();
     let shown = 12;
-    let _ = writeln!(
+    let first_foam = result.designs.first().and_then(|d| d.design.foam.as_ref());
+    let foams_vary = result.designs.iter().any(|d| d.design.foam.as_ref() != first_foam);
+    let _ = write!(
         s,
         "{:<12} {:>9} {:>9} {:>9} {:>8} {:>8}   {:>8} {:>8} {:>8}   {:>7} {:>7}",
         "design",
@@ -266,9 +279,10 @@ pub fn summary_text(result: &MonteCarloResult, setup: &crate::study::sample::Pop
         "SEAT p50",
         "SEAT p95"
     );
+    let _ = writeln!(s, "{}", if foams_vary { "   foam" } else { "" });
     for d in result.designs.iter().take(shown) {
         let x = &d.design;
-        let _ = writeln!(
+        let _ = write!(
             s,
             "{:<12} {:>9.1} {:>9.1} {:>9.4} {:>8.2} {:>8.1}   {:>8.2} {:>8.2} {:>8.3}   {:>7.3} {:>7.3}",
             x.name,
@@ -283,6 +297,8 @@ pub fn summary_text(result: &MonteCarloResult, setup: &crate::study::sample::Pop
             d.stats[Objective::SeatValue].quantile(0.5),
             d.stats[Objective::SeatValue].quantile(0.95),
         );
+        let foam = x.foam.as_ref().filter(|_| foams_vary).map(|f| format!("   {}", f.name));
+        let _ = writeln!(s, "{}", foam.unwrap_or_default());
         if let (Some(k), Some(c), Some(t)) = (
             x.suspension_stiffness_n_per_m,
             x.suspension_damping_n_s_per_m,

@@ -85,6 +85,15 @@ fn members_frame(
                 .collect::<Vec<_>>(),
         ));
     }
+    if members.iter().all(|m| m.candidate.design.foam.is_some()) {
+        cols.push(Column::new(
+            "foam".into(),
+            members
+                .iter()
+                .map(|m| m.candidate.design.foam.as_ref().map(|f| f.name.clone()))
+                .collect::<Vec<_>>(),
+        ));
+    }
     for (k, o) in spec.objectives.iter().enumerate() {
         cols.push(Column::new(
             o.name().into(),
@@ -206,6 +215,19 @@ pub fn write(
 }
 
 /// The front as text, sorted by the first objective.
+/// The width of a terminal table's foam column: the longest foam name when the foam is a design
+/// choice (`varies`), else 0 (no column).
+pub fn foam_column_width<'a>(varies: bool, designs: impl Iterator<Item = &'a crate::study::design::Design>) -> usize {
+    if !varies {
+        return 0;
+    }
+    designs
+        .filter_map(|d| d.foam.as_ref().map(|f| f.name.chars().count()))
+        .max()
+        .unwrap_or(0)
+        .max(4)
+}
+
 pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) -> String {
     let mut s = String::new();
     let last = state.generations.last();
@@ -231,6 +253,10 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
     if suspended {
         let _ = write!(s, " {:>9} {:>9} {:>9}", "k N/m", "c N·s/m", "travel mm");
     }
+    let foam_width = foam_column_width(spec.foams.varies(), front.iter().map(|m| &m.candidate.design));
+    if foam_width > 0 {
+        let _ = write!(s, " {:<foam_width$}", "foam");
+    }
     for o in &spec.objectives {
         let _ = write!(s, " {:>26}", o.name());
     }
@@ -254,6 +280,9 @@ pub fn summary_text(spec: &ParetoSpec, state: &ParetoState, front: &[Member]) ->
                 d.value(DesignVariable::SuspensionDamping),
                 d.value(DesignVariable::SuspensionTravel) * 1e3
             );
+        }
+        if foam_width > 0 {
+            let _ = write!(s, " {:<foam_width$}", d.foam.as_ref().map_or("", |f| f.name.as_str()));
         }
         for v in &m.candidate.objectives {
             let _ = write!(s, " {v:>26.4}");

@@ -121,6 +121,10 @@ pub fn summary_frame(spec: &SimulateSpec, result: &SimulateResult) -> PolarsResu
             "cushion".into(),
             cushions.iter().map(|c| c.is_some()).collect::<Vec<_>>(),
         ),
+        Column::new(
+            "foam".into(),
+            cases.iter().map(|c| c.resolved.foam.clone()).collect::<Vec<_>>(),
+        ),
         Column::new("duration_s".into(), vec![duration; n]),
         Column::new("sample_rate_hz".into(), vec![spec.signal.sample_rate_hz; n]),
         Column::new("floor_weighted_rms_ms2".into(), f(&|c| c.floor.weighted_rms_ms2)),

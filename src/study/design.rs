@@ -6,6 +6,12 @@
 //! condition `excitation_rms_ms2` (the study's excitation rescaled to that unweighted r.m.s.).
 //! Variables not named come from `[seat]` (and the foam's reference density).
 //!
+//! **The foam** is a categorical variable: `foam = ["foams/pu40.toml", "foams/hr55.toml"]` (the
+//! files resolved by [`super::include`]) gives the designs a choice of foams ([`FoamChoices`]);
+//! each design names its foam ([`DesignFoam`]) and, unless `[design]` or `[seat]` gives a
+//! density, takes that foam's reference density. The factorial varies the foam slowest, LHS
+//! strata it like a range, a `[[design.point]]` names its own.
+//!
 //! Designs of experiments (`doe`):
 //! - `"factorial"` (default): every combination of the variables' levels (a list's values, or
 //!   `levels` points evenly spaced over [min, max], default 3), in the order thickness, density,
@@ -168,6 +174,75 @@ impl<T> PerVariable<T> {
     }
 }
 
+/// The foam of a design's cushion: its place among the study's foams ([`super::Study::foams`])
+/// and its name (the tables' `foam` column).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct DesignFoam {
+    pub index: usize,
+    pub name: String,
+}
+
+/// The foams a study's designs are made of: `[design] foam`'s choices in order, else the study's
+/// `[foam]` alone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoamChoices {
+    /// Each foam's name and reference density.
+    pub names: Vec<String>,
+    pub reference_densities_kg_per_m3: Vec<f64>,
+    /// What the study calls each: the path of `[design] foam` (else the foam's name).
+    pub sources: Vec<String>,
+    /// Whether a design's density is its foam's reference density: neither `[design]` nor
+    /// `[seat]` gives a density, and the foam is a design choice.
+    pub density_follows_foam: bool,
+}
+
+impl FoamChoices {
+    /// The study's one foam (the foam is no design choice).
+    pub fn single(foam: &crate::foam::Foam) -> Self {
+        FoamChoices {
+            names: vec![foam.name().to_owned()],
+            reference_densities_kg_per_m3: vec![foam.reference_density_kg_per_m3()],
+            sources: vec![foam.name().to_owned()],
+            density_follows_foam: false,
+        }
+    }
+
+    /// How many foams the designs choose from.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there is no foam at all (never, for a checked study).
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// Whether the foam is a design variable (two foams or more).
+    pub fn varies(&self) -> bool {
+        self.names.len() > 1
+    }
+
+    /// `design` made of foam `index` (its density the foam's own when it follows the foam).
+    pub fn apply(&self, mut design: Design, index: usize) -> Design {
+        let index = index.min(self.names.len().saturating_sub(1));
+        if let Some(name) = self.names.get(index) {
+            if self.density_follows_foam {
+                design.density_kg_per_m3 = self.reference_densities_kg_per_m3[index];
+            }
+            design.foam = Some(DesignFoam {
+                index,
+                name: name.clone(),
+            });
+        }
+        design
+    }
+
+    /// Foam `index` of a uniform number `u` in [0, 1) (Sobol' rows, Latin-hypercube strata).
+    pub fn index_of_unit(&self, u: f64) -> usize {
+        ((u * self.names.len() as f64) as usize).min(self.names.len().saturating_sub(1))
+    }
+}
+
 /// One seat design.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Design {
@@ -186,6 +261,9 @@ pub struct Design {
     pub suspension_damping_n_s_per_m: Option<f64>,
     #[serde(default)]
     pub suspension_travel_m: Option<f64>,
+    /// The foam of its cushion; `None`: the study's `[foam]`.
+    #[serde(default)]
+    pub foam: Option<DesignFoam>,
 }
 
 impl Design {
@@ -242,12 +320,13 @@ impl Design {
             suspension_damping_n_s_per_m: (!v.suspension_damping_n_s_per_m.is_nan())
                 .then_some(v.suspension_damping_n_s_per_m),
             suspension_travel_m: (!v.suspension_travel_m.is_nan()).then_some(v.suspension_travel_m),
+            foam: None,
         }
     }
 }
 
 /// Baseline values from `[seat]` (and the foam).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Baseline {
     pub thickness_m: Option<f64>,
     pub density_kg_per_m3: f64,
@@ -257,6 +336,8 @@ pub struct Baseline {
     pub suspension_stiffness_n_per_m: Option<f64>,
     pub suspension_damping_n_s_per_m: Option<f64>,
     pub suspension_travel_m: Option<f64>,
+    /// The foams the designs are made of (`[design] foam`, else the study's `[foam]`).
+    pub foams: FoamChoices,
 }
 
 impl Baseline {
@@ -313,9 +394,11 @@ impl Checker<'_> {
             suspension_stiffness_n_per_m: None,
             suspension_damping_n_s_per_m: None,
             suspension_travel_m: None,
+            foam: None,
             point: vec![],
         };
         let raw = raw.unwrap_or(&empty);
+        let foams = &base.foams;
         let doe = raw
             .doe
             .clone()
@@ -403,6 +486,7 @@ impl Checker<'_> {
                 suspension_stiffness_n_per_m: v[5],
                 suspension_damping_n_s_per_m: v[6],
                 suspension_travel_m: v[7],
+                foam: None,
             })
         };
         let mut designs = Vec::new();
@@ -457,7 +541,31 @@ impl Checker<'_> {
                         pick(7, p.suspension_travel_m)?,
                     ];
                     let name = p.name.clone().unwrap_or_else(|| format!("design {i}"));
-                    designs.push(make(i, name, v)?);
+                    let foam = match &p.foam {
+                        Some(f) => foams
+                            .sources
+                            .iter()
+                            .zip(&foams.names)
+                            .position(|(s, n)| s == f || n == f)
+                            .ok_or_else(|| {
+                                let known: Vec<String> = foams.sources.iter().map(|s| format!("\"{s}\"")).collect();
+                                self.error(
+                                    &pk.key("foam"),
+                                    format!(
+                                        "\"{f}\" is none of the study's foams ([design] foam): {}",
+                                        known.join(", ")
+                                    ),
+                                )
+                            })?,
+                        None if foams.varies() => {
+                            return Err(self.error(
+                                &pk.key("foam"),
+                                "is required: [design] foam lists several foams, so each point names its own",
+                            ));
+                        }
+                        None => 0,
+                    };
+                    designs.push(foams.apply(make(i, name, v)?, foam));
                 }
             }
             "factorial" => {
@@ -480,18 +588,20 @@ impl Checker<'_> {
                             .collect(),
                     })
                     .collect();
-                let total: usize = levels.iter().map(Vec::len).product();
+                // The foam varies slowest, then the variables in column order.
+                let per_foam: usize = levels.iter().map(Vec::len).product();
+                let total = per_foam * foams.len().max(1);
                 if total > 10_000_000 {
                     return Err(self.error(&at, format!("the factorial has {total} designs; the limit is 10^7")));
                 }
                 for id in 0..total {
-                    let mut rest = id;
+                    let mut rest = id % per_foam;
                     let mut v = [None; N];
                     for j in (0..N).rev() {
                         v[j] = levels[j][rest % levels[j].len()];
                         rest /= levels[j].len();
                     }
-                    designs.push(make(id, format!("design {id}"), v)?);
+                    designs.push(foams.apply(make(id, format!("design {id}"), v)?, id / per_foam));
                 }
             }
             "lhs" => {
@@ -528,9 +638,21 @@ impl Checker<'_> {
                 }
                 // Column-major draws (one permutation per variable), row-major designs.
                 #[allow(clippy::needless_range_loop)]
+                // The foam as one more stratified column (drawn after the others, so a study
+                // without a choice of foam keeps its designs): each foam in n / (foams) strata.
+                let foam_of: Vec<usize> = if foams.varies() {
+                    let mut strata: Vec<usize> = (0..n).collect();
+                    strata.shuffle(&mut rng);
+                    strata
+                        .iter()
+                        .map(|&s| foams.index_of_unit((s as f64 + 0.5) / n as f64))
+                        .collect()
+                } else {
+                    vec![0; n]
+                };
                 for id in 0..n {
                     let v: [Option<f64>; N] = std::array::from_fn(|j| columns[j][id]);
-                    designs.push(make(id, format!("design {id}"), v)?);
+                    designs.push(foams.apply(make(id, format!("design {id}"), v)?, foam_of[id]));
                 }
             }
             other => {

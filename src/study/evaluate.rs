@@ -30,6 +30,8 @@ pub struct ResolvedCase {
     pub system: SeatSystem<ParallelBody>,
     /// The suspension linearised under the case's input (`None` without a `[suspension]`).
     pub suspension: Option<super::suspension::Linearised>,
+    /// The name of the cushion's foam (the case's own, else the study's); `None`: the rigid seat.
+    pub foam: Option<String>,
 }
 
 /// The result of one case.
@@ -113,9 +115,10 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
             operating_point: None,
             system,
             suspension,
+            foam: None,
         });
     };
-    let foam = study.foam.as_ref().expect("checked at load: a cushion case has a foam");
+    let foam = case.foam(study).expect("checked at load: a cushion case has a foam");
     let inputs = CushionInputs {
         thickness_m: design.thickness_m,
         contact_area_m2: design.contact_area_m2,
@@ -193,6 +196,7 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
         operating_point: Some(op),
         system,
         suspension,
+        foam: Some(foam.name().to_owned()),
     })
 }
 

@@ -74,6 +74,7 @@ impl Checker<'_> {
             spacing: Spacing::Linear,
             occupant: None,
             foam: None,
+            foams: Vec::new(),
             outside_table: OutsideTable::Error,
             suspension: None,
             excitation: None,

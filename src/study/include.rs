@@ -97,7 +97,56 @@ pub fn resolve(
             }
         }
     }
+    // Foams as a design choice: `[design] foam = ["foams/pu40.toml", …]` (each a path, or a
+    // table with `from` and keys beside it), and a case's own foam: `[[case]] foam = { from = … }`.
+    if let Some(choices) = doc
+        .get_mut("design")
+        .and_then(toml::Value::as_table_mut)
+        .and_then(|d| d.get_mut("foam"))
+        .and_then(toml::Value::as_array_mut)
+    {
+        for (j, choice) in choices.iter_mut().enumerate() {
+            let at = KeyPath::root().key("design").key("foam").index(j);
+            let stored = format!("design.foam[{j}]");
+            if let Some(inc) = include_value(study_path, study_text, choice, &at, &stored, library)? {
+                included.push(inc);
+            }
+        }
+    }
+    if let Some(cases) = doc.get_mut("case").and_then(toml::Value::as_array_mut) {
+        for (i, case) in cases.iter_mut().enumerate() {
+            let Some(foam) = case.as_table_mut().and_then(|c| c.get_mut("foam")) else {
+                continue;
+            };
+            let at = KeyPath::root().key("case").index(i).key("foam");
+            let stored = format!("case[{i}].foam");
+            if let Some(inc) = include_value(study_path, study_text, foam, &at, &stored, library)? {
+                included.push(inc);
+            }
+        }
+    }
     Ok(included)
+}
+
+/// A foam given where a study may name a foam file: a path (the file's `[foam]` as it is) or a
+/// table with `from` (and keys beside it); a table without `from` is the foam itself.
+fn include_value(
+    study_path: &Path,
+    study_text: &str,
+    value: &mut toml::Value,
+    at: &KeyPath,
+    stored: &str,
+    library: Library<'_>,
+) -> Result<Option<IncludedSource>, StudyError> {
+    if let toml::Value::String(from) = value {
+        let mut table = toml::Table::new();
+        table.insert("from".to_owned(), toml::Value::String(std::mem::take(from)));
+        *value = toml::Value::Table(table);
+    }
+    match value.as_table_mut() {
+        Some(table) => include_into(study_path, study_text, table, at, "foam", stored, library),
+        None => Ok(None),
+    }
 }
 
 /// The array of tables whose entries may name an occupant file: a seat test's `[[person]]`.
@@ -200,39 +249,78 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
     }
 }
 
-/// The included file that holds the value at `key`, if it came from one: the key lies in an
-/// included section and the study itself does not give it (nor a value that holds it).
-pub fn origin<'a>(includes: &'a [IncludedSource], study_text: &str, key: &KeyPath) -> Option<&'a IncludedSource> {
-    let mut segments = key.segments();
-    let Some(Ok(section)) = segments.next() else {
-        return None;
-    };
-    let doc: toml::Table = toml::from_str(study_text).ok()?;
-    let (include, mut table) = if section == PERSON {
-        // `person[i]`: the copy of that person's file, and the person's own table.
-        let Some(Err(i)) = segments.next() else {
-            return None;
-        };
-        let stored = format!("{PERSON}[{i}]");
-        let include = includes.iter().find(|inc| inc.section == stored)?;
-        (include, doc.get(section)?.as_array()?.get(i)?.as_table()?)
-    } else {
-        (
-            includes.iter().find(|i| i.section == section)?,
-            doc.get(section)?.as_table()?,
-        )
-    };
-    for segment in segments {
-        let Ok(k) = segment else {
-            return None; // inside an array the study gave
-        };
-        match table.get(k) {
-            None => return Some(include),
-            Some(toml::Value::Table(t)) => table = t,
-            Some(_) => return None,
+/// The key path a stored section names (`foam`, `person[2]`, `case[1].foam`, `design.foam[0]`).
+fn section_path(section: &str) -> KeyPath {
+    let mut path = KeyPath::root();
+    for part in section.split('.') {
+        let mut pieces = part.split('[');
+        if let Some(key) = pieces.next().filter(|k| !k.is_empty()) {
+            path = path.key(key);
+        }
+        for index in pieces {
+            if let Ok(i) = index.trim_end_matches(']').parse::<usize>() {
+                path = path.index(i);
+            }
         }
     }
-    None // the section (or sub-table) itself: the study's
+    path
+}
+
+/// The table an included file of `section` holds: `[occupant]` for a seat test's persons, else
+/// the section's own last key (`foam` for `case[1].foam`).
+fn file_section(section: &KeyPath) -> String {
+    let last = section.segments().filter_map(Result::ok).last().unwrap_or_default();
+    if last == PERSON { "occupant" } else { last }.to_owned()
+}
+
+/// The included file that holds the value at `key`, if it came from one (the key lies in an
+/// included section and the study itself does not give it, nor a value that holds it), with the
+/// key as that file writes it (`case[1].foam.dynamic[0].k_pa` is `foam.dynamic[0].k_pa` there).
+pub fn origin<'a>(
+    includes: &'a [IncludedSource],
+    study_text: &str,
+    key: &KeyPath,
+) -> Option<(&'a IncludedSource, KeyPath)> {
+    let doc: toml::Value = toml::Value::Table(toml::from_str(study_text).ok()?);
+    let segments: Vec<_> = key.segments().collect();
+    for include in includes {
+        let prefix = section_path(&include.section);
+        let prefix_segments: Vec<_> = prefix.segments().collect();
+        if segments.len() <= prefix_segments.len() || segments[..prefix_segments.len()] != prefix_segments[..] {
+            continue;
+        }
+        // The study's own value of the section (a path string: everything in it is the file's).
+        let mut value = &doc;
+        for segment in &prefix_segments {
+            value = match (segment, value) {
+                (Ok(k), toml::Value::Table(t)) => t.get(*k)?,
+                (Err(i), toml::Value::Array(a)) => a.get(*i)?,
+                _ => return None,
+            };
+        }
+        let rest = &segments[prefix_segments.len()..];
+        let mut in_file = KeyPath::root().key(&file_section(&prefix));
+        for segment in rest {
+            in_file = match segment {
+                Ok(k) => in_file.key(k),
+                Err(i) => in_file.index(*i),
+            };
+        }
+        if value.is_str() {
+            return Some((include, in_file)); // a path: the whole table is the file's
+        }
+        for segment in rest {
+            match (segment, value) {
+                (Ok(k), toml::Value::Table(t)) => match t.get(*k) {
+                    None => return Some((include, in_file)),
+                    Some(v) => value = v,
+                },
+                _ => return None, // inside an array or a value the study gave
+            }
+        }
+        return None; // the study gives the value itself
+    }
+    None
 }
 
 #[cfg(test)]
@@ -273,7 +361,7 @@ mod tests {
             for s in k {
                 key = key.key(s);
             }
-            origin(&inc, study, &key).map(|i| i.from.clone())
+            origin(&inc, study, &key).map(|(i, _)| i.from.clone())
         };
         assert_eq!(at(&["population", "size"]), None);
         assert_eq!(at(&["population", "body_mass_kg", "mean"]), None);

@@ -243,6 +243,15 @@ pub struct Case {
     pub cushion: Option<CushionDesign>,
     /// The case's excitation (its own, else the study's); `None`: no ISO metrics.
     pub excitation: Option<Excitation>,
+    /// The case's own foam (`[[case]] foam`); `None`: the study's `[foam]`.
+    pub foam: Option<Foam>,
+}
+
+impl Case {
+    /// The foam of the case's cushion: its own, else the study's.
+    pub fn foam<'a>(&'a self, study: &'a Study) -> Option<&'a Foam> {
+        self.foam.as_ref().or(study.foam.as_ref())
+    }
 }
 
 /// A checked study, ready to run.
@@ -257,6 +266,9 @@ pub struct Study {
     /// identification studies.
     pub occupant: Option<Occupant>,
     pub foam: Option<Foam>,
+    /// The foams a population study's designs choose from (`[design] foam`, in its order); empty
+    /// when the foam is no design variable (every design is then of `foam`).
+    pub foams: Vec<Foam>,
     pub outside_table: OutsideTable,
     /// The seat suspension below the plate (`[suspension]`); `None`: the plate moves with the floor.
     pub suspension: Option<crate::seat::Suspension>,
@@ -440,6 +452,8 @@ impl Study {
 struct Seated {
     occupant: Occupant,
     foam: Option<Foam>,
+    /// `[design] foam`'s choices (empty without).
+    foams: Vec<Foam>,
     outside_table: OutsideTable,
     suspension: Option<crate::seat::Suspension>,
     excitation: Option<Excitation>,
@@ -534,11 +548,14 @@ impl Checker<'_> {
     /// The file that holds `key` (the study, or the included file it came from), that file's
     /// text and the key's line in it.
     fn locate(&self, key: &KeyPath) -> (&Path, &str, Option<usize>) {
-        let (path, text) = match include::origin(self.includes, self.text, key) {
-            Some(inc) => (inc.path.as_path(), inc.text.as_str()),
-            None => (self.path, self.text),
-        };
-        (path, text, locate::line_of_key(text, key))
+        match include::origin(self.includes, self.text, key) {
+            Some((inc, in_file)) => (
+                inc.path.as_path(),
+                inc.text.as_str(),
+                locate::line_of_key(&inc.text, &in_file),
+            ),
+            None => (self.path, self.text, locate::line_of_key(self.text, key)),
+        }
     }
 
     /// A finite number > 0.
@@ -662,7 +679,8 @@ impl Checker<'_> {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
                 let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
-                let base = base.with_suspension(seated.suspension.as_ref());
+                let mut base = base.with_suspension(seated.suspension.as_ref());
+                base.foams = self.foam_choices(&raw, &seated.foams, &base)?;
                 setup.time_domain = self.time_domain(&raw, seed)?;
                 let designs = self.designs(raw.design.as_ref(), &base, seed, excitation.is_some())?;
                 self.design_reaches_every_objective(
@@ -682,7 +700,8 @@ impl Checker<'_> {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
                 let (setup, base) = self.population_setup(&raw, foam, excitation)?;
-                let base = base.with_suspension(seated.suspension.as_ref());
+                let mut base = base.with_suspension(seated.suspension.as_ref());
+                base.foams = self.foam_choices(&raw, &seated.foams, &base)?;
                 if raw.design.as_ref().is_some_and(|d| d.excitation_rms_ms2.is_some()) && excitation.is_none() {
                     return Err(self.error(
                         &root.key("design").key("excitation_rms_ms2"),
@@ -696,7 +715,8 @@ impl Checker<'_> {
                 let seated = self.seated(&raw, kind)?;
                 let (foam, excitation) = (seated.foam.as_ref(), seated.excitation.as_ref());
                 let (mut setup, base) = self.population_setup(&raw, foam, excitation)?;
-                let base = base.with_suspension(seated.suspension.as_ref());
+                let mut base = base.with_suspension(seated.suspension.as_ref());
+                base.foams = self.foam_choices(&raw, &seated.foams, &base)?;
                 setup.time_domain = self.time_domain(&raw, seed)?;
                 let spec = self.pareto(
                     raw.design.as_ref(),
@@ -739,6 +759,7 @@ impl Checker<'_> {
         let Seated {
             occupant,
             foam,
+            foams,
             outside_table,
             suspension,
             excitation,
@@ -752,6 +773,7 @@ impl Checker<'_> {
             spacing,
             occupant: Some(occupant),
             foam,
+            foams,
             outside_table,
             suspension,
             excitation,
@@ -759,6 +781,50 @@ impl Checker<'_> {
             kind,
             exposure,
             warnings: Vec::new(),
+        })
+    }
+
+    /// The foams a population study's designs are made of: `[design] foam`'s (each named by its
+    /// path there), else the study's `[foam]` alone (`base.foams`).
+    fn foam_choices(
+        &self,
+        raw: &RawStudy,
+        foams: &[Foam],
+        base: &design::Baseline,
+    ) -> Result<design::FoamChoices, StudyError> {
+        if foams.is_empty() {
+            return Ok(base.foams.clone());
+        }
+        let at = KeyPath::root().key("design").key("foam");
+        let mut names: Vec<String> = Vec::with_capacity(foams.len());
+        for (j, f) in foams.iter().enumerate() {
+            if let Some(k) = names.iter().position(|n| n == f.name()) {
+                return Err(self.error(
+                    &at.index(j),
+                    format!(
+                        "names the foam \"{}\" a second time (design.foam[{k}]): the tables tell foams apart by name",
+                        f.name()
+                    ),
+                ));
+            }
+            names.push(f.name().to_owned());
+        }
+        let sources = (0..foams.len())
+            .map(|j| {
+                let stored = format!("design.foam[{j}]");
+                self.includes
+                    .iter()
+                    .find(|i| i.section == stored)
+                    .map_or_else(|| names[j].clone(), |i| i.from.clone())
+            })
+            .collect();
+        let density_given = raw.design.as_ref().is_some_and(|d| d.density_kg_per_m3.is_some())
+            || raw.seat.as_ref().is_some_and(|s| s.density_kg_per_m3.is_some());
+        Ok(design::FoamChoices {
+            reference_densities_kg_per_m3: foams.iter().map(Foam::reference_density_kg_per_m3).collect(),
+            names,
+            sources,
+            density_follows_foam: foams.len() > 1 && !density_given,
         })
     }
 
@@ -783,7 +849,24 @@ impl Checker<'_> {
                 None => return Err(self.error(&root.key("population"), "this study kind needs a [population] table")),
             },
         };
-        let foam = raw.foam.as_ref().map(|f| self.foam(f, &root.key("foam"))).transpose()?;
+        let foams = match raw.design.as_ref().and_then(|d| d.foam.as_ref()) {
+            None => Vec::new(),
+            Some(list) => {
+                let at = root.key("design").key("foam");
+                if list.is_empty() {
+                    return Err(self.error(&at, "a list of foams must not be empty"));
+                }
+                list.iter()
+                    .enumerate()
+                    .map(|(j, f)| self.foam(f, &at.index(j)))
+                    .collect::<Result<Vec<_>, _>>()?
+            }
+        };
+        // Without a [foam], the first of the designs' foams is the study's.
+        let foam = match &raw.foam {
+            Some(f) => Some(self.foam(f, &root.key("foam"))?),
+            None => foams.first().cloned(),
+        };
         let outside_table = match raw.foam.as_ref().map(|f| f.outside_table) {
             Some(spec::RawOutsideTable::Clamp) => OutsideTable::Clamp,
             Some(spec::RawOutsideTable::Error) => OutsideTable::Error,
@@ -873,6 +956,7 @@ impl Checker<'_> {
             ));
         }
         Ok(Seated {
+            foams,
             occupant,
             foam,
             outside_table,
@@ -1024,6 +1108,7 @@ impl Checker<'_> {
                 density_kg_per_m3: None,
                 excitation: None,
                 foam_model: None,
+                foam: None,
             };
             vec![(seat_at.clone(), &single)]
         } else {
@@ -1046,6 +1131,7 @@ impl Checker<'_> {
             let from = |case_has: bool, key: &str| if case_has { at.key(key) } else { seat_at.key(key) };
             let plate_key = from(c.plate_mass_kg.is_some(), "plate_mass_kg");
             let plate_mass_kg = self.non_negative(&plate_key, c.plate_mass_kg.unwrap_or(seat.plate_mass_kg))?;
+            let own_foam = c.foam.as_ref().map(|f| self.foam(f, &at.key("foam"))).transpose()?;
             let cushion = if !c.cushion {
                 for (key, set) in [
                     ("thickness_m", c.thickness_m.is_some()),
@@ -1053,6 +1139,7 @@ impl Checker<'_> {
                     ("pre_strain", c.pre_strain.is_some()),
                     ("strain_amplitude", c.strain_amplitude.is_some()),
                     ("density_kg_per_m3", c.density_kg_per_m3.is_some()),
+                    ("foam", c.foam.is_some()),
                 ] {
                     if set {
                         return Err(self.error(&at.key(key), "has no meaning with cushion = false (the rigid seat)"));
@@ -1060,10 +1147,13 @@ impl Checker<'_> {
                 }
                 None
             } else {
-                let Some(foam) = foam else {
+                let Some(foam) = own_foam.as_ref().or(foam) else {
                     return Err(self.error(
                         &root.key("foam"),
-                        format!("case \"{name}\" has a cushion, so the study needs a [foam] table"),
+                        format!(
+                            "case \"{name}\" has a cushion, so the study needs a [foam] table (or the case its own \
+                             foam = {{ from = \"foams/…\" }})"
+                        ),
                     ));
                 };
                 let need =
@@ -1135,6 +1225,7 @@ impl Checker<'_> {
                 plate_mass_kg,
                 cushion,
                 excitation,
+                foam: own_foam,
             });
         }
         Ok(out)

@@ -75,6 +75,8 @@ pub struct ParetoSpec {
     /// Population, constraints, operating-point rules, block size.
     pub setup: PopulationSetup,
     pub variables: PerVariable<SearchVariable>,
+    /// The foams of the designs: with two or more, one more categorical gene (the last).
+    pub foams: super::design::FoamChoices,
     pub objectives: Vec<SearchObjective>,
     pub min_feasible_share: f64,
     pub generations: usize,
@@ -85,7 +87,7 @@ pub struct ParetoSpec {
 impl ParetoSpec {
     /// NSGA-II's variables (fixed ones are not searched).
     pub fn dims(&self) -> ProblemDims {
-        let variables = self
+        let mut variables: Vec<Variable> = self
             .variables
             .iter()
             .filter_map(|(_, v)| match v {
@@ -94,6 +96,9 @@ impl ParetoSpec {
                 SearchVariable::Choice(xs) => Some(Variable::Categorical { n: xs.len() }),
             })
             .collect();
+        if self.foams.varies() {
+            variables.push(Variable::Categorical { n: self.foams.len() });
+        }
         ProblemDims {
             variables,
             objectives: self.objectives.len(),
@@ -111,6 +116,7 @@ impl ParetoSpec {
                 SearchVariable::Real { min, max } => Some(0.5 * (min + max)),
                 SearchVariable::Choice(_) => Some(0.0),
             })
+            .chain(self.foams.varies().then_some(0.0))
             .collect();
         let mut d = self.design(0, &x);
         d.name = "centre of the search space".to_owned();
@@ -128,7 +134,13 @@ impl ParetoSpec {
                 xs[k.min(xs.len() - 1)]
             }
         });
-        Design::from_values(id, format!("candidate {id}"), &values)
+        let foam = if self.foams.varies() {
+            *it.next().expect("the foam's gene") as usize
+        } else {
+            0
+        };
+        self.foams
+            .apply(Design::from_values(id, format!("candidate {id}"), &values), foam)
     }
 }
 
@@ -390,7 +402,7 @@ impl Checker<'_> {
                 }
             };
         }
-        if vars.iter().all(|(_, v)| matches!(v, SearchVariable::Fixed(_))) {
+        if vars.iter().all(|(_, v)| matches!(v, SearchVariable::Fixed(_))) && !base.foams.varies() {
             return Err(self.error(
                 &at,
                 "a pareto study needs at least one variable with a range or a list of choices",
@@ -519,6 +531,7 @@ impl Checker<'_> {
         Ok(ParetoSpec {
             setup,
             variables: vars,
+            foams: base.foams.clone(),
             objectives: objs,
             min_feasible_share: share,
             generations: generations as usize,

@@ -624,7 +624,10 @@ impl<'a> DesignContext<'a> {
         design: &Design,
         shared_draws: bool,
     ) -> Result<Self, RunError> {
-        let foam = study.foam.as_ref().ok_or(RunError::NoFoam)?;
+        let foam = match &design.foam {
+            Some(f) if !study.foams.is_empty() => study.foams.get(f.index).ok_or(RunError::NoFoam)?,
+            _ => study.foam.as_ref().ok_or(RunError::NoFoam)?,
+        };
         let excitation = match (&study.excitation, design.excitation_rms_ms2) {
             (Some(e), Some(a)) => Some(e.rescaled_to_unweighted_rms(a).map_err(|source| RunError::Rescale {
                 design: design.name.clone(),
@@ -1283,6 +1286,7 @@ impl super::Checker<'_> {
             suspension_stiffness_n_per_m: None,
             suspension_damping_n_s_per_m: None,
             suspension_travel_m: None,
+            foams: super::design::FoamChoices::single(foam),
         };
         if population.softening.is_some() && excitation.is_none() {
             return Err(self.error(

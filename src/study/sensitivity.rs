@@ -42,6 +42,8 @@ pub enum Input {
     },
     /// Population input `Population::inputs()[index]`.
     Occupant { index: usize },
+    /// The foam (`[design] foam`): a discrete input, each foam an equal share of [0, 1).
+    Foam,
 }
 
 /// The checked analysis settings.
@@ -54,6 +56,8 @@ pub struct SensitivitySpec {
     pub inputs: Vec<Input>,
     /// Baseline design values (excitation NaN when not set).
     pub baseline: PerVariable<f64>,
+    /// The foams of the designs (an input when there are two or more).
+    pub foams: super::design::FoamChoices,
     pub base_samples: usize,
     pub bootstrap: usize,
     pub confidence: f64,
@@ -194,13 +198,17 @@ pub fn evaluate_rows(
             let u = design.row(r);
             let mut values = spec.baseline.clone();
             let mut occ: Vec<f64> = population_inputs.iter().map(|d| d.median()).collect();
+            let mut foam = 0;
             for (input, &ui) in spec.inputs.iter().zip(&u) {
                 match input {
                     Input::Design { variable, min, max } => *values.get_mut(*variable) = min + (max - min) * ui,
                     Input::Occupant { index } => occ[*index] = population_inputs[*index].inverse_cdf(ui),
+                    Input::Foam => foam = spec.foams.index_of_unit(ui),
                 }
             }
-            let d = Design::from_values(r as u64, format!("row {r}"), &values);
+            let d = spec
+                .foams
+                .apply(Design::from_values(r as u64, format!("row {r}"), &values), foam);
             let occupant = OccupantSample {
                 body_mass_kg: occ[0],
                 seat_load_fraction: occ[1],
@@ -365,6 +373,7 @@ impl Checker<'_> {
         setup: PopulationSetup,
     ) -> Result<SensitivitySpec, StudyError> {
         let population = &setup.population;
+        let baseline_foams = baseline.foams.clone();
         let baseline = PerVariable {
             thickness_m: baseline.thickness_m,
             density_kg_per_m3: Some(baseline.density_kg_per_m3),
@@ -446,6 +455,9 @@ impl Checker<'_> {
                 return Err(self.error(&root.key("seat").key(name), "is required (or give design a range)"));
             }
         }
+        if baseline_foams.varies() {
+            candidates.push(("foam".to_owned(), Input::Foam));
+        }
         for (index, (name, d)) in population
             .input_names()
             .into_iter()
@@ -506,6 +518,7 @@ impl Checker<'_> {
             names,
             inputs,
             baseline: base,
+            foams: baseline_foams,
             base_samples: base_samples as usize,
             bootstrap: bootstrap as usize,
             confidence,

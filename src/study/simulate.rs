@@ -595,7 +595,10 @@ pub(crate) fn run_resolved(
     .substeps(rate);
     let transient = match (resolved.system.cushion(), &resolved.operating_point) {
         (Some(cushion), Some(op)) => {
-            let foam = study.foam.as_ref().expect("checked at load: a cushion case has a foam");
+            let foam = case
+                .case
+                .foam(study)
+                .expect("checked at load: a cushion case has a foam");
             let factor = foam
                 .density_factor(op.density_kg_per_m3)
                 .map_err(|e| study.error(&case.case.key, e.to_string()))?;

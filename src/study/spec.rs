@@ -305,6 +305,9 @@ pub struct RawCase {
     pub excitation: Option<RawExcitation>,
     /// Replaces `[simulation] foam_model` for this case (simulate studies).
     pub foam_model: Option<String>,
+    /// Replaces the study's `[foam]` for this case (a foam file's path, or a table with `from`;
+    /// resolved by [`super::include`]).
+    pub foam: Option<RawFoam>,
 }
 
 fn yes() -> bool {
@@ -519,6 +522,9 @@ pub struct RawDesign {
     pub suspension_stiffness_n_per_m: Option<RawVariable>,
     pub suspension_damping_n_s_per_m: Option<RawVariable>,
     pub suspension_travel_m: Option<RawVariable>,
+    /// Foams to choose from (each a foam file's path, or a table with `from`; resolved into the
+    /// files' `[foam]` tables by [`super::include`]).
+    pub foam: Option<Vec<RawFoam>>,
     #[serde(default)]
     pub point: Vec<RawDesignPoint>,
 }
@@ -536,6 +542,8 @@ pub struct RawDesignPoint {
     pub suspension_stiffness_n_per_m: Option<f64>,
     pub suspension_damping_n_s_per_m: Option<f64>,
     pub suspension_travel_m: Option<f64>,
+    /// One of `[design] foam`'s (its path as written there, or the foam's name).
+    pub foam: Option<String>,
 }
 
 /// `[constraints]`: limits on derived quantities; a sample that breaks one is infeasible.

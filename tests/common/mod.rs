@@ -17,12 +17,24 @@ pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_seatopt"))
 }
 
-/// `studies/<name>` as text, its `from = "..."` paths made absolute, so that a copy written
-/// anywhere still includes the shipped foam, occupant and population files.
+/// `studies/<name>` as text, its `from = "..."` paths (and the foam files a `[design] foam`
+/// list names) made absolute, so that a copy written anywhere still includes the shipped foam,
+/// occupant and population files.
 pub fn shipped_study(name: &str) -> String {
     let studies = root().join("studies");
     let text = std::fs::read_to_string(studies.join(name)).unwrap();
-    text.replace("from = \"", &format!("from = \"{}/", studies.display()))
+    absolute_library_paths(&text)
+}
+
+/// `text` with its `from = "..."` paths and its `"foams/…"` strings made absolute (relative to
+/// the shipped `studies/`).
+pub fn absolute_library_paths(text: &str) -> String {
+    let studies = root().join("studies");
+    let absolute = format!("\"{}/", studies.display());
+    // Idempotent: paths made absolute once are left as they are.
+    text.replace(&absolute, "\"")
+        .replace("from = \"", &format!("from = {absolute}"))
+        .replace("\"foams/", &format!("{absolute}foams/"))
 }
 
 /// `studies/<name>` with each `from = "..."` replaced by the text of the table it includes, laid
@@ -39,6 +51,21 @@ pub fn inlined_study(name: &str) -> String {
         if is_header(line) {
             out.append(&mut pending);
             section = line.trim_matches(|c| c == '[' || c == ']').to_owned();
+        }
+        // `[design] foam = ["foams/…", …]`: each file's [foam] table, inline.
+        if let Some(list) = line.strip_prefix("foam = [\"").filter(|_| section == "design") {
+            let foams: Vec<toml::Value> = list
+                .trim_end_matches(']')
+                .split(',')
+                .map(|p| {
+                    let file = p.trim().trim_matches('"');
+                    let mut doc: toml::Table =
+                        toml::from_str(&std::fs::read_to_string(studies.join(file)).unwrap()).unwrap();
+                    doc.remove("foam").expect("a [foam] table")
+                })
+                .collect();
+            out.push(format!("foam = {}", toml::Value::Array(foams)));
+            continue;
         }
         let Some(from) = line.strip_prefix("from = \"").and_then(|r| r.split('"').next()) else {
             out.push(line.to_owned());
