@@ -332,3 +332,73 @@ fn incomplete_raw_branch_says_what_is_missing() {
         ],
     );
 }
+
+/// A `[[case]]` density slip (400 for 40 kg/m³) makes the computed pre-strain fall outside the
+/// foam's table: the error names the density the case gives, not the `pre_strain` it never set
+/// (nor the contact area it takes from `[seat]`), and the density's unit-slip warning goes with it.
+#[test]
+fn a_density_slip_is_blamed_on_the_density_not_the_pre_strain() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = "name = \"foam cushion, amplitude 0.02\"\nstrain_amplitude = 0.02\n";
+    let text = common::study_text("paper.toml", &[(case, &format!("{case}density_kg_per_m3 = 400.0\n"))]);
+    let study = common::write_study(dir.path(), "density.toml", &text);
+    let line = text.lines().position(|l| l == "density_kg_per_m3 = 400.0").unwrap() + 1;
+    let o = seatopt(&["check", study.to_str().unwrap()], dir.path());
+    common::assert_exit(&o, 1, "check of a density slip");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let first = err.lines().next().unwrap();
+    assert!(
+        first.starts_with(&format!(
+            "error: {}:{line}: key `case[1].density_kg_per_m3`: case \"foam cushion, amplitude 0.02\": \
+             density_kg_per_m3 = 400 kg/m³ (the foam's own is 40 kg/m³)",
+            study.display()
+        )),
+        "{err}"
+    );
+    assert!(
+        first.contains("pre_strain 0.001833 is outside the dynamic table"),
+        "{err}"
+    );
+    assert!(!err.contains("key `case[1].pre_strain`"), "{err}");
+    assert!(
+        err.contains(&format!(
+            "note: {}:{line}: key `case[1].density_kg_per_m3`: 400 kg/m³ is implausible",
+            study.display()
+        )),
+        "{err}"
+    );
+
+    // The same density in [seat]: blamed there, for every case that takes it.
+    let text = common::study_text(
+        "paper.toml",
+        &[(
+            "plate_mass_kg = 8.1\n",
+            "plate_mass_kg = 8.1\ndensity_kg_per_m3 = 400.0\n",
+        )],
+    );
+    let study = common::write_study(dir.path(), "seat.toml", &text);
+    let o = seatopt(&["check", study.to_str().unwrap()], dir.path());
+    common::assert_exit(&o, 1, "check of a [seat] density slip");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("key `seat.density_kg_per_m3`: case \"foam cushion"),
+        "{err}"
+    );
+
+    // The foam's own density with too small a contact area: the contact area is the cause.
+    let text = common::study_text(
+        "paper.toml",
+        &[(
+            case,
+            "name = \"foam cushion, amplitude 0.02\"\nstrain_amplitude = 0.02\ncontact_area_m2 = 0.01\n",
+        )],
+    );
+    let study = common::write_study(dir.path(), "area.toml", &text);
+    let o = seatopt(&["check", study.to_str().unwrap()], dir.path());
+    common::assert_exit(&o, 1, "check of a small contact area");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("key `case[1].contact_area_m2`: case \"foam cushion, amplitude 0.02\": seat load"),
+        "{err}"
+    );
+}

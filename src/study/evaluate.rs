@@ -131,19 +131,8 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
     };
     let load = occupant.seat_load_n();
     let foam_error = |e: FoamError| {
-        let (key, why) = match &e {
-            FoamError::StressOutsideCurve { .. } => (
-                "contact_area_m2",
-                format!(
-                    "seat load {load:.1} N over contact_area_m2 = {} m² gives a static stress outside the foam's \
-                     static curve: {e}",
-                    design.contact_area_m2
-                ),
-            ),
-            FoamError::OutsideTable { quantity, .. } => (*quantity, e.to_string()),
-            _ => ("density_kg_per_m3", e.to_string()),
-        };
-        study.error(&case.key.key(key), format!("case \"{}\": {why}", case.name))
+        let (key, why) = super::locate::foam_error_key(&study.source.text, case, &design, foam, load, &e);
+        study.error(&key, format!("case \"{}\": {why}", case.name))
     };
     let (op, mut suspension) = match design.strain_amplitude {
         Amplitude::Given(_) => (

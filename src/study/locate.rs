@@ -1,7 +1,9 @@
 //! Finding keys and lines in a study document, so that errors found after parsing still point at
-//! the line that holds the offending value.
+//! the line that holds the offending value, and the key a case's foam error is about.
 
 use super::error::KeyPath;
+use super::{Case, CushionDesign, PreStrain};
+use crate::foam::{Foam, FoamError};
 use toml::de::{DeTable, DeValue};
 
 /// 1-based line number of byte `offset` in `text`.
@@ -171,6 +173,93 @@ fn find_in_value(value: &DeValue, offset: usize, at: &KeyPath) -> Option<KeyPath
     }
 }
 
+/// Whether `text` gives the value at `path` itself (not only a table above it).
+pub fn has_key(text: &str, path: &KeyPath) -> bool {
+    let Ok(doc) = toml::from_str::<toml::Table>(text) else {
+        return false;
+    };
+    let mut value: Option<&toml::Value> = None;
+    let mut table = Some(&doc);
+    for seg in path.segments() {
+        value = match seg {
+            Ok(key) => table.and_then(|t| t.get(key)),
+            Err(index) => value.and_then(|v| v.as_array()).and_then(|a| a.get(index)),
+        };
+        let Some(v) = value else {
+            return false;
+        };
+        table = v.as_table();
+    }
+    value.is_some()
+}
+
+/// The key that caused a foam error at the operating point of `case` (its cushion `design`, the
+/// seat load `load_n`), and the rule to tell there.
+///
+/// A value is blamed where the study gives it: the case's own key when the case overrides
+/// `[seat]`, else `[seat]`'s. A pre-strain computed from the seat load (`pre_strain = "auto"`)
+/// and a seat stress outside the static curve follow from the contact area and the density
+/// together: the density is blamed when it was given and the foam's own density would have put
+/// the operating point inside the foam's data (a density slip, such as 400 for 40 kg/m³), the
+/// contact area otherwise.
+pub(crate) fn foam_error_key(
+    text: &str,
+    case: &Case,
+    design: &CushionDesign,
+    foam: &Foam,
+    load_n: f64,
+    e: &FoamError,
+) -> (KeyPath, String) {
+    let given_at = |key: &str| {
+        let own = case.key.key(key);
+        if has_key(text, &own) {
+            own
+        } else {
+            KeyPath::root().key("seat").key(key)
+        }
+    };
+    let reference = foam.reference_density_kg_per_m3();
+    let stress_pa = load_n / design.contact_area_m2;
+    let density = design.density_kg_per_m3;
+    // The density is the cause when the foam's own density resolves the operating point.
+    let density_slip = density != reference
+        && foam.pre_strain(stress_pa, reference).is_ok_and(|pre| {
+            let axis = foam.table().pre_strains();
+            !matches!(e, FoamError::OutsideTable { quantity, .. } if *quantity == "pre_strain")
+                || (axis[0]..=axis[axis.len() - 1]).contains(&pre)
+        });
+    let by_density = || {
+        (
+            given_at("density_kg_per_m3"),
+            format!(
+                "density_kg_per_m3 = {} kg/m³ (the foam's own is {} kg/m³) scales the static curve the pre-strain \
+                 is read from: {e}",
+                crate::number::Short(density),
+                crate::number::Short(reference)
+            ),
+        )
+    };
+    let by_area = |why: String| (given_at("contact_area_m2"), why);
+    match e {
+        FoamError::StressOutsideCurve { .. } if density_slip => by_density(),
+        FoamError::StressOutsideCurve { .. } => by_area(format!(
+            "seat load {load_n:.1} N over contact_area_m2 = {} m² gives a static stress outside the foam's static \
+             curve: {e}",
+            design.contact_area_m2
+        )),
+        FoamError::OutsideTable { quantity, .. } if *quantity == "pre_strain" => match design.pre_strain {
+            PreStrain::Given(_) => (given_at("pre_strain"), e.to_string()),
+            PreStrain::Auto if density_slip => by_density(),
+            PreStrain::Auto => by_area(format!(
+                "the pre-strain follows from the seat load {load_n:.1} N over contact_area_m2 = {} m²: {e}",
+                design.contact_area_m2
+            )),
+        },
+        FoamError::OutsideTable { quantity, .. } => (given_at(quantity), e.to_string()),
+        _ => (given_at("density_kg_per_m3"), e.to_string()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,6 +277,14 @@ mod tests {
             line_of_key(DOC, &KeyPath::root().key("case").index(0).key("thickness_m")),
             Some(4)
         );
+    }
+
+    #[test]
+    fn knows_which_keys_a_document_gives() {
+        assert!(has_key(DOC, &KeyPath::root().key("case").index(1).key("thickness_m")));
+        assert!(!has_key(DOC, &KeyPath::root().key("case").index(0).key("thickness_m")));
+        assert!(!has_key(DOC, &KeyPath::root().key("case").index(2)));
+        assert!(has_key(DOC, &KeyPath::root().key("study")));
     }
 
     #[test]
