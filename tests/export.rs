@@ -601,3 +601,44 @@ fn errors_name_the_path() {
         .collect();
     assert_eq!(names, [std::ffi::OsString::from("a-file")], "no half-written output");
 }
+
+/// The `study` sheet gives numbers as numbers: the run time and, beside each study line
+/// `key = <number>`, the value TOML reads (a string, a header or an array line has none).
+#[test]
+fn the_study_sheet_writes_the_study_numbers_as_numbers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = root().join("results/paper");
+    let out = tmp.path().join("paper.xlsx");
+    assert_exit(&export(&dir, "xlsx", &out), 0, "export paper xlsx");
+    let book = read_workbook(&out);
+    let study = book.sheet("study");
+    let row_of = |text: &str| {
+        study
+            .iter()
+            .find(|((_, c), v)| *c == 1 && matches!(v, XlsxCell::Text(t) if t == text))
+            .map(|((r, _), _)| *r)
+            .unwrap_or_else(|| panic!("no line {text:?} in the study sheet"))
+    };
+    let value = |row: u32| study.get(&(row, 2));
+    assert_eq!(value(row_of("thickness_m = 0.100")), Some(&XlsxCell::Number(0.1)));
+    assert_eq!(
+        value(row_of(
+            "contact_area_m2 = 0.111            # gives pre-strain 0.50 for this occupant"
+        )),
+        Some(&XlsxCell::Number(0.111))
+    );
+    assert_eq!(value(row_of("points = 400")), Some(&XlsxCell::Number(400.0)));
+    assert_eq!(value(row_of("duration_s = 28800.0")), Some(&XlsxCell::Number(28800.0)));
+    for text in ["[seat]", "pre_strain = \"auto\"", "name = \"paper\""] {
+        assert_eq!(value(row_of(text)), None, "{text}");
+    }
+    // The provenance's run time is a number, the same as run.json's.
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let seconds = run["run_seconds"].as_f64().unwrap();
+    let field = study
+        .iter()
+        .find(|((_, c), v)| *c == 0 && matches!(v, XlsxCell::Text(t) if t == "run time (s)"))
+        .map(|((r, _), _)| *r)
+        .unwrap();
+    assert_eq!(study.get(&(field, 1)), Some(&XlsxCell::Number(seconds)));
+}

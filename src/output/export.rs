@@ -10,8 +10,9 @@
 //!
 //! Two formats, one [`ExportFormat`]:
 //! - **xlsx** (default path `DIR/export.xlsx`): one workbook. The sheet `study` comes first: the
-//!   provenance, the list of tables with their rows and sheets, then the study file's text line by
-//!   line and each included file's text. Then one sheet per table, named after the file's stem
+//!   provenance (the seed and the run time as numbers), the list of tables with their rows and
+//!   sheets, then the study file's text line by line and each included file's text; a line
+//!   `key = <number>` also has the number TOML reads in the `value` column beside it, as a number. Then one sheet per table, named after the file's stem
 //!   (at most 31 characters, Excel's limit). The header row is bold and frozen; floating-point
 //!   numbers, integers and booleans are written as numbers and booleans, strings as strings;
 //!   nulls and NaN are empty cells, ±infinity the strings `inf` / `-inf` (Excel has no
@@ -552,7 +553,13 @@ fn fill_study_sheet(
     for (field, value) in provenance.fields() {
         row += 1;
         sheet.write_string(row, 0, field)?;
-        sheet.write_string(row, 1, value)?;
+        // The seed and the run time are numbers (a seed beyond 2^53 stays text: Excel would round it).
+        match value.parse::<f64>() {
+            Ok(v) if v.is_finite() && v.abs() <= EXACT_IN_EXCEL && value.trim() == value => {
+                sheet.write_number(row, 1, v)?
+            }
+            _ => sheet.write_string(row, 1, value)?,
+        };
     }
     row += 2;
     sheet.write_string_with_format(row, 0, "table", bold)?;
@@ -580,15 +587,45 @@ fn fill_study_sheet(
         row += 2;
         sheet.write_string_with_format(row, 0, "line", bold)?;
         sheet.write_string_with_format(row, 1, title, bold)?;
+        sheet.write_string_with_format(row, 2, "value", bold)?;
         for (n, line) in text.lines().enumerate() {
             row += 1;
             sheet.write_number(row, 0, (n + 1) as f64)?;
             if !line.is_empty() {
                 sheet.write_string(row, 1, line)?;
             }
+            if let Some(v) = toml_number(line) {
+                sheet.write_number(row, 2, v)?;
+            }
         }
     }
     Ok(())
+}
+
+/// The largest integer an Excel number (an f64) holds exactly, 2^53.
+const EXACT_IN_EXCEL: f64 = 9_007_199_254_740_992.0;
+
+/// The number a study file's line gives its key, when the line is `key = <integer or float>`
+/// (a dotted key and a trailing comment allowed): the value TOML reads, for the study sheet's
+/// `value` column. `None` for headers, comments, strings, arrays, inline tables, ±inf and NaN,
+/// and integers beyond 2^53.
+fn toml_number(line: &str) -> Option<f64> {
+    let trimmed = line.trim_start();
+    let (_, rhs) = trimmed.split_once('=')?;
+    if trimmed.starts_with('#') || trimmed.starts_with('[') || rhs.trim_start().starts_with('{') {
+        return None;
+    }
+    let table: toml::Table = toml::from_str(line).ok()?;
+    let mut value = table.values().next().filter(|_| table.len() == 1)?;
+    while let toml::Value::Table(t) = value {
+        // A dotted key (`a.b = 1`) is one line, one value.
+        value = t.values().next().filter(|_| t.len() == 1)?;
+    }
+    match value {
+        toml::Value::Float(v) if v.is_finite() => Some(*v),
+        toml::Value::Integer(i) if (*i as f64).abs() <= EXACT_IN_EXCEL => Some(*i as f64),
+        _ => None,
+    }
 }
 
 /// Save under a temporary sibling name, then rename into place.
@@ -774,6 +811,31 @@ fn write_csv_folder(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_study_line_of_a_number_gives_that_number() {
+        assert_eq!(toml_number("thickness_m = 0.100"), Some(0.1));
+        assert_eq!(
+            toml_number("contact_area_m2 = 0.111            # gives pre-strain 0.50"),
+            Some(0.111)
+        );
+        assert_eq!(toml_number("points = 400"), Some(400.0));
+        assert_eq!(toml_number("static_curve.stress_pa = 1.5e3"), Some(1500.0));
+        for text in [
+            "[seat]",
+            "# thickness_m = 0.1",
+            "name = \"paper\"",
+            "pre_strain = \"auto\"",
+            "strain = [0.0, 0.05]",
+            "x = { a = 1 }",
+            "x = inf",
+            "seed = 18446744073709551615",
+            "",
+            "not toml at all = = 3",
+        ] {
+            assert_eq!(toml_number(text), None, "{text}");
+        }
+    }
 
     #[test]
     fn sheet_names_split_and_fit_excel() {
