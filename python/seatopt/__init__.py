@@ -10,14 +10,21 @@ The functions call the same Rust library as the ``seatopt`` command line, with t
 
 Occupant, foam, seat and excitation are dicts with exactly the keys of a study file's
 ``[occupant]``, ``[foam]``, ``[seat]`` and ``[excitation]`` tables (``from = "..."`` works, relative
-to the working folder). Bad input raises :class:`StudyError` with the CLI's message, which names the
-key and the rule. Units are SI, as in the study files: Hz, kg, m, m/s².
+to the working folder). Bad input raises :class:`StudyError` with the CLI's rule, naming the
+argument and key you passed (``seat["plate_mass_kg"]: must be a finite number >= 0, got -1``). A value
+that passes the rules but looks like a unit slip (``seat["thickness_m"] = 1.0``: mm for m?) gives
+the CLI's warning as a ``UserWarning``. Units are SI, as in the study files: Hz, kg, m, m/s².
 """
 
 from __future__ import annotations
 
 import os
+import shutil
+import sys
 import tempfile
+import threading
+import warnings
+import weakref
 from pathlib import Path
 from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
@@ -42,6 +49,60 @@ __all__ = [
 
 Table = Optional[Mapping[str, Any]]
 PathLike = Union[str, "os.PathLike[str]"]
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+# The seat of a design sweep being computed, per thread: its warnings and errors name `seat[i]`.
+_sweep = threading.local()
+
+
+def _in_sweep(message: str) -> str:
+    """``seat["key"]`` of a message as ``seat[i]["key"]`` while seat ``i`` of a sweep is computed."""
+    i = getattr(_sweep, "index", None)
+    if i is None:
+        return message
+    return message.replace('seat["', f'seat[{i}]["').replace("seat: ", f"seat[{i}]: ", 1)
+
+
+def _warn(message: str) -> None:
+    """A UserWarning for the caller's line: the first frame outside this package (the library
+    calls this for the unit slips it finds in the dicts)."""
+    level = 2  # the caller of _warn (the library calls it from a frame of this package)
+    frame = sys._getframe(1)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE_DIR):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(_in_sweep(message), UserWarning, stacklevel=level)
+
+
+def _each_seat(sweep: bool, seats: list, call) -> list:
+    """``call(seat)`` for each seat; in a sweep, its errors and warnings name ``seat[i]``."""
+    if not sweep:
+        return [call(s) for s in seats]
+    out = []
+    for i, s in enumerate(seats):
+        _sweep.index = i
+        try:
+            out.append(call(s))
+        except StudyError as e:
+            raise StudyError(_in_sweep(str(e))) from None
+        finally:
+            _sweep.index = None
+    return out
+
+
+def _needs_excitation(seats: list, excitation: Table) -> None:
+    """Refuse ``strain_amplitude = "auto"`` without an excitation, naming the argument to pass."""
+    if excitation is not None:
+        return
+    for i, s in enumerate(seats):
+        if s is not None and s.get("strain_amplitude") == "auto":
+            at = "seat" if len(seats) == 1 else f"seat[{i}]"
+            raise StudyError(
+                f'{at}["strain_amplitude"] = "auto" needs an excitation: the amplitude is the r.m.s. strain '
+                'under it; pass excitation= with the keys of [excitation], e.g. excitation={"spectrum": "EM6", '
+                '"weighting": "Wk"}, or give a number'
+            )
 
 
 def _frequencies(frequency_hz: Any) -> np.ndarray:
@@ -83,29 +144,38 @@ def _seats(foam: Table, seat: Seats) -> Tuple[bool, list]:
     return True, [_seat(foam, one) for one in seats]
 
 
-def _curves(frequency_hz: Any, occupant: Occupants, foam: Table, seat: Seats, which: int) -> np.ndarray:
+def _curves(
+    frequency_hz: Any, occupant: Occupants, foam: Table, seat: Seats, which: int, excitation: Table = None
+) -> np.ndarray:
     shape = np.shape(frequency_hz)
     f = _frequencies(frequency_hz)
     sweep, seats = _seats(foam, seat)
+    _needs_excitation(seats, excitation)
     one = isinstance(occupant, Mapping)
     occupants = [occupant] if one else list(occupant)
+    e = _table(excitation)
 
     def row(o: Mapping[str, Any], s: Dict[str, Any]) -> np.ndarray:
-        return _seatopt.curves_py(f, dict(o), _table(foam), s)[which].reshape(shape)
+        return _seatopt.curves_py(f, dict(o), _table(foam), s, e)[which].reshape(shape)
 
-    grid = [[row(o, s) for s in seats] for o in occupants]
+    grid = [_each_seat(sweep, seats, lambda s: row(o, s)) for o in occupants]
     if not occupants:
         return np.empty((0,) + ((len(seats),) if sweep else ()) + shape, dtype=np.complex128)
     out = np.stack([np.stack(r) if sweep else r[0] for r in grid])
     return out[0] if one else out
 
 
-def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Seats = None) -> np.ndarray:
+def apparent_mass(
+    frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Seats = None, excitation: Table = None
+) -> np.ndarray:
     """Apparent mass M(f) at the seat plate, kg, as a complex array (paper Eq. 13).
 
     frequency_hz: frequencies in Hz (any array-like, > 0).
     occupant, foam, seat: dicts with the keys of a study's ``[occupant]``, ``[foam]`` and ``[seat]``
     tables. Without ``foam`` the seat is rigid (M is the body's own apparent mass, Eq. 1).
+    excitation: the keys of ``[excitation]`` (as for :func:`seat_value`), needed by a seat with
+    ``strain_amplitude = "auto"``: the amplitude is then the r.m.s. dynamic strain under that
+    input, solved as ``seatopt run`` does. A seat with a number as its amplitude does not use it.
     A list of occupant dicts gives one row per occupant (shape: occupants × frequencies), a list of
     seat dicts one row per seat (a design sweep: seats × frequencies; both lists: occupants × seats
     × frequencies). The frequencies keep the shape of ``frequency_hz`` (a (20, 20) grid gives
@@ -113,18 +183,21 @@ def apparent_mass(frequency_hz: Any, occupant: Occupants, foam: Table = None, se
 
     The values are those ``seatopt run`` writes to curves.parquet for the same frequencies (bit for
     bit: the same kernel). ``abs(M)`` is |M| in kg and ``np.angle(M, deg=True)`` its phase.
-    Raises StudyError naming the key when a table breaks a rule.
+    Raises StudyError naming the argument and key (``seat["thickness_m"]``) when a table breaks a
+    rule; warns (UserWarning) about a value that looks like a unit slip.
     """
-    return _curves(frequency_hz, occupant, foam, seat, 0)
+    return _curves(frequency_hz, occupant, foam, seat, 0, excitation)
 
 
-def transmissibility(frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Seats = None) -> np.ndarray:
+def transmissibility(
+    frequency_hz: Any, occupant: Occupants, foam: Table = None, seat: Seats = None, excitation: Table = None
+) -> np.ndarray:
     """Transmissibility T(f) from the seat plate to the cushion top (dimensionless, complex array).
 
-    Same arguments as :func:`apparent_mass` (a list of occupants gives one row each); for a rigid
-    seat T = 1.
+    Same arguments as :func:`apparent_mass` (a list of occupants gives one row each; ``excitation``
+    for ``strain_amplitude = "auto"``); for a rigid seat T = 1.
     """
-    return _curves(frequency_hz, occupant, foam, seat, 1)
+    return _curves(frequency_hz, occupant, foam, seat, 1, excitation)
 
 
 def peak(
@@ -133,24 +206,29 @@ def peak(
     foam: Table = None,
     seat: Seats = None,
     quantity: str = "apparent_mass",
+    excitation: Table = None,
 ) -> Tuple[float, float]:
     """(value, frequency_hz) of the peak of |M| (kg) or, with ``quantity="transmissibility"``, of |T|.
 
     The peak is searched on ``frequency_hz`` and refined between grid points to 1e-5 Hz, as
     ``seatopt run`` does for summary.parquet's ``peak_apparent_mass_kg`` / ``peak_frequency_hz``.
     A list of seat dicts (a design sweep) gives a list of (value, frequency_hz), one per seat.
+    excitation: as for :func:`apparent_mass` (needed by ``strain_amplitude = "auto"``).
     """
     if quantity not in ("apparent_mass", "transmissibility"):
         raise StudyError(f"quantity: must be \"apparent_mass\" or \"transmissibility\", got {quantity!r}")
     sweep, seats = _seats(foam, seat)
+    _needs_excitation(seats, excitation)
     f = _frequencies(frequency_hz)
-    found = []
-    for s in seats:
-        p = _seatopt.peaks(f, dict(occupant), _table(foam), s)
+    e = _table(excitation)
+
+    def one(s: Dict[str, Any]) -> Tuple[float, float]:
+        p = _seatopt.peaks(f, dict(occupant), _table(foam), s, e)
         if quantity == "apparent_mass":
-            found.append((p["peak_apparent_mass_kg"], p["peak_frequency_hz"]))
-        else:
-            found.append((p["peak_transmissibility"], p["peak_transmissibility_frequency_hz"]))
+            return (p["peak_apparent_mass_kg"], p["peak_frequency_hz"])
+        return (p["peak_transmissibility"], p["peak_transmissibility_frequency_hz"])
+
+    found = _each_seat(sweep, seats, one)
     return found if sweep else found[0]
 
 
@@ -174,12 +252,14 @@ def seat_value(occupant: Mapping[str, Any], foam: Table, seat: Seats, excitation
     of seat dicts (a design sweep) gives a list of such dicts, one per seat.
     """
     sweep, seats = _seats(foam, seat)
-    rows = []
-    for s in seats:
+
+    def one(s: Dict[str, Any]) -> Dict[str, Any]:
         d = _seatopt.seat_value(dict(occupant), _table(foam), s, dict(excitation))
         # summary.parquet's name for the same value.
         d["vdv_m_s1_75"] = d.get("evdv_m_s1_75")
-        rows.append(d)
+        return d
+
+    rows = _each_seat(sweep, seats, one)
     return rows if sweep else rows[0]
 
 
@@ -275,6 +355,21 @@ def run(
     of work with a checkpoint, exactly as in a terminal, and is raised again; ``run(...,
     resume=True)`` continues from there.
     """
+    return _run(study_path, out, threads, progress, resume, plots, force, generated=False)
+
+
+def _run(
+    study_path: PathLike,
+    out: Optional[PathLike],
+    threads: Optional[int],
+    progress: bool,
+    resume: bool,
+    plots: bool,
+    force: bool,
+    generated: bool,
+) -> Results:
+    """:func:`run`; ``generated``: a study this module wrote from dicts and checked (its messages
+    name the dict keys, its warnings were raised already)."""
     outcome, dir, code, summary = _seatopt.run(
         os.fspath(study_path),
         None if out is None else os.fspath(out),
@@ -283,6 +378,7 @@ def run(
         resume,
         not plots,
         force,
+        generated,
     )
     if progress and summary:
         print(summary)
@@ -305,21 +401,41 @@ def simulate(
     simulation: the keys of ``[simulation]`` (``foam_model``, ``weighting``, ...). Returns the
     Results of the run: ``.summary`` (ISO 2631-1 metrics: a_w, VDV, MTVV, crest factor, lift-off)
     and ``.signals`` (the time histories). Without ``out`` the files go to a temporary folder that
-    lives as long as the returned object.
+    lives as long as the returned object. Errors and unit-slip warnings name the argument and key
+    (``seat["plate_mass_kg"]``), as for :func:`apparent_mass`.
     """
     a = np.asarray(acceleration_m_s2, dtype=np.float64).ravel()
     if a.size < 2:
         raise StudyError("acceleration_m_s2: at least two samples")
     if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
         raise StudyError(f"sample_rate_hz: must be a finite number > 0 Hz, got {sample_rate_hz}")
-    keep = None
-    if out is None:
-        keep = tempfile.TemporaryDirectory(prefix="seatopt-simulate-")
-        work = Path(keep.name)
-    else:
-        work = Path(out)
-        work.mkdir(parents=True, exist_ok=True)
-    t = np.arange(a.size, dtype=np.float64) / float(sample_rate_hz)
+    temporary = out is None
+    work = Path(tempfile.mkdtemp(prefix="seatopt-simulate-")) if temporary else Path(out)
+    work.mkdir(parents=True, exist_ok=True)
+    try:
+        results = _simulate_in(work, a, float(sample_rate_hz), occupant, foam, seat, simulation, progress)
+    except BaseException:
+        if temporary:
+            shutil.rmtree(work, ignore_errors=True)
+        raise
+    if temporary:
+        # The temporary folder lives as long as the results, and goes quietly with them.
+        results._keep = weakref.finalize(results, shutil.rmtree, os.fspath(work), ignore_errors=True)
+    return results
+
+
+def _simulate_in(
+    work: Path,
+    a: np.ndarray,
+    sample_rate_hz: float,
+    occupant: Mapping[str, Any],
+    foam: Table,
+    seat: Table,
+    simulation: Table,
+    progress: bool,
+) -> Results:
+    """:func:`simulate` in the folder ``work``: the record as CSV, the study file, its run."""
+    t = np.arange(a.size, dtype=np.float64) / sample_rate_hz
     csv = work / "signal.csv"
     with open(csv, "w") as f:
         f.write("time_s,acceleration_m_s2\n")
@@ -340,9 +456,9 @@ def simulate(
     text = _seatopt.study_toml(doc)
     study = work / "study.toml"
     study.write_text(text)
-    results = run(study, out=work / "results", progress=progress)
-    results._keep = keep  # the temporary folder lives as long as the results
-    return results
+    # Checked first, so that its warnings and errors name the dict keys, not the file's lines.
+    _seatopt.check_study(text, os.fspath(study))
+    return _run(study, work / "results", None, progress, False, False, False, generated=True)
 
 
 def _absolute_from(table: Mapping[str, Any]) -> Dict[str, Any]:

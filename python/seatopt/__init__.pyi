@@ -19,12 +19,13 @@ class StudyError(ValueError):
     """A study, or a dict standing for one of its tables, broke a rule (the message names the key)."""
 
 def apparent_mass(
-    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Seats = None
+    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Seats = None, excitation: Table = None
 ) -> npt.NDArray[np.complex128]:
-    """Apparent mass M(f) at the seat plate, kg (complex); one row per occupant or seat for a list."""
+    """Apparent mass M(f) at the seat plate, kg (complex); one row per occupant or seat for a list.
+    excitation: the [excitation] keys, for strain_amplitude = "auto"."""
 
 def transmissibility(
-    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Seats = None
+    frequency_hz: ArrayLike, occupant: Occupants, foam: Table = None, seat: Seats = None, excitation: Table = None
 ) -> npt.NDArray[np.complex128]:
     """Transmissibility T(f), seat plate to cushion top (complex, dimensionless)."""
 
@@ -34,6 +35,7 @@ def peak(
     foam: Table = None,
     seat: Seats = None,
     quantity: str = "apparent_mass",
+    excitation: Table = None,
 ) -> Union[Tuple[float, float], List[Tuple[float, float]]]:
     """(peak value, its frequency in Hz) of |M| (kg) or |T|; a list of them for a list of seats."""
 

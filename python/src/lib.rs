@@ -3,11 +3,15 @@
 //!
 //! Occupant, foam, seat and excitation are dicts with exactly the keys of the study file's
 //! `[occupant]`, `[foam]`, `[seat]` and `[excitation]` tables. They are written into an evaluate
-//! study and checked by the same code as `seatopt check`, so the errors are the CLI's, raised as
-//! `seatopt.StudyError`. Curves come from the same kernel as `seatopt run` (bit for bit on the same
-//! frequencies). Every computation runs with the GIL released.
+//! study and checked by the same code as `seatopt check`, so the rules are the CLI's; its errors
+//! are raised as `seatopt.StudyError` and its unit-slip warnings as `UserWarning`s (through
+//! `seatopt._warn`), both naming the argument and key the caller passed, not a line of the
+//! generated study ([`arguments`]). Curves come from the same kernel as `seatopt run` (bit for bit
+//! on the same frequencies). Every computation runs with the GIL released.
 
-use std::path::PathBuf;
+mod arguments;
+
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use num_complex::Complex64;
@@ -18,10 +22,13 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rayon::prelude::*;
 
-use seatopt::exec::{self, Outcome, RunOptions, interrupt, progress::TerminalProgress};
+use seatopt::exec::progress::{Observer, TerminalProgress, Tick};
+use seatopt::exec::{self, Outcome, RunOptions, interrupt};
 use seatopt::seat::{Curve, CurveKernel, FrequencyGrid, Response};
 use seatopt::study::evaluate::{self, ResolvedCase};
-use seatopt::study::{Study, StudyKind};
+use seatopt::study::{Study, StudyKind, StudyWarning};
+
+use arguments::Generated;
 
 create_exception!(
     seatopt,
@@ -37,7 +44,8 @@ fn study_error(e: impl std::fmt::Display) -> PyErr {
     StudyError::new_err(e.to_string())
 }
 
-/// A Python value as a TOML value (the types a study file has).
+/// A Python value as a TOML value (the types a study file has); `key` is the value as the
+/// caller wrote it (`seat["thickness_m"]`), for messages.
 fn to_toml(key: &str, value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     if value.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(value.extract()?));
@@ -57,7 +65,11 @@ fn to_toml(key: &str, value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = value.try_iter()?.collect::<PyResult<_>>()?;
         return Ok(toml::Value::Array(
-            items.iter().map(|v| to_toml(key, v)).collect::<PyResult<_>>()?,
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, v)| to_toml(&format!("{key}[{i}]"), v))
+                .collect::<PyResult<_>>()?,
         ));
     }
     // numpy scalars and anything else that converts to a float.
@@ -70,20 +82,32 @@ fn to_toml(key: &str, value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     )))
 }
 
-fn to_table(section: &str, d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
+/// A dict as a TOML table; `name` is the dict as the caller wrote it (`seat`), empty for the
+/// dict of a whole study (its keys are the tables).
+fn to_table(name: &str, d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| StudyError::new_err(format!("[{section}]: every key must be a string")))?;
+        let key: String = k.extract().map_err(|_| {
+            let what = if name.is_empty() { "the study" } else { name };
+            StudyError::new_err(format!("{what}: every key must be a string"))
+        })?;
         if v.is_none() {
             continue;
         }
-        let value = to_toml(&format!("[{section}] {key}"), &v)?;
+        let label = if name.is_empty() {
+            key.clone()
+        } else {
+            format!("{name}[{key:?}]")
+        };
+        let value = to_toml(&label, &v)?;
         t.insert(key, value);
     }
     Ok(t)
 }
+
+/// Names the generated study in the library's messages (they are told in the caller's terms
+/// before they reach Python, [`arguments`]); `from = "…"` resolves against the working folder.
+const ARGUMENTS_PATH: &str = "<python arguments>";
 
 /// The tables of one evaluate study built from dicts.
 struct Tables {
@@ -91,6 +115,13 @@ struct Tables {
     foam: Option<toml::Table>,
     seat: toml::Table,
     excitation: Option<toml::Table>,
+}
+
+/// Why a call on dicts failed: the library refused the study (told in the caller's terms), or
+/// something else went wrong (its message as it is).
+enum Failure {
+    Study(seatopt::study::StudyError),
+    Other(String),
 }
 
 impl Tables {
@@ -108,9 +139,8 @@ impl Tables {
         })
     }
 
-    /// The study, checked as `seatopt check` checks a file (`from = "…"` relative to the
-    /// working folder). Without a foam the seat is rigid.
-    fn study(&self) -> Result<Study, String> {
+    /// The evaluate study of the tables, as a TOML document. Without a foam the seat is rigid.
+    fn document(&self) -> toml::Table {
         let mut doc = toml::Table::new();
         let mut head = toml::Table::new();
         head.insert("name".into(), "python".into());
@@ -130,19 +160,62 @@ impl Tables {
             case.insert("cushion".into(), false.into());
             doc.insert("case".into(), toml::Value::Array(vec![toml::Value::Table(case)]));
         }
-        let text = toml::to_string(&doc).map_err(|e| e.to_string())?;
-        // Named for the messages; `from = "…"` resolves against the working folder.
-        Study::from_toml(std::path::Path::new("<python arguments>"), &text).map_err(|e| e.to_string())
+        doc
+    }
+
+    /// The generated study, for telling its messages in the caller's terms.
+    fn generated(&self) -> Generated {
+        Generated {
+            path: PathBuf::from(ARGUMENTS_PATH),
+            doc: self.document(),
+        }
+    }
+
+    /// The study, checked as `seatopt check` checks a file (`from = "…"` relative to the
+    /// working folder).
+    fn study(&self) -> Result<Study, Failure> {
+        let text = toml::to_string(&self.document()).map_err(|e| Failure::Other(e.to_string()))?;
+        Study::from_toml(Path::new(ARGUMENTS_PATH), &text).map_err(Failure::Study)
+    }
+
+    /// The Python error of a failure: the library's message in the caller's terms.
+    fn error(&self, failure: Failure) -> PyErr {
+        match failure {
+            Failure::Study(e) => StudyError::new_err(self.generated().error_message(&e)),
+            Failure::Other(why) => StudyError::new_err(why),
+        }
+    }
+
+    /// Raise the study's warnings (unit slips) as Python `UserWarning`s naming the dict keys.
+    fn warn(&self, py: Python<'_>, warnings: &[StudyWarning]) -> PyResult<()> {
+        if warnings.is_empty() {
+            return Ok(());
+        }
+        let generated = self.generated();
+        let messages: Vec<String> = warnings.iter().map(|w| generated.warning_message(w)).collect();
+        emit_warnings(py, &messages)
     }
 }
 
+/// `seatopt._warn(message)` for each message: a `UserWarning` attributed to the caller's line
+/// (the first frame outside the package).
+fn emit_warnings(py: Python<'_>, messages: &[String]) -> PyResult<()> {
+    let warn = py.import("seatopt")?.getattr("_warn")?;
+    for m in messages {
+        warn.call1((m,))?;
+    }
+    Ok(())
+}
+
 /// The study and its one resolved case.
-fn resolved(tables: &Tables) -> Result<(Study, ResolvedCase), String> {
+fn resolved(tables: &Tables) -> Result<(Study, ResolvedCase), Failure> {
     let study = tables.study()?;
     let StudyKind::Evaluate(spec) = &study.kind else {
         unreachable!("built as an evaluate study")
     };
-    let mut cases = evaluate::resolve(&study, spec).map_err(|e| e.to_string())?;
+    // A unit slip often causes the error (a density in the wrong unit puts the pre-strain outside
+    // the foam's table): the warnings go with it, as `seatopt check` gives them.
+    let mut cases = evaluate::resolve(&study, spec).map_err(|e| Failure::Study(e.with_notes(&study.warnings)))?;
     let case = cases.remove(0);
     Ok((study, case))
 }
@@ -200,59 +273,58 @@ fn curves(case: &ResolvedCase, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<Com
     (m, t)
 }
 
-/// (M, T) as complex arrays on `frequency_hz`.
+/// (M, T) as complex arrays on `frequency_hz`. `excitation` (the keys of `[excitation]`) is
+/// what `strain_amplitude = "auto"` solves the amplitude under.
 #[pyfunction]
-#[pyo3(signature = (frequency_hz, occupant, foam=None, seat=None))]
+#[pyo3(signature = (frequency_hz, occupant, foam=None, seat=None, excitation=None))]
 fn curves_py<'py>(
     py: Python<'py>,
     frequency_hz: PyReadonlyArray1<'py, f64>,
     occupant: &Bound<'py, PyDict>,
     foam: Option<&Bound<'py, PyDict>>,
     seat: Option<&Bound<'py, PyDict>>,
+    excitation: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<ArrayPair<'py, Complex64>> {
-    let tables = Tables::new(occupant, foam, seat, None)?;
+    let tables = Tables::new(occupant, foam, seat, excitation)?;
     // Read in place (no copy): the array is borrowed read-only for the call.
     let f = frequency_hz.as_slice()?;
     checked_frequencies(f)?;
-    let (m, t) = py
-        .detach(|| resolved(&tables).map(|(_, case)| curves(&case, f)))
-        .map_err(study_error)?;
+    let (warnings, (m, t)) = py
+        .detach(|| resolved(&tables).map(|(study, case)| (study.warnings, curves(&case, f))))
+        .map_err(|e| tables.error(e))?;
+    tables.warn(py, &warnings)?;
     Ok((m.into_pyarray(py), t.into_pyarray(py)))
 }
 
-/// The peaks of |M| and |T| on `frequency_hz`, refined between grid points as `seatopt run` does.
+/// The peaks of |M| and |T| on `frequency_hz`, refined between grid points as `seatopt run` does;
+/// `excitation` as for [`curves_py`].
 #[pyfunction]
-#[pyo3(signature = (frequency_hz, occupant, foam=None, seat=None))]
+#[pyo3(signature = (frequency_hz, occupant, foam=None, seat=None, excitation=None))]
 fn peaks<'py>(
     py: Python<'py>,
     frequency_hz: PyReadonlyArray1<'py, f64>,
     occupant: &Bound<'py, PyDict>,
     foam: Option<&Bound<'py, PyDict>>,
     seat: Option<&Bound<'py, PyDict>>,
+    excitation: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let tables = Tables::new(occupant, foam, seat, None)?;
+    let tables = Tables::new(occupant, foam, seat, excitation)?;
     let f = frequency_hz.as_slice()?.to_vec();
     checked_frequencies(&f)?;
-    let response = py
+    let (warnings, response, rigid) = py
         .detach(|| {
-            resolved(&tables).map(|(_, case)| {
+            resolved(&tables).map(|(study, case)| {
                 let grid = FrequencyGrid::from_frequencies(f);
-                let mut kernel = CurveKernel::new(grid.clone());
-                let mut curve = Curve::default();
-                kernel.evaluate(
-                    case.system.body(),
-                    case.system.plate_mass_kg(),
-                    case.system.cushion(),
-                    &mut curve,
-                );
+                let curve = curve_on(&case, grid.clone());
                 (
+                    study.warnings,
                     Response::locate(&case.system, &grid, &curve),
                     case.system.cushion().is_none(),
                 )
             })
         })
-        .map_err(study_error)?;
-    let (response, rigid) = response;
+        .map_err(|e| tables.error(e))?;
+    tables.warn(py, &warnings)?;
     let d = PyDict::new(py);
     d.set_item("peak_apparent_mass_kg", response.apparent_mass.value)?;
     d.set_item("peak_frequency_hz", response.apparent_mass.frequency_hz)?;
@@ -292,17 +364,18 @@ fn seat_value<'py>(
     excitation: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let tables = Tables::new(occupant, foam, seat, Some(excitation))?;
-    let iso = py
-        .detach(|| -> Result<_, String> {
+    let (warnings, iso) = py
+        .detach(|| -> Result<_, Failure> {
             let study = tables.study()?;
             let StudyKind::Evaluate(spec) = &study.kind else {
                 unreachable!("built as an evaluate study")
             };
-            let result = evaluate::run(&study, spec).map_err(|e| e.to_string())?;
-            Ok(result.cases[0].iso.clone())
+            let result = evaluate::run(&study, spec).map_err(|e| Failure::Study(e.with_notes(&study.warnings)))?;
+            Ok((study.warnings.clone(), result.cases[0].iso.clone()))
         })
-        .map_err(study_error)?
-        .ok_or_else(|| StudyError::new_err("[excitation]: no spectrum to weigh"))?;
+        .map_err(|e| tables.error(e))?;
+    tables.warn(py, &warnings)?;
+    let iso = iso.ok_or_else(|| StudyError::new_err("excitation: no spectrum to weigh"))?;
     let d = PyDict::new(py);
     d.set_item("seat_value", iso.value.seat)?;
     d.set_item("floor_weighted_rms_ms2", iso.value.floor_weighted_rms_m_per_s2)?;
@@ -367,8 +440,12 @@ fn fit_body<'py>(
 /// the GIL released, looking for Python's signals every 50 ms. A KeyboardInterrupt asks the run
 /// to stop at its next unit (it checkpoints, as Ctrl-C does in a terminal), then is raised again.
 /// Returns (outcome, results folder, exit status, summary text).
+///
+/// `generated`: the study file is one the module wrote from the caller's dicts (`simulate`), already
+/// checked by [`check_study`] (which raised its warnings): the run's warning notices are not
+/// printed again, and an error names the caller's keys, not the file's lines.
 #[pyfunction]
-#[pyo3(signature = (study_path, out=None, threads=None, progress=true, resume=false, no_plots=false, force=false))]
+#[pyo3(signature = (study_path, out=None, threads=None, progress=true, resume=false, no_plots=false, force=false, generated=false))]
 #[allow(clippy::too_many_arguments)] // one per keyword of `seatopt.run`, as Python passes them
 fn run(
     py: Python<'_>,
@@ -379,8 +456,14 @@ fn run(
     resume: bool,
     no_plots: bool,
     force: bool,
+    generated: bool,
 ) -> PyResult<(String, PathBuf, u8, String)> {
-    let study = py.detach(|| Study::load(&study_path)).map_err(study_error)?;
+    let caller = generated.then(|| generated_file(&study_path)).transpose()?;
+    let load_error = |e: seatopt::study::StudyError| match &caller {
+        Some(g) => StudyError::new_err(g.error_message(&e)),
+        None => study_error(e),
+    };
+    let study = py.detach(|| Study::load(&study_path)).map_err(load_error)?;
     let dir = out.clone().unwrap_or_else(|| exec::default_output_dir(&study));
     let options = RunOptions {
         out: Some(dir.clone()),
@@ -399,7 +482,10 @@ fn run(
     interrupt::clear();
     let path = study_path.clone();
     let worker = std::thread::spawn(move || {
-        let mut observer = TerminalProgress::new(!progress);
+        let mut observer = CallerProgress {
+            terminal: TerminalProgress::new(!progress),
+            warnings_raised: generated,
+        };
         pool.install(|| exec::run_study(&path, &options, &mut observer))
     });
     let mut pending: Option<PyErr> = None;
@@ -419,13 +505,78 @@ fn run(
     if let Some(e) = pending {
         return Err(e);
     }
-    let report = report.map_err(study_error)?;
+    let report = report.map_err(|e| match (e, &caller) {
+        (exec::ExecError::Study(e), Some(_)) => load_error(e),
+        (e, _) => study_error(e),
+    })?;
     let outcome = match report.outcome {
         Outcome::Finished => "finished",
         Outcome::Interrupted => "interrupted",
         Outcome::AlreadyComplete => "already complete",
     };
     Ok((outcome.to_owned(), dir, report.exit_code(), report.finished.summary))
+}
+
+/// The study file the module wrote at `path` from the caller's dicts, for telling its messages in
+/// the caller's terms.
+fn generated_file(path: &Path) -> PyResult<Generated> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| StudyError::new_err(format!("the generated study cannot be read: {e}")))?;
+    let doc = toml::from_str(&text).map_err(study_error)?;
+    Ok(Generated {
+        path: path.to_owned(),
+        doc,
+    })
+}
+
+/// The terminal's progress, without the warning notices of a generated study (they were raised
+/// as Python warnings by [`check_study`]).
+struct CallerProgress {
+    terminal: TerminalProgress,
+    warnings_raised: bool,
+}
+
+impl Observer for CallerProgress {
+    fn start(&mut self, total: u64, done: u64, unit: &'static str) {
+        self.terminal.start(total, done, unit);
+    }
+    fn advance(&mut self, n: u64) {
+        self.terminal.advance(n);
+    }
+    fn finish(&mut self, completed: bool) {
+        self.terminal.finish(completed);
+    }
+    fn notice(&mut self, text: &str) {
+        if !(self.warnings_raised && text.starts_with("warning: ")) {
+            self.terminal.notice(text);
+        }
+    }
+    fn status(&mut self, text: &str) {
+        self.terminal.status(text);
+    }
+    fn phase(&mut self, total: u64, what: &'static str) -> Tick {
+        self.terminal.phase(total, what)
+    }
+    fn end_phase(&mut self) {
+        self.terminal.end_phase();
+    }
+}
+
+/// Check the study file the module wrote at `study_path` (text `text`) as `seatopt check` does:
+/// its warnings raised as `UserWarning`s and its error as a `StudyError`, both naming the
+/// caller's keys (`simulate`'s dicts) rather than the file's lines.
+#[pyfunction]
+fn check_study(py: Python<'_>, text: &str, study_path: PathBuf) -> PyResult<()> {
+    let doc = toml::from_str(text).map_err(study_error)?;
+    let generated = Generated {
+        path: study_path.clone(),
+        doc,
+    };
+    let warnings = py
+        .detach(|| Study::from_toml(&study_path, text).map(|s| s.warnings))
+        .map_err(|e| StudyError::new_err(generated.error_message(&e)))?;
+    let messages: Vec<String> = warnings.iter().map(|w| generated.warning_message(w)).collect();
+    emit_warnings(py, &messages)
 }
 
 /// Seconds the library takes for the same work as `apparent_mass(frequency_hz, …)` (the kernel
@@ -444,7 +595,7 @@ fn kernel_seconds<'py>(
     let tables = Tables::new(occupant, foam, seat, None)?;
     let f = frequency_hz.as_slice()?.to_vec();
     checked_frequencies(&f)?;
-    py.detach(|| -> Result<f64, String> {
+    py.detach(|| -> Result<f64, Failure> {
         let (_, case) = resolved(&tables)?;
         let mut best = f64::INFINITY;
         for _ in 0..repeats.max(1) {
@@ -455,13 +606,13 @@ fn kernel_seconds<'py>(
         }
         Ok(best)
     })
-    .map_err(study_error)
+    .map_err(|e| tables.error(e))
 }
 
 /// A study file's text from a dict of its tables (the same conversion the functions above use).
 #[pyfunction]
 fn study_toml(doc: &Bound<'_, PyDict>) -> PyResult<String> {
-    let table = to_table("study file", doc)?;
+    let table = to_table("", doc)?;
     toml::to_string(&table).map_err(study_error)
 }
 
@@ -477,5 +628,6 @@ fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(kernel_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(study_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(check_study, m)?)?;
     Ok(())
 }

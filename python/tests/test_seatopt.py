@@ -12,6 +12,7 @@ import re
 import signal
 import subprocess
 import sys
+import tempfile
 import textwrap
 import threading
 import time
@@ -404,3 +405,189 @@ def test_the_readme_example_runs(tmp_path, monkeypatch):
     code = section.split("```python", 1)[1].split("```", 1)[0]
     namespace: dict = {}
     exec(compile(code, "README.md (Python section)", "exec"), namespace)
+
+
+PAPER_OCCUPANT = {"from": "studies/occupants/paper.toml"}
+PU40 = {"from": "studies/foams/pu40.toml"}
+PAPER_SEAT = {"thickness_m": 0.1, "contact_area_m2": 0.111, "plate_mass_kg": 8.1, "strain_amplitude": 0.1}
+
+
+def evaluate_study(tmp_path: Path, name: str, seat: dict, foam: str = "", excitation: str = "") -> Path:
+    """An evaluate study file of the paper occupant on PU 40 with `seat`'s keys as [seat]."""
+    seat_lines = "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in seat.items())
+    text = textwrap.dedent(
+        f"""
+        [study]
+        name = "{name}"
+        kind = "evaluate"
+        [frequency]
+        min_hz = 0.5
+        max_hz = 20.0
+        points = 200
+        [occupant]
+        from = "{ROOT}/studies/occupants/paper.toml"
+        [foam]
+        from = "{ROOT}/studies/foams/pu40.toml"
+        """
+    )
+    text += foam + "\n[seat]\n" + seat_lines + "\n" + excitation
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    return path
+
+
+def cli_warnings(study: Path) -> dict:
+    """{key: message} of the warnings `seatopt check` prints for a study file."""
+    out = subprocess.run([str(CLI), "check", str(study)], capture_output=True, text=True)
+    found = {}
+    for line in (out.stdout + out.stderr).splitlines():
+        m = re.match(r"warning: .*?: key `([^`]+)`: (.*)", line)
+        if m:
+            found[m.group(1)] = m.group(2)
+    return found
+
+
+def test_unit_slips_in_dicts_warn_naming_the_key_as_the_cli_does(tmp_path):
+    f = np.linspace(0.5, 20.0, 40)
+    slipped = {**PAPER_SEAT, "thickness_m": 1.0}
+    with pytest.warns(UserWarning) as caught:
+        seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, slipped)
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    # The CLI's warning for the same value in a study file, under the dict's key.
+    cli = cli_warnings(evaluate_study(tmp_path, "thick", slipped))
+    assert message == f'seat["thickness_m"] = 1.0: {cli["seat.thickness_m"]}'
+    assert "1 m is implausible for a cushion thickness" in message and "in mm?" in message
+    # Attributed to the caller's line, not to the package.
+    assert caught[0].filename == __file__
+    # Every dict: the occupant, the foam, the excitation; a sweep names the seat.
+    with pytest.warns(UserWarning, match=r'^occupant\["body_mass_kg"\] = 300\.0: 300 kg is implausible'):
+        seatopt.peak(f, {**PAPER_OCCUPANT, "body_mass_kg": 300.0}, PU40, PAPER_SEAT)
+    with pytest.warns(UserWarning, match=r'^foam\["density_kg_per_m3"\] = 0\.04: .*g/cm³'):
+        seatopt.transmissibility(f, PAPER_OCCUPANT, {**PU40, "density_kg_per_m3": 0.04}, PAPER_SEAT)
+    with pytest.warns(UserWarning, match=r'^excitation\["duration_s"\] = 8\.0: 8 s is implausibly short'):
+        seatopt.seat_value(PAPER_OCCUPANT, PU40, PAPER_SEAT, {"spectrum": "EM6", "weighting": "Wk", "duration_s": 8.0})
+    with pytest.warns(UserWarning, match=r'^seat\[1\]\["thickness_m"\] = 1\.0: ') as caught:
+        seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, [PAPER_SEAT, slipped])
+    assert len(caught) == 1
+    # A simulated record: the same warning, not a line of the study file it writes.
+    a = np.sin(2 * np.pi * 3.0 * np.arange(0, 4.0, 1 / 400.0))
+    with pytest.warns(UserWarning, match=r'^seat\["thickness_m"\] = 1\.0: 1 m is implausible') as caught:
+        seatopt.simulate(a, 400.0, PAPER_OCCUPANT, PU40, slipped)
+    assert all("study.toml" not in str(w.message) for w in caught)
+    # Plausible values warn about nothing.
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, PAPER_SEAT)
+        seatopt.simulate(a, 400.0, PAPER_OCCUPANT, PU40, PAPER_SEAT)
+
+
+def test_errors_name_the_argument_and_key_not_the_generated_study(tmp_path):
+    f = np.linspace(0.5, 20.0, 40)
+
+    def error(call) -> str:
+        with pytest.raises(seatopt.StudyError) as e:
+            call()
+        text = str(e.value)
+        assert "<python arguments>" not in text and ".toml:" not in text.replace("bad.toml:", ""), text
+        assert not re.search(r"key `\w+[.\[]", text), text  # no dotted key of a study file
+        return text
+
+    rule = "must be a finite number >= 0, got -1"
+    assert error(lambda: seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, {**PAPER_SEAT, "plate_mass_kg": -1.0})) == (
+        f'seat["plate_mass_kg"]: {rule}'
+    )
+    # The rule is the CLI's for the same value in a study file.
+    study = evaluate_study(tmp_path, "plate", {**PAPER_SEAT, "plate_mass_kg": -1.0})
+    out = subprocess.run([str(CLI), "check", str(study)], capture_output=True, text=True)
+    assert f"key `seat.plate_mass_kg`: {rule}" in out.stderr
+    # The rigid seat (no foam) and a sweep.
+    assert error(lambda: seatopt.apparent_mass(f, PAPER_OCCUPANT, None, {"plate_mass_kg": -1.0})) == (
+        f'seat["plate_mass_kg"]: {rule}'
+    )
+    assert error(
+        lambda: seatopt.peak(f, PAPER_OCCUPANT, PU40, [PAPER_SEAT, {**PAPER_SEAT, "plate_mass_kg": -1.0}])
+    ) == f'seat[1]["plate_mass_kg"]: {rule}'
+    assert error(lambda: seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, {**PAPER_SEAT, "thicknes_m": 0.1})).startswith(
+        'seat["thicknes_m"]: unknown key `thicknes_m`; did you mean `thickness_m`?'
+    )
+    assert error(lambda: seatopt.apparent_mass(f, PAPER_OCCUPANT, None, {})) == 'seat: missing field `plate_mass_kg`'
+    # An error at the operating point names its cause, with the unit slip as a note.
+    text = error(
+        lambda: seatopt.apparent_mass(
+            f, PAPER_OCCUPANT, {**PU40, "outside_table": "error"}, {**PAPER_SEAT, "density_kg_per_m3": 400.0}
+        )
+    )
+    first, note = text.split("\n")
+    assert first.startswith('seat["density_kg_per_m3"]: density_kg_per_m3 = 400 kg/m³'), text
+    assert "pre_strain 0.001833 is outside the dynamic table" in first and "case " not in first, text
+    assert note.startswith('note: seat["density_kg_per_m3"] = 400.0: 400 kg/m³ is implausible'), text
+    # A key from a file the dict names keeps that file and line (the caller wrote them).
+    bad = tmp_path / "bad.toml"
+    pu40 = (ROOT / "studies" / "foams" / "pu40.toml").read_text()
+    bad.write_text(pu40.replace("density_kg_per_m3 = 40.0", "density_kg_per_m3 = -40.0", 1))
+    line = pu40.splitlines().index("density_kg_per_m3 = 40.0") + 1
+    assert error(lambda: seatopt.apparent_mass(f, PAPER_OCCUPANT, {"from": str(bad)}, PAPER_SEAT)) == (
+        f'foam["density_kg_per_m3"] (from {bad}:{line}): must be a finite number > 0, got -40'
+    )
+    # simulate writes a study file: its errors name the dicts, not that file, and its temporary
+    # folder goes with the failed call.
+    a = np.sin(2 * np.pi * 3.0 * np.arange(0, 4.0, 1 / 400.0))
+    temporary = lambda: set(Path(tempfile.gettempdir()).glob("seatopt-simulate-*"))  # noqa: E731
+    before = temporary()
+    text = error(lambda: seatopt.simulate(a, 400.0, PAPER_OCCUPANT, PU40, {**PAPER_SEAT, "plate_mass_kg": -1.0}))
+    assert text == f'seat["plate_mass_kg"]: {rule}'
+    text = error(
+        lambda: seatopt.simulate(a, 400.0, PAPER_OCCUPANT, PU40, PAPER_SEAT, simulation={"foam_modle": "linear"})
+    )
+    assert text.startswith('simulation["foam_modle"]: unknown key `foam_modle`; did you mean `foam_model`?'), text
+    assert temporary() == before
+    # A successful call keeps its folder as long as the results, no longer.
+    r = seatopt.simulate(a, 400.0, PAPER_OCCUPANT, PU40, PAPER_SEAT)
+    (made,) = temporary() - before
+    assert r.summary.height == 1 and made.is_dir()
+    del r
+    assert not made.exists()
+
+
+def test_auto_strain_amplitude_takes_an_excitation_as_the_cli_does(tmp_path):
+    auto = {**PAPER_SEAT, "strain_amplitude": "auto"}
+    em6 = {"spectrum": "EM6", "weighting": "Wk"}
+    study = evaluate_study(tmp_path, "auto", auto, excitation='[excitation]\nspectrum = "EM6"\nweighting = "Wk"\n')
+    cli("run", str(study), "--out", str(tmp_path / "o"), "--quiet", "--no-plots")
+    curves = pl.read_parquet(tmp_path / "o" / "curves.parquet")
+    row = pl.read_parquet(tmp_path / "o" / "summary.parquet").row(0, named=True)
+    f = curves["frequency_hz"].to_numpy()
+    m = seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, auto, excitation=em6)
+    t = seatopt.transmissibility(f, PAPER_OCCUPANT, PU40, auto, excitation=em6)
+    assert np.array_equal(m.real, curves["apparent_mass_re_kg"].to_numpy())
+    assert np.array_equal(m.imag, curves["apparent_mass_im_kg"].to_numpy())
+    assert np.array_equal(t.real, curves["transmissibility_re"].to_numpy())
+    assert seatopt.peak(f, PAPER_OCCUPANT, PU40, auto, excitation=em6) == (
+        row["peak_apparent_mass_kg"],
+        row["peak_frequency_hz"],
+    )
+    # The solved amplitude given as a number: the same cushion; a different amplitude is not.
+    solved = {**PAPER_SEAT, "strain_amplitude": row["strain_amplitude"]}
+    assert 0.001 < row["strain_amplitude"] < 0.1
+    assert np.array_equal(m, seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, solved))
+    assert not np.array_equal(m, seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, PAPER_SEAT))
+    # A given amplitude does not use the excitation.
+    assert np.array_equal(
+        seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, PAPER_SEAT, excitation=em6),
+        seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, PAPER_SEAT),
+    )
+    # A sweep with one "auto" seat.
+    sweep = seatopt.peak(f, PAPER_OCCUPANT, PU40, [PAPER_SEAT, auto], excitation=em6)
+    assert sweep[1] == (row["peak_apparent_mass_kg"], row["peak_frequency_hz"])
+    # Without an excitation: a ValueError saying what "auto" needs.
+    for call in (
+        lambda: seatopt.apparent_mass(f, PAPER_OCCUPANT, PU40, auto),
+        lambda: seatopt.peak(f, PAPER_OCCUPANT, PU40, auto),
+    ):
+        with pytest.raises(ValueError, match=r'^seat\["strain_amplitude"\] = "auto" needs an excitation: .*excitation='):
+            call()
+    with pytest.raises(seatopt.StudyError, match=r'^seat\[1\]\["strain_amplitude"\] = "auto" needs an excitation'):
+        seatopt.peak(f, PAPER_OCCUPANT, PU40, [PAPER_SEAT, auto])
