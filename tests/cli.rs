@@ -368,6 +368,19 @@ fn a_density_slip_is_blamed_on_the_density_not_the_pre_strain() {
         "{err}"
     );
 
+    // A density slip the other way scales the static curve below the seat stress: the density too.
+    let text = common::study_text("paper.toml", &[(case, &format!("{case}density_kg_per_m3 = 1.0\n"))]);
+    let study = common::write_study(dir.path(), "light.toml", &text);
+    let o = seatopt(&["check", study.to_str().unwrap()], dir.path());
+    common::assert_exit(&o, 1, "check of a light density slip");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "key `case[1].density_kg_per_m3`: case \"foam cushion, amplitude 0.02\": density_kg_per_m3 = 1 kg/m³"
+        ) && err.contains("stress 5500 Pa is outside the static curve (0 .. 16.25 Pa)"),
+        "{err}"
+    );
+
     // The same density in [seat]: blamed there, for every case that takes it.
     let text = common::study_text(
         "paper.toml",
