@@ -265,3 +265,103 @@ fn bad_days_are_clear_errors() {
         }
     }
 }
+
+/// A task with its own floor input (`[[exposure.task]] excitation`): the seat under that input, in
+/// the frequency domain. Checked against independent runs of the same seat under each input alone
+/// (the study's `[excitation]` replaced), by hand: A(8) = √((a_w,EM6² · 5 + a_w,EM3² · 2) / 8) to
+/// 1e-9 relative, in an evaluate study (per case) and a monte-carlo study (per sample, at a fixed
+/// amplitude so that the operating point does not depend on the input). The daily VDV stays null
+/// with a note naming the task; a task both measured and with an input is refused.
+#[test]
+fn a_task_with_its_own_input_is_the_seat_under_that_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let day = "\n[[exposure.task]]\nname = \"highway\"\nhours = 5.0\n\n[[exposure.task]]\nname = \"site\"\nhours = 2.0\n\
+               excitation = { spectrum = \"EM3\", weighting = \"Wk\" }\n";
+    let hand = |em6: f64, em3: f64| ((em6 * em6 * 5.0 + em3 * em3 * 2.0) / 8.0).sqrt();
+
+    // Evaluate: every cushion case of the paper study.
+    let paper = shipped_study("paper.toml");
+    let both = write_study(dir.path(), "day.toml", &format!("{paper}{day}"));
+    let o = run(&both, &dir.path().join("day"), QUIET);
+    assert_exit(&o, 0, "evaluate with a task of its own input");
+    let em3_alone = paper.replace("spectrum = \"EM6\"", "spectrum = \"EM3\"");
+    let em3 = write_study(dir.path(), "em3.toml", &em3_alone);
+    assert_exit(&run(&em3, &dir.path().join("em3"), QUIET), 0, "EM3 alone");
+    let summary = frame(&dir.path().join("day/summary.parquet"));
+    let alone = frame(&dir.path().join("em3/summary.parquet"));
+    let (a_em6, a_em3) = (
+        f64s(&summary, "seat_weighted_rms_ms2"),
+        f64s(&alone, "seat_weighted_rms_ms2"),
+    );
+    let a8 = f64s(&summary, "a8_ms2");
+    for i in 0..a8.len() {
+        let expected = hand(a_em6[i].unwrap(), a_em3[i].unwrap());
+        assert!(
+            (a8[i].unwrap() - expected).abs() <= 1e-9 * expected,
+            "case {i}: A(8) {:?} vs {expected}",
+            a8[i]
+        );
+    }
+    assert!(a_em3[1].unwrap() != a_em6[1].unwrap(), "the two inputs must differ");
+    let notes = strs(&summary, "exposure_note");
+    assert!(
+        notes.iter().all(|n| n.as_deref().is_some_and(|n| n.contains("VDV"))),
+        "{notes:?}"
+    );
+    let check = bin().args(["check", both.to_str().unwrap()]).output().unwrap();
+    let out = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        out.contains("working day: highway 5 h (seat), site 2 h (seat under EM3)"),
+        "{out}"
+    );
+
+    // Monte-carlo: each occupant.
+    let fixed = study_text(
+        "population.toml",
+        &[
+            ("strain_amplitude = \"auto\"", "strain_amplitude = 0.02"),
+            ("size = 2000", "size = 40"),
+        ],
+    );
+    let both = write_study(dir.path(), "pop_day.toml", &format!("{fixed}{day}"));
+    assert_exit(
+        &run(&both, &dir.path().join("pop_day"), QUIET),
+        0,
+        "monte-carlo with a task of its own input",
+    );
+    let em3 = write_study(
+        dir.path(),
+        "pop_em3.toml",
+        &fixed.replace("spectrum = \"EM6\"", "spectrum = \"EM3\""),
+    );
+    assert_exit(&run(&em3, &dir.path().join("pop_em3"), QUIET), 0, "EM3 alone");
+    let samples = frame(&dir.path().join("pop_day/samples.parquet"));
+    let alone = frame(&dir.path().join("pop_em3/samples.parquet"));
+    let (a_em6, a_em3, a8) = (
+        f64s(&samples, "seat_weighted_rms_ms2"),
+        f64s(&alone, "seat_weighted_rms_ms2"),
+        f64s(&samples, "a8_ms2"),
+    );
+    let mut checked = 0;
+    for i in 0..a8.len() {
+        if let (Some(x), Some(y), Some(a)) = (a_em6[i], a_em3[i], a8[i])
+            && x.is_finite()
+        {
+            let expected = hand(x, y);
+            assert!((a - expected).abs() <= 1e-9 * expected, "sample {i}: {a} vs {expected}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 30, "only {checked} samples checked");
+
+    // Measured and with an input at once: refused.
+    let bad = day.replace("excitation = {", "weighted_rms_ms2 = 0.4\nexcitation = {");
+    let study = write_study(dir.path(), "bad_day.toml", &format!("{paper}{bad}"));
+    let o = run(&study, &dir.path().join("bad_day"), QUIET);
+    assert_exit(&o, 1, "a task measured and with an input");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("exposure.task[1].excitation") && err.contains("not both"),
+        "{err}"
+    );
+}

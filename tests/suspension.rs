@@ -276,3 +276,72 @@ fn bad_suspensions_are_clear_errors() {
         "{err}"
     );
 }
+
+/// `[[case]] suspension = false` puts that case's plate on the floor: in the pothole study, a
+/// nonlinear cushion case without the suspension gives the numbers of the same case in the study
+/// with its `[suspension]` table removed (an independent load of the rigid-plate model), while the
+/// suspended cases keep theirs; without a `[suspension]` the key is refused.
+#[test]
+fn a_case_can_leave_the_suspension_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped_study("suspension_pothole.toml");
+    let off = format!("{text}\n[[case]]\nname = \"on the floor\"\nsuspension = false\n");
+    let study = write_study(dir.path(), "off.toml", &off);
+    assert_exit(
+        &run(&study, &dir.path().join("off"), &["--quiet", "--no-plots"]),
+        0,
+        "a case without the suspension",
+    );
+    let (head, rest) = text.split_once("[suspension]").unwrap();
+    let (_, tail) = rest.split_once("[signal]").unwrap();
+    let floor = format!("{head}[signal]{tail}");
+    let study = write_study(dir.path(), "floor.toml", &floor);
+    assert_exit(
+        &run(&study, &dir.path().join("floor"), &["--quiet", "--no-plots"]),
+        0,
+        "no [suspension]",
+    );
+    let both = frame(&dir.path().join("off/summary.parquet"));
+    let alone = frame(&dir.path().join("floor/summary.parquet"));
+    let names = strs(&both, "case");
+    assert_eq!(names.last().map(String::as_str), Some("on the floor"));
+    let nonlinear = strs(&alone, "case")
+        .iter()
+        .position(|c| c == "foam cushion, nonlinear")
+        .unwrap();
+    for column in [
+        "seat_vdv_m_s1_75",
+        "seat_weighted_rms_ms2",
+        "max_cushion_strain",
+        "strain_amplitude",
+    ] {
+        let (a, b) = (f64s(&both, column), f64s(&alone, column));
+        assert_eq!(a[a.len() - 1], b[nonlinear], "{column}");
+    }
+    // The suspended cases: their committed numbers.
+    let committed = frame(&root().join("results/suspension_pothole/summary.parquet"));
+    assert_eq!(
+        f64s(&both, "seat_vdv_m_s1_75")[..2],
+        f64s(&committed, "seat_vdv_m_s1_75")[..],
+        "the suspended cases"
+    );
+    let impacts = both
+        .column("end_stop_impacts")
+        .unwrap()
+        .cast(&DataType::Float64)
+        .unwrap();
+    assert!(
+        impacts.f64().unwrap().get(2).is_none(),
+        "no end-stop impacts without a suspension"
+    );
+
+    let refused = format!("{floor}\n[[case]]\nname = \"x\"\nsuspension = false\n");
+    let study = write_study(dir.path(), "refused.toml", &refused);
+    let o = run(&study, &dir.path().join("refused"), &["--quiet"]);
+    assert_exit(&o, 1, "suspension = false without a [suspension]");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("case[2].suspension") && err.contains("needs a [suspension]"),
+        "{err}"
+    );
+}

@@ -94,6 +94,9 @@ pub fn daily_vdv_of_tasks_m_s1_75(vdvs: &[f64]) -> f64 {
 pub enum TaskSource {
     /// The seat's own vibration, as the study computes it (its excitation or signal).
     Seat,
+    /// The seat under the task's own floor input (`[[exposure.task]] excitation`), its a_w
+    /// computed by the study in the frequency domain (no VDV); `input` describes the input.
+    OwnInput { input: String },
     /// A measured weighted r.m.s. (m/s²) and, optionally, a VDV (m/s^1.75) over a measured
     /// period (s).
     Measured {
@@ -262,12 +265,20 @@ impl Exposure {
     /// A(8) and the daily VDV of the day with the seat vibrating as `seat` in its tasks. A(8) is
     /// unknown when the seat's a_w is; the daily VDV when the seat's or a measured task's VDV is.
     pub fn evaluate(&self, seat: &SeatVibration) -> DailyExposure {
+        self.evaluate_with(seat, &[])
+    }
+
+    /// [`Exposure::evaluate`] with `own_inputs[k]` the seat under the k-th task that has its own
+    /// input ([`TaskSource::OwnInput`], in task order; a_w unknown where missing).
+    pub fn evaluate_with(&self, seat: &SeatVibration, own_inputs: &[SeatVibration]) -> DailyExposure {
         let mut a8_terms = Vec::with_capacity(self.tasks.len());
         let mut vdvs = Vec::with_capacity(self.tasks.len());
         let mut vdv_known = true;
+        let mut own = own_inputs.iter();
         for t in &self.tasks {
             let (a_w, vdv) = match &t.source {
                 TaskSource::Seat => (seat.weighted_rms_ms2, seat.vdv),
+                TaskSource::OwnInput { .. } => own.next().map_or((f64::NAN, None), |s| (s.weighted_rms_ms2, s.vdv)),
                 TaskSource::Measured { weighted_rms_ms2, vdv } => (*weighted_rms_ms2, *vdv),
             };
             a8_terms.push((a_w, t.hours));

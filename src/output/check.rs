@@ -18,6 +18,9 @@ pub fn check_text(study: &Study) -> Result<String, StudyError> {
         let _ = writeln!(text, "warning: {w}");
     }
     text.push_str(&body);
+    if let Some(e) = &study.exposure {
+        let _ = writeln!(text, "working day: {}", crate::study::exposure::describe_day(e));
+    }
     Ok(text)
 }
 

@@ -87,6 +87,7 @@ pub(crate) fn resolve_case_on<I: StrainInput + ?Sized>(
     let mount = study
         .suspension
         .as_ref()
+        .filter(|_| case.suspended)
         .map(|s| amplitude::Mount::new(s, case.plate_mass_kg, &body))
         .transpose()
         .map_err(|e| suspension_error(e.to_string()))?;
@@ -227,9 +228,10 @@ pub fn run(study: &Study, spec: &EvaluateSpec) -> Result<EvaluateResult, StudyEr
                 .transpose()?;
             let exposure = study.exposure.as_ref().map(|e| {
                 let a_w = iso.as_ref().map_or(f64::NAN, |m| m.value.seat_weighted_rms_m_per_s2);
-                super::exposure::CaseExposure::of(
+                super::exposure::CaseExposure::with_own_inputs(
                     e,
                     &crate::iso2631::exposure::SeatVibration::frequency_domain(a_w),
+                    &super::exposure::own_input_seats(&study.exposure_inputs, &r.system),
                     false,
                 )
             });

@@ -19,6 +19,10 @@
 //! weighted_rms_ms2 = 0.9     # measured a_w
 //! vdv_m_s1_75 = 6.0          # optional: a measured VDV ...
 //! vdv_period_s = 600         # ... over this period
+//! [[exposure.task]]
+//! name = "site"
+//! hours = 1
+//! excitation = { spectrum = "EM3" }   # this seat under another floor input (a_w only)
 //! ```
 //!
 //! Where the seat's a_w comes from: evaluate, the frequency-domain a_w under the case's
@@ -26,14 +30,17 @@
 //! duration); population kinds, the time-domain a_w and VDV when the study has a `[signal]`, else
 //! the frequency-domain a_w under `[excitation]` ([`apply`]).
 
+use super::excitation::Excitation;
 use super::objectives::Objectives;
 use super::sample::DesignContext;
 use super::spec::{RawExposure, RawStudy};
 use super::{Checker, KeyPath, KindName, StudyError};
+use crate::body::ParallelBody;
 use crate::iso2631::exposure::{
     ACTION_VALUE_A8_MS2, ACTION_VALUE_VDV_M_S1_75, DailyExposure, Exposure, HOURS_PER_DAY_MAX, LIMIT_VALUE_A8_MS2,
     LIMIT_VALUE_VDV_M_S1_75, MeasuredVdv, SeatVibration, Task, TaskSource,
 };
+use crate::seat::SeatSystem;
 
 /// Hours a day above which `hours_per_day` (or the tasks' sum) warns: a long shift is 12 h.
 pub const LONGEST_PLAUSIBLE_DAY_H: f64 = 16.0;
@@ -43,10 +50,11 @@ pub const LONGEST_PLAUSIBLE_DAY_H: f64 = 16.0;
 /// time-domain `seat_weighted_rms_time_ms2` when the sample was simulated under a `[signal]`,
 /// else the frequency-domain `seat_weighted_rms_ms2`; its VDV is `seat_vdv_m_s1_75` over the
 /// design's record.
-pub fn apply(ctx: &DesignContext, obj: &mut Objectives) {
+pub fn apply(ctx: &DesignContext, system: &SeatSystem<ParallelBody>, obj: &mut Objectives) {
     let Some(exposure) = &ctx.study.exposure else {
         return;
     };
+    let own = own_input_seats(&ctx.study.exposure_inputs, system);
     let record_s = ctx
         .signal
         .as_ref()
@@ -56,9 +64,28 @@ pub fn apply(ctx: &DesignContext, obj: &mut Objectives) {
         Some(t) => SeatVibration::time_domain(obj.seat_weighted_rms_time_ms2, obj.seat_vdv_m_s1_75, t),
         None => SeatVibration::frequency_domain(obj.seat_weighted_rms_ms2),
     };
-    let day = exposure.evaluate(&seat);
+    let day = exposure.evaluate_with(&seat, &own);
     obj.a8_ms2 = day.a8_ms2.unwrap_or(f64::NAN);
     obj.daily_vdv_m_s1_75 = day.daily_vdv_m_s1_75.unwrap_or(f64::NAN);
+}
+
+/// The seat under each task's own floor input (`inputs`, in task order), in the frequency
+/// domain: a_w = √(Σ_j q_j |T(f_j)|²) over the input's quadrature nodes, T the system's floor →
+/// cushion-top transmissibility (on a suspension, with the suspension as the system holds it:
+/// linearised under the study's own input). No VDV (a spectrum has no time record).
+pub fn own_input_seats(inputs: &[Excitation], system: &SeatSystem<ParallelBody>) -> Vec<SeatVibration> {
+    inputs
+        .iter()
+        .map(|ex| {
+            let sum: f64 = ex
+                .nodes_hz()
+                .iter()
+                .zip(ex.seat_weights())
+                .map(|(&f, &q)| q * system.transmissibility(2.0 * std::f64::consts::PI * f).norm_sqr())
+                .sum();
+            SeatVibration::frequency_domain(sum.sqrt())
+        })
+        .collect()
 }
 
 /// Per design: how many samples have each quantity and how many are above each Directive value.
@@ -123,7 +150,17 @@ impl CaseExposure {
     /// The day of `exposure` with the seat vibrating as `seat`; `time_domain`: whether `seat`
     /// comes from a time record.
     pub fn of(exposure: &Exposure, seat: &SeatVibration, time_domain: bool) -> Self {
-        let day = exposure.evaluate(seat);
+        Self::with_own_inputs(exposure, seat, &[], time_domain)
+    }
+
+    /// [`CaseExposure::of`] with the seat under the tasks' own inputs ([`own_input_seats`]).
+    pub fn with_own_inputs(
+        exposure: &Exposure,
+        seat: &SeatVibration,
+        own: &[SeatVibration],
+        time_domain: bool,
+    ) -> Self {
+        let day = exposure.evaluate_with(seat, own);
         let note = missing_note(&day, exposure, time_domain);
         Self { day, note }
     }
@@ -155,8 +192,19 @@ pub fn missing_note(day: &DailyExposure, exposure: &Exposure, time_domain: bool)
             .filter(|t| matches!(t.source, TaskSource::Measured { vdv: None, .. }))
             .map(|t| t.name.as_str())
             .collect::<Vec<_>>();
+        let own_inputs = exposure
+            .tasks()
+            .iter()
+            .filter(|t| matches!(t.source, TaskSource::OwnInput { .. }))
+            .map(|t| t.name.as_str())
+            .collect::<Vec<_>>();
         why.push(if !time_domain {
             NO_VDV_NOTE.to_owned()
+        } else if !own_inputs.is_empty() {
+            format!(
+                "daily VDV not computed: task {} is the seat under a spectrum (frequency domain: a_w only)",
+                own_inputs.join(", ")
+            )
         } else if !measured_without_vdv.is_empty() {
             format!(
                 "daily VDV not computed: task {} has no vdv_m_s1_75",
@@ -177,6 +225,7 @@ pub fn describe_day(e: &Exposure) -> String {
         .map(|t| match &t.source {
             TaskSource::Seat if e.tasks().len() == 1 => format!("{} h a day on the seat", Short(t.hours)),
             TaskSource::Seat => format!("{} {} h (seat)", t.name, Short(t.hours)),
+            TaskSource::OwnInput { input } => format!("{} {} h (seat under {input})", t.name, Short(t.hours)),
             TaskSource::Measured { weighted_rms_ms2, vdv } => {
                 let mut s = format!("{} {} h (a_w {} m/s²", t.name, Short(t.hours), Short(*weighted_rms_ms2));
                 if let Some(v) = vdv {
@@ -258,7 +307,7 @@ impl Checker<'_> {
         kind: KindName,
         seat_has_vibration: bool,
         time_domain: bool,
-    ) -> Result<Option<Exposure>, StudyError> {
+    ) -> Result<Option<(Exposure, Vec<Excitation>)>, StudyError> {
         let root = KeyPath::root();
         let at = root.key("exposure");
         let population = !matches!(kind, KindName::Evaluate | KindName::Simulate | KindName::SeatTest);
@@ -276,10 +325,21 @@ impl Checker<'_> {
                 format!("is the daily exposure to the seat's vibration, so the study needs {needs} to give its a_w"),
             ));
         }
-        self.exposure_table(e, &at).map(Some)
+        let (exposure, inputs) = self.exposure_table(e, &at)?;
+        if kind == KindName::SeatTest
+            && let Some(i) = e.task.iter().position(|t| t.excitation.is_some())
+        {
+            return Err(self.error(
+                &at.key("task").index(i).key("excitation"),
+                "has no meaning in a seat test: its persons sit on the seat under the test input only",
+            ));
+        }
+        Ok(Some((exposure, inputs)))
     }
 
-    fn exposure_table(&self, e: &RawExposure, at: &KeyPath) -> Result<Exposure, StudyError> {
+    /// The day's tasks, and the own floor inputs of the tasks that have one (in task order).
+    fn exposure_table(&self, e: &RawExposure, at: &KeyPath) -> Result<(Exposure, Vec<Excitation>), StudyError> {
+        let mut inputs = Vec::new();
         let hours_rule = |key: &KeyPath, h: f64| -> Result<f64, StudyError> {
             if !(h.is_finite() && h > 0.0) {
                 return Err(self.error(key, format!("must be a number of hours > 0, got {h}")));
@@ -338,15 +398,13 @@ impl Checker<'_> {
                 let mut total = 0.0;
                 for (i, t) in e.task.iter().enumerate() {
                     let tk = at.key("task").index(i);
-                    for (key, set) in [("excitation", t.excitation.is_some()), ("signal", t.signal.is_some())] {
-                        if set {
-                            return Err(self.error(
-                                &tk.key(key),
-                                "a task has no vibration of its own here: leave weighted_rms_ms2 out for the seat under \
-                                 the study's [excitation] / [signal], or give the task's measured weighted_rms_ms2 \
-                                 (and vdv_m_s1_75 with vdv_period_s)",
-                            ));
-                        }
+                    if t.signal.is_some() {
+                        return Err(self.error(
+                            &tk.key("signal"),
+                            "a task's own time record is not simulated: give the task's floor input as a spectrum \
+                             (excitation = { spectrum = ... }: the seat's a_w under it, in the frequency domain), or \
+                             its measured weighted_rms_ms2 (and vdv_m_s1_75 with vdv_period_s)",
+                        ));
                     }
                     let name = t.name.trim().to_owned();
                     if name.is_empty() {
@@ -367,7 +425,21 @@ impl Checker<'_> {
                         ));
                     }
                     let source = match (t.weighted_rms_ms2, t.vdv_m_s1_75, t.vdv_period_s) {
+                        (None, None, None) if t.excitation.is_some() => {
+                            let ex_at = tk.key("excitation");
+                            let ex = self.excitation(t.excitation.as_ref().expect("given"), &ex_at)?;
+                            let input = ex.label.clone();
+                            inputs.push(ex);
+                            TaskSource::OwnInput { input }
+                        }
                         (None, None, None) => TaskSource::Seat,
+                        _ if t.excitation.is_some() => {
+                            return Err(self.error(
+                                &tk.key("excitation"),
+                                "a task is either the seat under its own input (excitation) or measured \
+                                 (weighted_rms_ms2), not both",
+                            ));
+                        }
                         (None, _, _) => {
                             let key = if t.vdv_m_s1_75.is_some() {
                                 "vdv_m_s1_75"
@@ -414,7 +486,8 @@ impl Checker<'_> {
                 tasks
             }
         };
-        Exposure::with_tasks(tasks).map_err(|e| self.error(at, e.to_string()))
+        let exposure = Exposure::with_tasks(tasks).map_err(|e| self.error(at, e.to_string()))?;
+        Ok((exposure, inputs))
     }
 
     /// The keys that use the exposure (`[constraints] max_a8_ms2`, `max_daily_vdv_m_s1_75`,

@@ -81,6 +81,7 @@ impl Checker<'_> {
             seed,
             kind: StudyKind::Identify(spec),
             exposure: None,
+            exposure_inputs: Vec::new(),
             warnings: Vec::new(),
         })
     }

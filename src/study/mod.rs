@@ -245,6 +245,9 @@ pub struct Case {
     pub excitation: Option<Excitation>,
     /// The case's own foam (`[[case]] foam`); `None`: the study's `[foam]`.
     pub foam: Option<Foam>,
+    /// Whether the plate rides on the study's `[suspension]` (`[[case]] suspension = false`: on
+    /// the floor; always false without a `[suspension]`).
+    pub suspended: bool,
 }
 
 impl Case {
@@ -280,6 +283,9 @@ pub struct Study {
     pub kind: StudyKind,
     /// The occupant's working day (`[exposure]`), for A(8) and the daily VDV.
     pub exposure: Option<crate::iso2631::exposure::Exposure>,
+    /// The own floor inputs of the day's tasks that have one (`[[exposure.task]] excitation`), in
+    /// task order.
+    pub exposure_inputs: Vec<Excitation>,
     /// Values that pass the rules but look like unit slips ([`plausible`]), located.
     pub warnings: Vec<StudyWarning>,
 }
@@ -755,7 +761,10 @@ impl Checker<'_> {
                 (seated.excitation.is_some() || td, td)
             }
         };
-        let exposure = self.exposure(&raw, kind.name(), seat_has_vibration, time_domain)?;
+        let (exposure, exposure_inputs) = match self.exposure(&raw, kind.name(), seat_has_vibration, time_domain)? {
+            Some((e, inputs)) => (Some(e), inputs),
+            None => (None, Vec::new()),
+        };
         let Seated {
             occupant,
             foam,
@@ -780,6 +789,7 @@ impl Checker<'_> {
             seed,
             kind,
             exposure,
+            exposure_inputs,
             warnings: Vec::new(),
         })
     }
@@ -1109,6 +1119,7 @@ impl Checker<'_> {
                 excitation: None,
                 foam_model: None,
                 foam: None,
+                suspension: None,
             };
             vec![(seat_at.clone(), &single)]
         } else {
@@ -1132,6 +1143,12 @@ impl Checker<'_> {
             let plate_key = from(c.plate_mass_kg.is_some(), "plate_mass_kg");
             let plate_mass_kg = self.non_negative(&plate_key, c.plate_mass_kg.unwrap_or(seat.plate_mass_kg))?;
             let own_foam = c.foam.as_ref().map(|f| self.foam(f, &at.key("foam"))).transpose()?;
+            if c.suspension.is_some() && raw.suspension.is_none() {
+                return Err(self.error(
+                    &at.key("suspension"),
+                    "switches the study's [suspension] on or off for this case, so the study needs a [suspension]",
+                ));
+            }
             let cushion = if !c.cushion {
                 for (key, set) in [
                     ("thickness_m", c.thickness_m.is_some()),
@@ -1226,6 +1243,7 @@ impl Checker<'_> {
                 cushion,
                 excitation,
                 foam: own_foam,
+                suspended: raw.suspension.is_some() && c.suspension != Some(false),
             });
         }
         Ok(out)

@@ -853,7 +853,7 @@ pub fn evaluate_occupant(
             format!("time domain: {why}"),
         );
     }
-    super::exposure::apply(ctx, &mut obj);
+    super::exposure::apply(ctx, &system, &mut obj);
     row.objectives = obj;
     let response_finite = [
         obj.peak_apparent_mass_kg,

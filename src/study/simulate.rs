@@ -688,7 +688,8 @@ pub(crate) fn run_resolved(
             seat_metrics.vdv_m_s1_75,
             seat_metrics.duration_s,
         );
-        super::exposure::CaseExposure::of(e, &seat, true)
+        let own = super::exposure::own_input_seats(&study.exposure_inputs, &resolved.system);
+        super::exposure::CaseExposure::with_own_inputs(e, &seat, &own, true)
     });
     Ok(SimulateCaseResult {
         exposure,

@@ -308,6 +308,8 @@ pub struct RawCase {
     /// Replaces the study's `[foam]` for this case (a foam file's path, or a table with `from`;
     /// resolved by [`super::include`]).
     pub foam: Option<RawFoam>,
+    /// `false`: this case's plate sits on the floor, without the study's `[suspension]`.
+    pub suspension: Option<bool>,
 }
 
 fn yes() -> bool {
@@ -733,7 +735,8 @@ pub struct RawExposureTask {
     /// A measured VDV, m/s^1.75, over `vdv_period_s`.
     pub vdv_m_s1_75: Option<f64>,
     pub vdv_period_s: Option<f64>,
-    /// Not supported (a task's own excitation or signal): refused with a message naming it.
-    pub excitation: Option<toml::Value>,
+    /// The task's own floor input through this seat (frequency domain: its a_w, no VDV).
+    pub excitation: Option<RawExcitation>,
+    /// Not supported (a task's own time record): refused with a message naming it.
     pub signal: Option<toml::Value>,
 }
