@@ -155,7 +155,9 @@ impl DamperCurve {
 
     /// [`DamperCurve::force_and_slope`], looking first in the segment `hint` holds (and leaving
     /// there the segment used): a time integration moves along the curve a little per step, so the
-    /// search is nearly always skipped. The value does not depend on the hint.
+    /// search is nearly always skipped. The value does not depend on the hint. (Inlined: the time
+    /// step calls it on its serial chain, and a call spills every live register.)
+    #[inline]
     pub fn force_and_slope_near(&self, v: f64, hint: &std::cell::Cell<usize>) -> (f64, f64) {
         let x = &self.velocity_m_s;
         let n = x.len();

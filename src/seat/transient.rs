@@ -341,9 +341,14 @@ struct SuspensionState {
     /// Total mass over the suspension (plate, frame, branches).
     m_total: f64,
     /// The coupling ∂R0/∂z = ∂R1/∂u0 = m0·A + Σ κ_p m_p A / D_p and ∂R1/∂z without the suspension
-    /// force, M·A − Σ (m_p A)² / D_p (fixed by the step).
+    /// force, M·A − Σ (m_p A)² / D_p (fixed by the step), and 1/q (the time step is a serial chain,
+    /// so its divisions by q are taken out of it).
     q: f64,
     p: f64,
+    inv_q: f64,
+    /// The bound on the third derivative of the regularised friction along z, F_c (B/v_ε)³·2
+    /// (|tanh‴| ≤ 2; fixed by the step): [`solve_monotone_bent`]'s c1.
+    bend_slope: f64,
     /// For the direct solve of the linear parts off the stops: P = p + k + B·c, 1/P and, with a
     /// linear cushion, 1/(L0·P − q²), L0 its R0 slope.
     big_p: f64,
@@ -374,18 +379,31 @@ struct SuspensionForce {
     /// |d²F/dz²| of the regularised friction at z, N/m² (0 without friction; the other parts are
     /// piecewise linear): F_c (B/v_ε)² |tanh″(ż/v_ε)|, tanh″ = −2 tanh (1 − tanh²).
     friction_curvature: f64,
+    /// The friction's y = ż/v_ε and tanh y there (0 and 0 without friction): the start of
+    /// [`tanh_near`] at a nearby point.
+    friction_at: (f64, f64),
 }
 
 impl SuspensionState {
+    /// The force at (z, v), the friction's tanh by [`tanh_by_exp`].
     #[inline(always)]
     fn force(&self, z: f64, v: f64, big_b: f64) -> SuspensionForce {
+        self.force_with_tanh(z, v, big_b, tanh_by_exp)
+    }
+
+    /// The force at (z, v), the friction's tanh(y), y = v/v_ε, from `tanh_of(y)`.
+    #[inline(always)]
+    fn force_with_tanh(&self, z: f64, v: f64, big_b: f64, tanh_of: impl FnOnce(f64) -> f64) -> SuspensionForce {
         let s = &self.spec.suspension;
         let (k, c) = (s.stiffness_n_per_m, s.damping_n_s_per_m);
         let mut resisting = c * v;
         let mut d_resisting = c;
         let mut friction_curvature = 0.0;
+        let mut friction_at = (0.0, 0.0);
         if s.friction_n > 0.0 {
-            let t = tanh_by_exp(v * self.inv_v_eps);
+            let y = v * self.inv_v_eps;
+            let t = tanh_of(y);
+            friction_at = (y, t);
             let bend = 1.0 - t * t;
             resisting += s.friction_n * t;
             d_resisting += s.friction_n * bend * self.inv_v_eps;
@@ -429,6 +447,7 @@ impl SuspensionState {
             resisting_n: resisting,
             stop_n: stop,
             friction_curvature,
+            friction_at,
         }
     }
 }
@@ -523,6 +542,11 @@ impl Simulator {
                 m_total,
                 q,
                 p,
+                inv_q: 1.0 / q,
+                bend_slope: {
+                    let g = big_b * (1.0 / spec.friction_velocity_m_s);
+                    2.0 * s.friction_n * g * g * g
+                },
                 big_p,
                 inv_big_p: 1.0 / big_p,
                 inv_det,
@@ -733,7 +757,8 @@ impl Simulator {
                     None
                 };
                 // The Newton gives z alone: u0 follows from R1 (affine in u0) at the force at z,
-                // below.
+                // below. `friction_last`: the friction's (y, tanh y) at the Newton's last iterate.
+                let friction_last = std::cell::Cell::new((f64::NAN, f64::NAN));
                 let (newton, z) = match direct {
                     Some((_, z)) => (false, z),
                     None => {
@@ -744,23 +769,20 @@ impl Simulator {
                         let cushion = self.cushion.as_ref();
                         // The regularised friction's bend: |Φ″| ≤ (|R0′|/q)·|F″|, and |F″| at z + s
                         // is at most its value at z plus F_c (B/v_ε)³·2|s| (|tanh‴| ≤ 2).
-                        let bend_slope = {
-                            let g = big_b * state.inv_v_eps;
-                            2.0 * state.spec.suspension.friction_n * g * g * g
-                        };
-                        let inv_q = 1.0 / q;
+                        let (bend_slope, inv_q) = (state.bend_slope, state.inv_q);
                         let residual = |z: f64| {
                             let f = state.force(z, big_b * z + hat_vz, big_b);
+                            friction_last.set(f.friction_at);
                             let h = p * z + r1 - f.force_n;
                             let dh = p - f.slope_n_per_m;
                             match cushion {
                                 None => (h, dh, true, (f.friction_curvature, bend_slope)),
                                 Some(cushion) => {
-                                    let (g, dg, contact) = cushion.residual(lin, constant, -h / q);
+                                    let (g, dg, contact) = cushion.residual(lin, constant, -h * inv_q);
                                     let share = dg.abs() * inv_q;
                                     (
                                         -(g + q * z),
-                                        dg * dh / q - q,
+                                        dg * dh * inv_q - q,
                                         contact,
                                         (share * f.friction_curvature, share * bend_slope),
                                     )
@@ -791,12 +813,13 @@ impl Simulator {
                         + cushion.stepper.history_pa()
                         >= 0.0;
                 }
-                // The suspension's state and the work of its resisting force over the step.
+                // The suspension's state and the work of its resisting force over the step. The
+                // friction's tanh at z from the Newton's last iterate, a step away ([`tanh_near`]).
                 let v = big_b * z + hat_vz;
-                let f = s.force(z, v, big_b);
+                let f = s.force_with_tanh(z, v, big_b, |y| tanh_near(y, friction_last.get()));
                 let u0 = match direct {
                     Some((u0, _)) => u0,
-                    None if newton && self.cushion.is_some() => -(p * z + r1 - f.force_n) / q,
+                    None if newton && self.cushion.is_some() => -(p * z + r1 - f.force_n) * s.inv_q,
                     None => 0.0,
                 };
                 s.dissipated_j += 0.5 * dt * (s.resisting_n * s.v + f.resisting_n * v);
@@ -838,6 +861,40 @@ fn tanh_by_exp(y: f64) -> f64 {
     }
     let e = (-2.0 * y.abs()).exp();
     ((1.0 - e) / (1.0 + e)).copysign(y)
+}
+
+/// The largest |y − y_last| for which [`tanh_near`] continues tanh from y_last by its Taylor
+/// polynomial: the remainder is then at most max|tanh⁽⁵⁾|·|d|⁵/5! = 16·10⁻¹⁵/120 < 1.4e-16.
+const TANH_TAYLOR_REACH: f64 = 1e-3;
+
+/// tanh y from (y_last, t = tanh y_last) nearby, d = y − y_last: when |d| ≤ [`TANH_TAYLOR_REACH`],
+/// the fourth-order Taylor polynomial, with the derivatives of tanh written in t,
+///
+/// ```text
+///     tanh y ≈ t + s d − t s d² − s (1 − 3t²) d³/3 + t s (2 − 3t²) d⁴/3,    s = 1 − t²
+/// ```
+///
+/// (tanh′ = s, tanh″ = −2ts, tanh‴ = −2s(1 − 3t²), tanh⁗ = 8ts(2 − 3t²)), whose remainder is
+/// below 1.4e-16 (so within about 5e-16 of libm's tanh with [`tanh_by_exp`]'s own 3e-16 in t),
+/// without an exp or a division; [`tanh_by_exp`] otherwise (or when y_last is NaN: no iterate).
+/// Like tanh it stays in [−1, 1] and has y's sign (0 where rounding would flip it, within 1e-16
+/// of 0), so the friction F_c tanh(y) never exceeds F_c and never pushes with the motion.
+#[inline]
+fn tanh_near(y: f64, (y_last, t): (f64, f64)) -> f64 {
+    let d = y - y_last;
+    if !(d.abs() <= TANH_TAYLOR_REACH) {
+        return tanh_by_exp(y);
+    }
+    let t2 = t * t;
+    let s = 1.0 - t2;
+    let third = 1.0 / 3.0;
+    let (c1, c2) = (s, -t * s);
+    let (c3, c4) = (-s * (1.0 - 3.0 * t2) * third, t * s * (2.0 - 3.0 * t2) * third);
+    // Estrin's scheme: the two halves and d² in parallel (a shorter chain on the step).
+    let d2 = d * d;
+    let near = (t + c1 * d) + d2 * ((c2 + c3 * d) + d2 * c4);
+    let near = near.clamp(-1.0, 1.0);
+    if near * y < 0.0 { 0.0 } else { near }
 }
 
 /// Root of an increasing, piecewise smooth R (value, derivative, contact) near `guess`: Newton,
@@ -1635,6 +1692,41 @@ mod tests {
         }
         assert_eq!(tanh_by_exp(-1e300), -1.0);
         assert_eq!(tanh_by_exp(0.0), 0.0);
+    }
+
+    /// The converged point's tanh from the Newton's last iterate ([`tanh_near`]): within 5e-16 of
+    /// libm's tanh for steps up to its reach (the Taylor remainder below 1.4e-16 on top of
+    /// [`tanh_by_exp`]'s 3e-16 at the iterate), [`tanh_by_exp`] itself beyond it, in [−1, 1] and
+    /// of y's sign everywhere (the friction only dissipates).
+    #[test]
+    fn tanh_near_an_iterate_is_tanh_to_rounding() {
+        let mut worst: f64 = 0.0;
+        for i in -4_000..=4_000 {
+            let y_last = i as f64 * 5e-3 + 3e-8;
+            let at = (y_last, tanh_by_exp(y_last));
+            for d in [0.0, 1e-12, -3e-9, 1e-6, -2e-5, 1e-4, -3e-4, 7e-4, -1e-3, 1e-3] {
+                let y = y_last + d;
+                let t = tanh_near(y, at);
+                worst = worst.max((t - y.tanh()).abs());
+                assert!(t.abs() <= 1.0 && t * y >= 0.0, "{y_last} {d}");
+            }
+            // Beyond the reach, and without an iterate: the exp.
+            assert_eq!(tanh_near(y_last + 2e-3, at), tanh_by_exp(y_last + 2e-3));
+            assert_eq!(tanh_near(y_last, (f64::NAN, f64::NAN)), tanh_by_exp(y_last));
+        }
+        assert!(worst <= 5e-16, "{worst:e}");
+        // Crossing zero within rounding: never against y's sign; far out: ±1.
+        for (y, y_last) in [
+            (1e-300, -1e-4),
+            (-1e-300, 1e-4),
+            (0.0, 5e-4),
+            (25.0, 25.0005),
+            (-19.0, -19.0008),
+        ] {
+            let t = tanh_near(y, (y_last, tanh_by_exp(y_last)));
+            assert!(t.abs() <= 1.0 && t * y >= 0.0, "{y} from {y_last}: {t}");
+            assert!((t - y.tanh()).abs() <= 5e-16, "{y} from {y_last}: {t}");
+        }
     }
 
     #[test]
