@@ -70,6 +70,9 @@
 //! a falls short of F_c·path by F_c v_ε² π²/(12 a). For slip phases the friction force is F_c to
 //! 1 − tanh(3) = 0.5 % once |ż| > 3 v_ε. Smaller v_ε is closer to Coulomb and stiffer for Newton
 //! (the friction's viscous slope near rest is F_c/v_ε), not less stable (the step is implicit).
+//! tanh is evaluated from one `exp` at the Newton's iterates, and at the accepted point, a Newton
+//! step away from the last iterate, by its Taylor polynomial from there (within 5e-16 of tanh
+//! either way: the same regularisation, to rounding).
 //!
 //! **Energy.** [`Simulator::suspension_dissipated_j`] is the trapezoidal rule on the power R_d·ż of
 //! the resisting forces (the dampers, friction, the stops' dampers): each has R_d·ż ≥ 0, so it
@@ -882,7 +885,7 @@ const TANH_TAYLOR_REACH: f64 = 1e-3;
 #[inline]
 fn tanh_near(y: f64, (y_last, t): (f64, f64)) -> f64 {
     let d = y - y_last;
-    if !(d.abs() <= TANH_TAYLOR_REACH) {
+    if d.abs() > TANH_TAYLOR_REACH || d.is_nan() {
         return tanh_by_exp(y);
     }
     let t2 = t * t;
