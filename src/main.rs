@@ -157,7 +157,36 @@ fn main() -> ExitCode {
             return ExitCode::from(if usage { seatopt::exec::EXIT_USAGE } else { 0 });
         }
     };
-    match run(cli) {
+    // Under mpirun or srun (feature `mpi`): rank 0 runs the command, the other ranks evaluate
+    // the units it hands out (seatopt::exec::cluster).
+    #[cfg(feature = "mpi")]
+    let cluster = seatopt::exec::cluster::launched_by_mpi()
+        .then(seatopt::exec::cluster::Cluster::init)
+        .flatten();
+    #[cfg(feature = "mpi")]
+    if let Some(c) = cluster.as_ref().filter(|c| c.size() > 1) {
+        if let Some(threads) = seatopt::exec::cluster::threads_per_rank() {
+            let _ = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global();
+        }
+        if c.rank() > 0 {
+            let Command::Run { study, .. } = &cli.command else {
+                return ExitCode::SUCCESS; // only `run` has units to hand out
+            };
+            return match seatopt::exec::cluster::serve_study(c, study) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error (MPI rank {}): {e}", c.rank());
+                    ExitCode::from(1)
+                }
+            };
+        }
+        seatopt::exec::engine::set_remote(Box::new(c.coordinator()));
+    }
+    let outcome = run(cli);
+    // However the command ended, the workers are let go (once).
+    #[cfg(feature = "mpi")]
+    seatopt::exec::engine::stop_remote();
+    match outcome {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -81,6 +81,8 @@ pub trait Job: Sync {
 
     /// Whether unit k + 1 can be evaluated before unit k is folded (units are independent).
     const PIPELINED: bool;
+    /// Whether an evaluated unit can travel between processes ([`Job::encode_evaluated`]).
+    const TRAVELS: bool = false;
 
     /// What progress counts (`samples`, `rows`, `generations`).
     fn unit_label(&self) -> &'static str;
@@ -123,6 +125,183 @@ pub trait Job: Sync {
     /// Remove what only a resume would need, once the checkpoint is gone (a kill before that
     /// still finds what the checkpoint names).
     fn clean_up(&self) {}
+    /// An evaluated unit as bytes for another process (a rank of an MPI run, [`Remote`]), every
+    /// f64 bit kept; `None`: the job's units are evaluated where they are folded.
+    fn encode_evaluated(&self, _evaluated: &Self::Evaluated) -> Option<Result<Vec<u8>, ExecError>> {
+        None
+    }
+    /// [`Job::encode_evaluated`]'s bytes back (`None` likewise).
+    fn decode_evaluated(&self, _bytes: &[u8]) -> Option<Result<Self::Evaluated, ExecError>> {
+        None
+    }
+}
+
+/// A unit another process returned: evaluated and encoded, or why it failed there.
+#[derive(Debug)]
+pub struct Returned {
+    pub worker: usize,
+    pub unit: u64,
+    pub result: Result<Vec<u8>, String>,
+}
+
+/// Processes that evaluate units for this one: the other ranks of an MPI run
+/// ([`super::cluster`], feature `mpi`). This process hands out units, folds every unit in order,
+/// writes and checkpoints; since a unit's result depends only on the study and its index, the
+/// outputs are those of one process, byte for byte, whoever evaluated each unit.
+pub trait Remote: Send + Sync {
+    /// How many workers there are.
+    fn workers(&self) -> usize;
+    /// Ask `worker` to evaluate `unit`.
+    fn send(&self, worker: usize, unit: u64) -> Result<(), ExecError>;
+    /// A unit any worker returned, if one is there (does not wait).
+    fn try_receive(&self) -> Result<Option<Returned>, ExecError>;
+    /// Tell every worker that no unit follows (they finish the one they have and exit).
+    fn stop(&self);
+}
+
+/// The remote workers of this process, once set ([`set_remote`]).
+static REMOTE: std::sync::OnceLock<Box<dyn Remote>> = std::sync::OnceLock::new();
+
+/// Make `remote` evaluate units of the jobs this process drives (once per process: an MPI world
+/// is set up once).
+pub fn set_remote(remote: Box<dyn Remote>) {
+    let _ = REMOTE.set(remote);
+}
+
+/// Tell the remote workers, if any, that no unit follows (at the end of a command, however it
+/// ended; a remote that was stopped already ignores it).
+pub fn stop_remote() {
+    if let Some(r) = REMOTE.get() {
+        r.stop();
+    }
+}
+
+/// Units each worker holds at once (one evaluating, one waiting), so that no worker idles
+/// between units.
+const UNITS_PER_WORKER: usize = 2;
+
+/// How long [`UnitSource`] sleeps between looks for a returned unit when it has nothing to
+/// evaluate itself.
+const POLL: Duration = Duration::from_micros(200);
+
+/// Where [`drive`] gets its evaluated units, in order: here, or from the remote workers (handed
+/// out ahead, dynamically: a worker gets a unit whenever it returns one, so uneven units
+/// balance). While the unit wanted next is out, this process evaluates the next unit nobody has
+/// rather than wait.
+struct UnitSource<'a, J: Job> {
+    job: &'a J,
+    remote: Option<&'a dyn Remote>,
+    end: u64,
+    next_out: u64,
+    held: Vec<usize>,
+    arrived: std::collections::BTreeMap<u64, Vec<u8>>,
+    here: std::collections::BTreeMap<u64, J::Evaluated>,
+}
+
+impl<'a, J: Job> UnitSource<'a, J> {
+    fn new(job: &'a J, remote: Option<&'a dyn Remote>, start: u64, end: u64) -> Self {
+        let workers = remote.map_or(0, |r| r.workers());
+        UnitSource {
+            job,
+            remote,
+            end,
+            next_out: start,
+            held: vec![0; workers],
+            arrived: Default::default(),
+            here: Default::default(),
+        }
+    }
+
+    /// Unit `unit` evaluated (units are asked for in increasing order).
+    fn get(&mut self, unit: u64) -> Result<J::Evaluated, ExecError> {
+        let Some(remote) = self.remote else {
+            return self.job.evaluate(unit);
+        };
+        self.next_out = self.next_out.max(unit);
+        loop {
+            if let Some(evaluated) = self.here.remove(&unit) {
+                return Ok(evaluated);
+            }
+            if let Some(bytes) = self.arrived.remove(&unit) {
+                return self.job.decode_evaluated(&bytes).unwrap_or(Err(ExecError::Remote {
+                    unit,
+                    reason: "this job's units cannot travel between processes".to_owned(),
+                }));
+            }
+            for (worker, held) in self.held.iter_mut().enumerate() {
+                while *held < UNITS_PER_WORKER && self.next_out < self.end {
+                    remote.send(worker, self.next_out)?;
+                    *held += 1;
+                    self.next_out += 1;
+                }
+            }
+            if unit >= self.next_out {
+                // Every worker is full: this process evaluates the unit itself.
+                self.next_out = unit + 1;
+                return self.job.evaluate(unit);
+            }
+            match remote.try_receive()? {
+                Some(r) => {
+                    self.held[r.worker] -= 1;
+                    match r.result {
+                        Ok(bytes) => {
+                            self.arrived.insert(r.unit, bytes);
+                        }
+                        Err(reason) => return Err(ExecError::Remote { unit: r.unit, reason }),
+                    }
+                }
+                // The unit wanted is out: evaluate the next one nobody has meanwhile.
+                None if self.next_out < self.end => {
+                    let next = self.next_out;
+                    self.next_out += 1;
+                    let evaluated = self.job.evaluate(next)?;
+                    self.here.insert(next, evaluated);
+                }
+                None => std::thread::sleep(POLL),
+            }
+        }
+    }
+
+    /// Collect the units still out (their results are dropped: a resume evaluates them again)
+    /// and stop the workers.
+    fn finish(&mut self) {
+        if let Some(remote) = self.remote {
+            while self.held.iter().any(|h| *h > 0) {
+                match remote.try_receive() {
+                    Ok(Some(r)) => self.held[r.worker] -= 1,
+                    Ok(None) => std::thread::sleep(POLL),
+                    Err(_) => break,
+                }
+            }
+            remote.stop();
+        }
+    }
+}
+
+/// Evaluate the units `remote_units` hands this process (a worker rank of an MPI run) until told
+/// to stop: each evaluated, encoded and returned.
+pub fn serve<J: Job>(job: &J, link: &dyn WorkerLink) -> Result<(), ExecError> {
+    while let Some(unit) = link.next_unit()? {
+        let result = job
+            .evaluate(unit)
+            .and_then(|e| {
+                job.encode_evaluated(&e).unwrap_or(Err(ExecError::Remote {
+                    unit,
+                    reason: "this job's units cannot travel between processes".to_owned(),
+                }))
+            })
+            .map_err(|e| e.to_string());
+        link.give(unit, result)?;
+    }
+    Ok(())
+}
+
+/// A worker's side of [`Remote`].
+pub trait WorkerLink {
+    /// The next unit to evaluate; `None`: stop.
+    fn next_unit(&self) -> Result<Option<u64>, ExecError>;
+    /// Return an evaluated unit (or why it failed).
+    fn give(&self, unit: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError>;
 }
 
 /// Where and how [`drive`] runs a job.
@@ -235,6 +414,22 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
     let mut stopped = false;
     let mut last_checkpoint = Instant::now();
     let observer = &mut *run.observer;
+    // Remote workers take units of jobs whose units are independent and can travel; the others
+    // (a pareto generation needs the one before) run here, and the workers are let go.
+    let remote = REMOTE.get().map(|r| &**r);
+    let distributed = remote.filter(|r| r.workers() > 0 && J::PIPELINED && J::TRAVELS);
+    if let Some(r) = remote
+        && distributed.is_none()
+    {
+        if r.workers() > 0 {
+            observer.notice(&format!(
+                "this study kind runs in one process: the {} other MPI ranks are not used",
+                r.workers()
+            ));
+        }
+        r.stop();
+    }
+    let mut source = UnitSource::new(job, distributed, next_unit, range.end);
     let stream = std::thread::scope(|scope| -> Result<Option<J::Stream>, ExecError> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Stored<<J::Stream as Stream>::Part>>(2);
         let checkpoint_path = &checkpoint_path;
@@ -280,7 +475,7 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
                 let previous = in_flight.take();
                 let due = previous.is_some() && last_checkpoint.elapsed() >= CHECKPOINT_INTERVAL;
                 let (evaluated, stored) = rayon::join(
-                    || job.evaluate(unit),
+                    || source.get(unit),
                     || previous.map(|p| book(&mut state, p, due)).transpose(),
                 );
                 match (evaluated, stored) {
@@ -298,7 +493,7 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
                 }
             } else {
                 let due = last_checkpoint.elapsed() >= CHECKPOINT_INTERVAL;
-                match job.evaluate(unit).and_then(|e| book(&mut state, (unit, e), due)) {
+                match source.get(unit).and_then(|e| book(&mut state, (unit, e), due)) {
                     Ok(s) => {
                         if due {
                             last_checkpoint = Instant::now();
@@ -319,6 +514,7 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
             next_unit += 1;
             observer.advance(job.weight(unit));
         }
+        source.finish();
         // The unit still in flight (also after an interrupt: nothing computed is lost). A
         // checkpoint only when the run stops early: a finishing run writes its results next (and a
         // run killed while finishing resumes from the checkpoint before).

@@ -18,6 +18,8 @@
 //! ([`montecarlo`], [`sensitivity`], [`pareto`]) with its job.
 
 pub mod checkpoint;
+#[cfg(feature = "mpi")]
+pub mod cluster;
 pub mod engine;
 pub mod folder;
 pub mod interrupt;
@@ -159,6 +161,9 @@ impl Report {
 pub enum ExecError {
     #[error(transparent)]
     Study(#[from] StudyError),
+    /// A unit evaluated in another process (an MPI rank) failed there, or could not come back.
+    #[error("unit {unit} on another MPI rank: {reason}")]
+    Remote { unit: u64, reason: String },
     #[error(transparent)]
     Run(#[from] RunError),
     #[error(transparent)]

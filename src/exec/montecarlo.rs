@@ -102,6 +102,23 @@ impl Job for MonteCarloJob<'_> {
     type Evaluated = Vec<SampleRow>;
     type Stream = SamplesFile;
     const PIPELINED: bool = true;
+    const TRAVELS: bool = cfg!(feature = "mpi");
+
+    #[cfg(feature = "mpi")]
+    fn encode_evaluated(&self, rows: &Vec<SampleRow>) -> Option<Result<Vec<u8>, ExecError>> {
+        Some(bincode::serialize(rows).map_err(|e| ExecError::Encode {
+            what: "evaluated samples",
+            reason: e.to_string(),
+        }))
+    }
+
+    #[cfg(feature = "mpi")]
+    fn decode_evaluated(&self, bytes: &[u8]) -> Option<Result<Vec<SampleRow>, ExecError>> {
+        Some(bincode::deserialize(bytes).map_err(|e| ExecError::Remote {
+            unit: 0,
+            reason: format!("evaluated samples do not decode: {e}"),
+        }))
+    }
 
     fn unit_label(&self) -> &'static str {
         "samples"

@@ -112,6 +112,24 @@ impl Job for SensitivityJob<'_> {
     type Evaluated = Vec<RowOutputs>;
     type Stream = RowsFile;
     const PIPELINED: bool = true;
+    const TRAVELS: bool = true;
+
+    fn encode_evaluated(&self, rows: &Vec<RowOutputs>) -> Option<Result<Vec<u8>, ExecError>> {
+        let mut out = Vec::with_capacity(rows.len() * RowOutputs::width(self.study.grid.len()) * 8);
+        for r in rows {
+            r.encode(&mut out);
+        }
+        Some(Ok(out))
+    }
+
+    fn decode_evaluated(&self, bytes: &[u8]) -> Option<Result<Vec<RowOutputs>, ExecError>> {
+        Some(
+            RowOutputs::decode_all(bytes, self.study.grid.len()).ok_or_else(|| ExecError::Remote {
+                unit: 0,
+                reason: format!("{} bytes are not whole rows", bytes.len()),
+            }),
+        )
+    }
 
     fn unit_label(&self) -> &'static str {
         "rows"

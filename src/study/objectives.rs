@@ -18,7 +18,7 @@ macro_rules! objectives {
     ($( $(#[$doc:meta])* $field:ident => $variant:ident : $label:literal, )*) => {
         /// The objectives of one sample; NaN where not computed (no excitation, or the sample
         /// failed before that stage).
-        #[derive(Debug, Clone, Copy, PartialEq)]
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
         pub struct Objectives {
             $( $(#[$doc])* pub $field: f64, )*
         }

@@ -122,7 +122,7 @@ impl PartialEq for Prepared {
 }
 
 /// One drawn occupant (parameters as drawn, before softening).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OccupantSample {
     pub body_mass_kg: f64,
     pub seat_load_fraction: f64,

@@ -232,7 +232,7 @@ impl PopulationSetup {
 }
 
 /// Outcome class of a sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Status {
     Ok,
     Infeasible,
@@ -371,7 +371,7 @@ impl ReasonCode {
 
 /// The reason codes of one sample (none for a plain feasible one): a set, written as the names
 /// joined by `+` in [`ReasonCode::ALL`]'s order (`pre_strain_above_max+static_deflection_above_max`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Reasons(u32);
 
 impl Reasons {
@@ -422,7 +422,7 @@ impl Reasons {
 }
 
 /// The derived operating point of a sample (NaN where it could not be derived).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SampleOperatingPoint {
     pub seat_stress_pa: f64,
     pub pre_strain: f64,
@@ -451,8 +451,9 @@ impl Default for SampleOperatingPoint {
     }
 }
 
-/// One evaluated (design, occupant) pair.
-#[derive(Debug, Clone, PartialEq)]
+/// One evaluated (design, occupant) pair (serde: sent between the processes of an MPI run, in a
+/// binary encoding that keeps every f64 bit, NaN included).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SampleRow {
     pub design_id: u64,
     pub sample_id: u64,

@@ -1,0 +1,236 @@
+//! One study on many processes through MPI (cargo feature `mpi`): `mpirun -n N seatopt run
+//! STUDY` or `srun seatopt run STUDY`.
+//!
+//! Rank 0 runs the study as one process would ([`super::engine::drive`]: the folder, the
+//! checkpoints, the progress, folding every unit in order and writing the results); ranks 1…N−1
+//! are workers. Rank 0 hands each worker units (monte-carlo blocks, Saltelli chunks) one ahead of
+//! the one it evaluates and a new one whenever it returns one, so uneven units balance; it
+//! evaluates units itself whenever every worker is full. Each process evaluates a unit on all its
+//! threads. A unit's result depends only on the study and the unit's index, so the results are
+//! the bytes of a single-process run for any N, and a checkpoint (written by rank 0 alone) resumes
+//! with any number of ranks.
+//!
+//! Messages (rank 0 → worker): tag [`TAG_UNIT`] with the unit's index (8 bytes, little-endian),
+//! or tag [`TAG_STOP`]. Worker → rank 0: tag [`TAG_RESULT`], the unit's index, one status byte (1:
+//! evaluated, 0: failed) and the encoded unit ([`super::engine::Job::encode_evaluated`]) or the
+//! error's text.
+//!
+//! Signals: `mpirun` and Slurm pass SIGINT/SIGTERM to every rank. Workers note and ignore them
+//! (rank 0 decides); rank 0 stops after the unit in flight, checkpoints, collects the units still
+//! out and stops the workers (exit 130). A rank that dies ends the job (MPI's default); the last
+//! checkpoint, written atomically, stays.
+//!
+//! Pareto searches run on rank 0 alone for now (their generations depend on each other; the
+//! candidates of a generation are not yet handed out), said when they start.
+
+use super::ExecError;
+use super::engine::{Remote, Returned, WorkerLink};
+use mpi::environment::Universe;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use std::sync::Mutex;
+
+/// A unit to evaluate.
+pub const TAG_UNIT: i32 = 1;
+/// No more units.
+pub const TAG_STOP: i32 = 2;
+/// An evaluated unit, or its failure.
+pub const TAG_RESULT: i32 = 3;
+
+/// Threads of this rank's pool: the cores of the node shared among its ranks
+/// (`OMPI_COMM_WORLD_LOCAL_SIZE`, `MPI_LOCALNRANKS` or `SLURM_NTASKS_PER_NODE`), unless
+/// `RAYON_NUM_THREADS` says otherwise.
+pub fn threads_per_rank() -> Option<usize> {
+    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
+        return None;
+    }
+    let local: usize = ["OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS", "SLURM_NTASKS_PER_NODE"]
+        .iter()
+        .find_map(|k| std::env::var(k).ok()?.parse().ok())?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    Some((cores / local.max(1)).max(1))
+}
+
+/// The MPI world of this process (MPI is finalised when it is dropped).
+pub struct Cluster {
+    universe: Universe,
+    world: SimpleCommunicator,
+}
+
+/// Whether this process was started by an MPI launcher (Open MPI's `mpirun`, MPICH's Hydra, or
+/// Slurm's `srun` with PMI), so that MPI is initialised only then.
+pub fn launched_by_mpi() -> bool {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "SLURM_STEP_NUM_TASKS"]
+        .iter()
+        .any(|k| std::env::var_os(k).is_some())
+}
+
+impl Cluster {
+    /// Initialise MPI (calls come from one thread at a time: the one folding units).
+    pub fn init() -> Option<Cluster> {
+        let (universe, _level) = mpi::initialize_with_threading(mpi::Threading::Serialized)?;
+        let world = universe.world();
+        Some(Cluster { universe, world })
+    }
+
+    pub fn rank(&self) -> i32 {
+        self.world.rank()
+    }
+
+    pub fn size(&self) -> i32 {
+        self.world.size()
+    }
+
+    /// Rank 0's side: the other ranks as workers.
+    pub fn coordinator(&self) -> Coordinator {
+        Coordinator {
+            // MPI_COMM_WORLD itself (a duplicate would be another communicator than the
+            // workers'): a second handle to it, which frees nothing when dropped.
+            world: Mutex::new(World(self.universe.world())),
+            workers: (self.size() - 1).max(0) as usize,
+            stopped: Default::default(),
+        }
+    }
+
+    /// A worker's side (ranks ≥ 1).
+    pub fn worker(&self) -> Worker<'_> {
+        Worker { world: &self.world }
+    }
+}
+
+/// The communicator, used by one thread at a time (MPI initialised as `Serialized`).
+struct World(SimpleCommunicator);
+
+// SAFETY: MPI was initialised with MPI_THREAD_SERIALIZED and every call goes through the mutex
+// around this value, so no two threads call MPI at once.
+unsafe impl Send for World {}
+
+/// Rank 0: [`Remote`] over the other ranks.
+pub struct Coordinator {
+    world: Mutex<World>,
+    workers: usize,
+    /// Whether the workers were told to stop (once: a later stop does nothing).
+    stopped: std::sync::atomic::AtomicBool,
+}
+
+impl Coordinator {
+    fn lock(&self) -> std::sync::MutexGuard<'_, World> {
+        self.world.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+impl Remote for Coordinator {
+    fn workers(&self) -> usize {
+        self.workers
+    }
+
+    fn send(&self, worker: usize, unit: u64) -> Result<(), ExecError> {
+        let world = self.lock();
+        world
+            .0
+            .process_at_rank(worker as i32 + 1)
+            .send_with_tag(&unit.to_le_bytes()[..], TAG_UNIT);
+        Ok(())
+    }
+
+    fn try_receive(&self) -> Result<Option<Returned>, ExecError> {
+        let world = self.lock();
+        // A probe, not a blocking receive: MPI libraries spin in one, taking a core from the
+        // threads of this rank (the caller sleeps between probes).
+        let Some((message, status)) = world.0.any_process().immediate_matched_probe_with_tag(TAG_RESULT) else {
+            return Ok(None);
+        };
+        let mut bytes = vec![0u8; status.count(u8::equivalent_datatype()) as usize];
+        let status = message.matched_receive_into(&mut bytes[..]);
+        let worker = (status.source_rank() - 1) as usize;
+        if bytes.len() < 9 {
+            return Err(ExecError::Remote {
+                unit: 0,
+                reason: format!("rank {} sent {} bytes, not a unit", status.source_rank(), bytes.len()),
+            });
+        }
+        let unit = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
+        let result = match bytes[8] {
+            1 => Ok(bytes[9..].to_vec()),
+            _ => Err(String::from_utf8_lossy(&bytes[9..]).into_owned()),
+        };
+        Ok(Some(Returned { worker, unit, result }))
+    }
+
+    fn stop(&self) {
+        if self.stopped.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            return;
+        }
+        let world = self.lock();
+        for rank in 1..=self.workers {
+            world.0.process_at_rank(rank as i32).send_with_tag(&[0u8][..], TAG_STOP);
+        }
+    }
+}
+
+/// A worker rank: [`WorkerLink`] to rank 0.
+pub struct Worker<'a> {
+    world: &'a SimpleCommunicator,
+}
+
+impl WorkerLink for Worker<'_> {
+    fn next_unit(&self) -> Result<Option<u64>, ExecError> {
+        let (bytes, status) = self.world.process_at_rank(0).receive_vec::<u8>();
+        match status.tag() {
+            TAG_STOP => Ok(None),
+            TAG_UNIT if bytes.len() == 8 => Ok(Some(u64::from_le_bytes(bytes[..].try_into().expect("8 bytes")))),
+            tag => Err(ExecError::Remote {
+                unit: 0,
+                reason: format!("rank 0 sent tag {tag} with {} bytes", bytes.len()),
+            }),
+        }
+    }
+
+    fn give(&self, unit: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError> {
+        let mut message = unit.to_le_bytes().to_vec();
+        match result {
+            Ok(bytes) => {
+                message.push(1);
+                message.extend_from_slice(&bytes);
+            }
+            Err(why) => {
+                message.push(0);
+                message.extend_from_slice(why.as_bytes());
+            }
+        }
+        self.world.process_at_rank(0).send_with_tag(&message[..], TAG_RESULT);
+        Ok(())
+    }
+}
+
+/// A worker rank's whole run of `study_path`: load the study, build its job as rank 0 does, and
+/// evaluate the units rank 0 hands out until it says stop (kinds without travelling units wait
+/// for that stop alone).
+pub fn serve_study(cluster: &Cluster, study_path: &std::path::Path) -> Result<(), ExecError> {
+    use crate::study::{Study, StudyKind};
+    // Signals are rank 0's to act on: noted here, never acted on (the handler only sets a flag).
+    super::interrupt::install();
+    let worker = cluster.worker();
+    let study = match Study::load(study_path) {
+        Ok(s) => s,
+        Err(e) => {
+            // Rank 0 reports the same error; wait for its stop so that the job ends cleanly.
+            while worker.next_unit()?.is_some() {}
+            return Err(e.into());
+        }
+    };
+    let dir = std::path::Path::new(".");
+    match &study.kind {
+        StudyKind::MonteCarlo(spec) => {
+            super::engine::serve(&super::montecarlo::MonteCarloJob::new(&study, spec, dir, None), &worker)
+        }
+        StudyKind::Sensitivity(spec) => super::engine::serve(
+            &super::sensitivity::SensitivityJob::new(&study, spec, dir, None),
+            &worker,
+        ),
+        _ => {
+            while worker.next_unit()?.is_some() {}
+            Ok(())
+        }
+    }
+}
