@@ -1,5 +1,6 @@
 //! `mpirun -n N seatopt run` (cargo feature `mpi`, Open MPI's `mpirun` on PATH): the shipped
-//! monte-carlo and sensitivity studies give the bytes of a single-process run for N = 1, 2 and 3;
+//! monte-carlo, sensitivity and pareto studies give the bytes of a single-process run for N = 1,
+//! 2 and 3;
 //! a run stopped by SIGTERM on rank 0 (as Slurm's `scancel` sends it) leaves a checkpoint, and
 //! `--resume` with another number of ranks finishes it to the same bytes.
 //!
@@ -56,9 +57,21 @@ fn every_rank_count_gives_the_bytes_of_one_process() {
         "sobol.toml",
         &study_text("sensitivity.toml", &[("base_samples = 1024", "base_samples = 256")]),
     );
+    let search = write_study(
+        dir.path(),
+        "search.toml",
+        &study_text(
+            "pareto.toml",
+            &[("size = 200", "size = 60"), ("generations = 25", "generations = 6")],
+        ),
+    );
     for (study, files) in [
         (&doe, &["samples.parquet", "designs.parquet"][..]),
         (&sobol, &["sobol.parquet", "sobol_spectrum.parquet"][..]),
+        (
+            &search,
+            &["front.parquet", "archive.parquet", "generations.parquet"][..],
+        ),
     ] {
         let one = dir.path().join("one");
         let _ = std::fs::remove_dir_all(&one);

@@ -20,11 +20,12 @@
 //! out and stops the workers (exit 130). A rank that dies ends the job (MPI's default); the last
 //! checkpoint, written atomically, stays.
 //!
-//! Pareto searches run on rank 0 alone for now (their generations depend on each other; the
-//! candidates of a generation are not yet handed out), said when they start.
+//! A pareto search's generations depend on each other: rank 0 runs NSGA-II and hands out the
+//! candidates of each generation as tasks (tag [`TAG_TASK`]: the candidate's id and genes; back:
+//! its objectives and violation, every bit), evaluating candidates itself meanwhile.
 
 use super::ExecError;
-use super::engine::{Remote, Returned, WorkerLink};
+use super::engine::{Remote, Returned, Work, WorkerLink};
 use mpi::environment::Universe;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
@@ -36,6 +37,8 @@ pub const TAG_UNIT: i32 = 1;
 pub const TAG_STOP: i32 = 2;
 /// An evaluated unit, or its failure.
 pub const TAG_RESULT: i32 = 3;
+/// A task: its id (8 bytes, little-endian) and its description (a pareto candidate).
+pub const TAG_TASK: i32 = 4;
 
 /// Threads of this rank's pool: the cores of the node shared among its ranks
 /// (`OMPI_COMM_WORLD_LOCAL_SIZE`, `MPI_LOCALNRANKS` or `SLURM_NTASKS_PER_NODE`), unless
@@ -133,6 +136,17 @@ impl Remote for Coordinator {
         Ok(())
     }
 
+    fn send_task(&self, worker: usize, task: u64, payload: &[u8]) -> Result<(), ExecError> {
+        let mut message = task.to_le_bytes().to_vec();
+        message.extend_from_slice(payload);
+        let world = self.lock();
+        world
+            .0
+            .process_at_rank(worker as i32 + 1)
+            .send_with_tag(&message[..], TAG_TASK);
+        Ok(())
+    }
+
     fn try_receive(&self) -> Result<Option<Returned>, ExecError> {
         let world = self.lock();
         // A probe, not a blocking receive: MPI libraries spin in one, taking a core from the
@@ -174,11 +188,15 @@ pub struct Worker<'a> {
 }
 
 impl WorkerLink for Worker<'_> {
-    fn next_unit(&self) -> Result<Option<u64>, ExecError> {
+    fn next(&self) -> Result<Work, ExecError> {
         let (bytes, status) = self.world.process_at_rank(0).receive_vec::<u8>();
         match status.tag() {
-            TAG_STOP => Ok(None),
-            TAG_UNIT if bytes.len() == 8 => Ok(Some(u64::from_le_bytes(bytes[..].try_into().expect("8 bytes")))),
+            TAG_STOP => Ok(Work::Stop),
+            TAG_UNIT if bytes.len() == 8 => Ok(Work::Unit(u64::from_le_bytes(bytes[..].try_into().expect("8 bytes")))),
+            TAG_TASK if bytes.len() >= 8 => Ok(Work::Task(
+                u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")),
+                bytes[8..].to_vec(),
+            )),
             tag => Err(ExecError::Remote {
                 unit: 0,
                 reason: format!("rank 0 sent tag {tag} with {} bytes", bytes.len()),
@@ -228,6 +246,12 @@ pub fn serve_study(cluster: &Cluster, study_path: &std::path::Path) -> Result<()
             &super::sensitivity::SensitivityJob::new(&study, spec, dir, None),
             &worker,
         ),
+        StudyKind::Pareto(spec) => super::engine::serve_tasks(&worker, |payload| {
+            let (id, x) = super::pareto::decode_candidate(payload)?;
+            Ok(super::pareto::encode_evaluation(
+                &crate::study::pareto::evaluate_candidate(&study, spec, id, &x).evaluation,
+            ))
+        }),
         _ => {
             while worker.next_unit()?.is_some() {}
             Ok(())

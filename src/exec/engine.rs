@@ -83,6 +83,9 @@ pub trait Job: Sync {
     const PIPELINED: bool;
     /// Whether an evaluated unit can travel between processes ([`Job::encode_evaluated`]).
     const TRAVELS: bool = false;
+    /// Whether the job hands work to remote workers itself ([`map_tasks`]; a pareto generation's
+    /// candidates), so that [`drive`] keeps them.
+    const HANDS_OUT_TASKS: bool = false;
 
     /// What progress counts (`samples`, `rows`, `generations`).
     fn unit_label(&self) -> &'static str;
@@ -153,6 +156,9 @@ pub trait Remote: Send + Sync {
     fn workers(&self) -> usize;
     /// Ask `worker` to evaluate `unit`.
     fn send(&self, worker: usize, unit: u64) -> Result<(), ExecError>;
+    /// Ask `worker` to do task `task` described by `payload` (a pareto candidate); it comes back
+    /// through [`Remote::try_receive`] with `unit` = `task`.
+    fn send_task(&self, worker: usize, task: u64, payload: &[u8]) -> Result<(), ExecError>;
     /// A unit any worker returned, if one is there (does not wait).
     fn try_receive(&self) -> Result<Option<Returned>, ExecError>;
     /// Tell every worker that no unit follows (they finish the one they have and exit).
@@ -166,6 +172,60 @@ static REMOTE: std::sync::OnceLock<Box<dyn Remote>> = std::sync::OnceLock::new()
 /// is set up once).
 pub fn set_remote(remote: Box<dyn Remote>) {
     let _ = REMOTE.set(remote);
+}
+
+/// The remote workers of this process, if any and not stopped (for jobs that hand out tasks of
+/// their own, [`map_tasks`]).
+pub fn remote() -> Option<&'static dyn Remote> {
+    REMOTE.get().map(|r| &**r).filter(|r| r.workers() > 0)
+}
+
+/// `here(i)` for every i in 0..n, in order: on this process's threads, or with remote workers
+/// (each task described by `payload(i)`, its result decoded by `decode`), this process taking
+/// the next free task whenever none has come back.
+pub fn map_tasks<T: Send>(
+    n: usize,
+    payload: impl Fn(usize) -> Vec<u8>,
+    here: impl Fn(usize) -> T + Sync + Send,
+    decode: impl Fn(&[u8]) -> Result<T, String>,
+) -> Result<Vec<T>, ExecError> {
+    use rayon::prelude::*;
+    let Some(remote) = remote() else {
+        return Ok((0..n).into_par_iter().map(here).collect());
+    };
+    let mut out: Vec<Option<T>> = (0..n).map(|_| None).collect();
+    let mut held = vec![0usize; remote.workers()];
+    let mut next = 0usize;
+    let mut done = 0usize;
+    while done < n {
+        for (worker, h) in held.iter_mut().enumerate() {
+            while *h < UNITS_PER_WORKER && next < n {
+                remote.send_task(worker, next as u64, &payload(next))?;
+                *h += 1;
+                next += 1;
+            }
+        }
+        match remote.try_receive()? {
+            Some(r) => {
+                held[r.worker] -= 1;
+                let i = r.unit as usize;
+                let value = r
+                    .result
+                    .and_then(|bytes| decode(&bytes))
+                    .map_err(|reason| ExecError::Remote { unit: r.unit, reason })?;
+                if out[i].replace(value).is_none() {
+                    done += 1;
+                }
+            }
+            None if next < n => {
+                out[next] = Some(here(next));
+                next += 1;
+                done += 1;
+            }
+            None => std::thread::sleep(POLL),
+        }
+    }
+    Ok(out.into_iter().map(|v| v.expect("every task done")).collect())
 }
 
 /// Tell the remote workers, if any, that no unit follows (at the end of a command, however it
@@ -296,10 +356,42 @@ pub fn serve<J: Job>(job: &J, link: &dyn WorkerLink) -> Result<(), ExecError> {
     Ok(())
 }
 
+/// Do the tasks `link` hands this process (a worker rank of a pareto search over MPI) with `task`,
+/// until told to stop.
+pub fn serve_tasks(link: &dyn WorkerLink, task: impl Fn(&[u8]) -> Result<Vec<u8>, String>) -> Result<(), ExecError> {
+    loop {
+        match link.next()? {
+            Work::Stop => return Ok(()),
+            Work::Task(id, payload) => link.give(id, task(&payload))?,
+            Work::Unit(unit) => {
+                link.give(unit, Err("this job has no units to hand out".to_owned()))?;
+            }
+        }
+    }
+}
+
+/// What a worker is given.
+pub enum Work {
+    Unit(u64),
+    Task(u64, Vec<u8>),
+    Stop,
+}
+
 /// A worker's side of [`Remote`].
 pub trait WorkerLink {
+    /// The next piece of work.
+    fn next(&self) -> Result<Work, ExecError>;
     /// The next unit to evaluate; `None`: stop.
-    fn next_unit(&self) -> Result<Option<u64>, ExecError>;
+    fn next_unit(&self) -> Result<Option<u64>, ExecError> {
+        match self.next()? {
+            Work::Unit(u) => Ok(Some(u)),
+            Work::Stop => Ok(None),
+            Work::Task(id, _) => Err(ExecError::Remote {
+                unit: id,
+                reason: "a task was sent to a worker of a job with units".to_owned(),
+            }),
+        }
+    }
     /// Return an evaluated unit (or why it failed).
     fn give(&self, unit: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError>;
 }
@@ -420,6 +512,7 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
     let distributed = remote.filter(|r| r.workers() > 0 && J::PIPELINED && J::TRAVELS);
     if let Some(r) = remote
         && distributed.is_none()
+        && !J::HANDS_OUT_TASKS
     {
         if r.workers() > 0 {
             observer.notice(&format!(

@@ -10,6 +10,51 @@ use crate::study::pareto::{self, ParetoSpec, ParetoState};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+/// A candidate as a task for another process: its id, then its genes (little-endian f64 bits).
+pub fn encode_candidate(id: u64, x: &[f64]) -> Vec<u8> {
+    let mut out = id.to_le_bytes().to_vec();
+    for v in x {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out
+}
+
+/// [`encode_candidate`]'s bytes back.
+pub fn decode_candidate(bytes: &[u8]) -> Result<(u64, Vec<f64>), String> {
+    if bytes.len() < 8 || !(bytes.len() - 8).is_multiple_of(8) {
+        return Err(format!("{} bytes are not a candidate", bytes.len()));
+    }
+    let id = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
+    let x = bytes[8..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    Ok((id, x))
+}
+
+/// A candidate's evaluation for the process that asked: the violation, then the objectives.
+pub fn encode_evaluation(e: &crate::algo::nsga2::Evaluation) -> Vec<u8> {
+    std::iter::once(e.violation)
+        .chain(e.objectives.iter().copied())
+        .flat_map(f64::to_le_bytes)
+        .collect()
+}
+
+/// [`encode_evaluation`]'s bytes back.
+pub fn decode_evaluation(bytes: &[u8]) -> Result<crate::algo::nsga2::Evaluation, String> {
+    if bytes.is_empty() || !bytes.len().is_multiple_of(8) {
+        return Err(format!("{} bytes are not an evaluation", bytes.len()));
+    }
+    let v: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    Ok(crate::algo::nsga2::Evaluation {
+        violation: v[0],
+        objectives: v[1..].to_vec(),
+    })
+}
+
 /// A pareto study as a job.
 pub struct ParetoJob<'a> {
     study: &'a Study,
@@ -32,6 +77,7 @@ impl Job for ParetoJob<'_> {
     type Evaluated = ();
     type Stream = NoStream;
     const PIPELINED: bool = false;
+    const HANDS_OUT_TASKS: bool = true;
 
     fn unit_label(&self) -> &'static str {
         "generations"
@@ -59,7 +105,16 @@ impl Job for ParetoJob<'_> {
     }
 
     fn fold(&self, state: &mut ParetoState, _unit: u64, _: ()) -> Result<Option<std::convert::Infallible>, ExecError> {
-        pareto::step(self.study, self.spec, state)?;
+        let (study, spec) = (self.study, self.spec);
+        pareto::step_with(state, |base_id, xs| {
+            super::engine::map_tasks(
+                xs.len(),
+                |i| encode_candidate(base_id + i as u64, &xs[i]),
+                |i| pareto::evaluate_candidate(study, spec, base_id + i as u64, &xs[i]).evaluation,
+                decode_evaluation,
+            )
+            .map_err(|e| crate::study::RunError::Elsewhere(e.to_string()))
+        })?;
         Ok(None)
     }
 

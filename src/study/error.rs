@@ -55,6 +55,9 @@ pub enum RunError {
         "design \"{design}\": the [signal] cannot be rescaled to excitation_rms_ms2 = {target}: its r.m.s. is {rms_m_s2} m/s²"
     )]
     SignalRescale { design: String, target: f64, rms_m_s2: f64 },
+    /// Candidates evaluated in other processes (MPI ranks) failed there or did not come back.
+    #[error("candidates on other MPI ranks: {0}")]
+    Elsewhere(String),
     /// The NSGA-II optimiser refused its settings or an evaluation.
     #[error("NSGA-II: {0}")]
     Optimiser(#[from] crate::algo::nsga2::Nsga2Error),

@@ -257,14 +257,26 @@ fn default_reference(points: &[Vec<f64>], m: usize) -> Option<Vec<f64>> {
 
 /// Run one generation: ask, evaluate every candidate (samples in parallel), tell, record.
 pub fn step(study: &Study, spec: &ParetoSpec, state: &mut ParetoState) -> Result<(), RunError> {
+    step_with(state, |base_id, xs| {
+        // Candidates in parallel, and each candidate's samples in parallel (rayon nests).
+        Ok(xs
+            .par_iter()
+            .enumerate()
+            .map(|(i, x)| evaluate_candidate(study, spec, base_id + i as u64, x).evaluation)
+            .collect())
+    })
+}
+
+/// [`step`] with the candidates (`xs`, ids from `base_id`) evaluated by `evaluate`, which must
+/// return what [`evaluate_candidate`] gives for each, in order (e.g. on other processes).
+pub fn step_with(
+    state: &mut ParetoState,
+    evaluate: impl FnOnce(u64, &[Vec<f64>]) -> Result<Vec<Evaluation>, RunError>,
+) -> Result<(), RunError> {
+    let spec_objectives = state.optimiser.dims().objectives;
     let xs = state.optimiser.ask();
     let base_id = state.optimiser.evaluations() as u64;
-    // Candidates in parallel, and each candidate's samples in parallel (rayon nests).
-    let evaluations: Vec<Evaluation> = xs
-        .par_iter()
-        .enumerate()
-        .map(|(i, x)| evaluate_candidate(study, spec, base_id + i as u64, x).evaluation)
-        .collect();
+    let evaluations = evaluate(base_id, &xs)?;
     state.optimiser.tell(evaluations)?;
     let pop = state.optimiser.population();
     let feasible: Vec<Vec<f64>> = pop
@@ -273,7 +285,7 @@ pub fn step(study: &Study, spec: &ParetoSpec, state: &mut ParetoState) -> Result
         .map(|p| p.objectives.clone())
         .collect();
     if state.reference_point.is_none() {
-        state.reference_point = default_reference(&feasible, spec.objectives.len());
+        state.reference_point = default_reference(&feasible, spec_objectives);
     }
     let front: Vec<Vec<f64>> = state
         .optimiser
