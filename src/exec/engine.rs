@@ -148,7 +148,7 @@ pub struct Returned {
 }
 
 /// Processes that evaluate units for this one: the other ranks of an MPI run
-/// ([`super::cluster`], feature `mpi`). This process hands out units, folds every unit in order,
+/// (`exec::cluster`, feature `mpi`). This process hands out units, folds every unit in order,
 /// writes and checkpoints; since a unit's result depends only on the study and its index, the
 /// outputs are those of one process, byte for byte, whoever evaluated each unit.
 pub trait Remote: Send + Sync {
