@@ -29,19 +29,23 @@ fn mpirun(n: usize) -> Command {
     c
 }
 
+/// `mpirun -n N seatopt run STUDY --out OUT --quiet --no-plots EXTRA…`, not started yet.
+fn mpi_run_command(n: usize, study: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = mpirun(n);
+    c.args([
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ])
+    .args(extra);
+    c
+}
+
 fn mpi_run(n: usize, study: &Path, out: &Path, extra: &[&str]) -> Output {
-    mpirun(n)
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--no-plots",
-        ])
-        .args(extra)
-        .output()
-        .unwrap()
+    mpi_run_command(n, study, out, extra).output().unwrap()
 }
 
 #[test]
@@ -100,17 +104,7 @@ fn a_run_stopped_on_rank_0_resumes_on_another_rank_count_to_the_same_bytes() {
     let one = dir.path().join("one");
     assert_exit(&run(&study, &one, &["--quiet", "--no-plots"]), 0, "one process");
     let out = dir.path().join("mpi");
-    let mut child = mpirun(3)
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--no-plots",
-        ])
-        .spawn()
-        .unwrap();
+    let mut child = mpi_run_command(3, &study, &out, &[]).spawn().unwrap();
     // Rank 0 is the seatopt process whose parent is mpirun and that writes the folder's lock;
     // SIGTERM it once its first checkpoint is there.
     let t0 = Instant::now();
