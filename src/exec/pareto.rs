@@ -106,7 +106,7 @@ impl Job for ParetoJob<'_> {
 
     fn fold(&self, state: &mut ParetoState, _unit: u64, _: ()) -> Result<Option<std::convert::Infallible>, ExecError> {
         let (study, spec) = (self.study, self.spec);
-        pareto::step_with(state, |base_id, xs| {
+        pareto::step(state, |base_id, xs| {
             super::engine::map_tasks(
                 xs.len(),
                 |i| encode_candidate(base_id + i as u64, &xs[i]),

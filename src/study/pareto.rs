@@ -24,7 +24,6 @@ use super::sample::{self, DesignContext, DesignSummary, PopulationSetup};
 use super::spec::{RawDesign, RawObjective, RawPareto, RawVariable};
 use super::{Checker, KeyPath, RunError, Study, StudyError};
 use crate::algo::nsga2::{Evaluation, Nsga2, Nsga2Config, ProblemDims, Variable};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A design variable of the search.
@@ -255,21 +254,10 @@ fn default_reference(points: &[Vec<f64>], m: usize) -> Option<Vec<f64>> {
     )
 }
 
-/// Run one generation: ask, evaluate every candidate (samples in parallel), tell, record.
-pub fn step(study: &Study, spec: &ParetoSpec, state: &mut ParetoState) -> Result<(), RunError> {
-    step_with(state, |base_id, xs| {
-        // Candidates in parallel, and each candidate's samples in parallel (rayon nests).
-        Ok(xs
-            .par_iter()
-            .enumerate()
-            .map(|(i, x)| evaluate_candidate(study, spec, base_id + i as u64, x).evaluation)
-            .collect())
-    })
-}
-
-/// [`step`] with the candidates (`xs`, ids from `base_id`) evaluated by `evaluate`, which must
-/// return what [`evaluate_candidate`] gives for each, in order (e.g. on other processes).
-pub fn step_with(
+/// Run one generation: ask, evaluate every candidate (`xs`, ids from `base_id`) with `evaluate`,
+/// tell, record. `evaluate` returns what [`evaluate_candidate`] gives for each, in order: on this
+/// process's threads or on other processes ([`crate::exec::engine::map_tasks`]).
+pub fn step(
     state: &mut ParetoState,
     evaluate: impl FnOnce(u64, &[Vec<f64>]) -> Result<Vec<Evaluation>, RunError>,
 ) -> Result<(), RunError> {
