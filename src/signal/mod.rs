@@ -65,8 +65,13 @@ impl Signal {
     }
 }
 
+/// The most samples a signal may have: 5·10⁷ (nearly 14 h at 1 kHz). Each stored history is
+/// 400 MB at that length, and a study keeps several (floor, weighted, seat), so a rate or a
+/// duration slipped by a unit is refused rather than let exhaust the memory.
+pub const MAX_SAMPLES: f64 = 5e7;
+
 /// Number of samples of `duration_s` at `sample_rate_hz`, both checked (> 0, finite, at least 16
-/// samples, at most 10⁹).
+/// samples, at most [`MAX_SAMPLES`]).
 pub fn sample_count(duration_s: f64, sample_rate_hz: f64) -> Result<usize, SignalError> {
     for (name, value) in [("duration_s", duration_s), ("sample_rate_hz", sample_rate_hz)] {
         if !(value.is_finite() && value > 0.0) {
@@ -78,10 +83,10 @@ pub fn sample_count(duration_s: f64, sample_rate_hz: f64) -> Result<usize, Signa
         }
     }
     let n = (duration_s * sample_rate_hz).round();
-    if !(16.0..=1e9).contains(&n) {
+    if !(16.0..=MAX_SAMPLES).contains(&n) {
         return Err(SignalError::Invalid {
             name: "duration_s",
-            rule: "long enough for 16 samples and at most 10^9 samples at sample_rate_hz",
+            rule: "long enough for 16 samples and at most 5*10^7 samples (nearly 14 h at 1 kHz) at sample_rate_hz",
             value: duration_s,
         });
     }
