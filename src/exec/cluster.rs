@@ -10,28 +10,36 @@
 //! the bytes of a single-process run for any N, and a checkpoint (written by rank 0 alone) resumes
 //! with any number of ranks.
 //!
-//! Messages (rank 0 → worker): tag [`TAG_UNIT`] with the unit's index (8 bytes, little-endian),
-//! or tag [`TAG_STOP`]. Worker → rank 0: tag [`TAG_RESULT`], the unit's index, one status byte (1:
-//! evaluated, 0: failed) and the encoded unit ([`super::engine::Job::encode_evaluated`]) or the
-//! error's text.
+//! Units are cut into pieces of their samples or rows (about 0.1 s of work each, as rank 0 times
+//! them; [`super::engine::Job::CUTS`]), so that a study of a few long units still keeps every rank
+//! busy; a unit's pieces joined are the unit, bit for bit.
 //!
-//! Signals: `mpirun` and Slurm pass SIGINT/SIGTERM to every rank. Workers note and ignore them
-//! (rank 0 decides); rank 0 stops after the unit in flight, checkpoints, collects the units still
-//! out and stops the workers (exit 130). A rank that dies ends the job (MPI's default); the last
-//! checkpoint, written atomically, stays.
+//! Messages (rank 0 → worker): tag [`TAG_UNIT`] with the piece (its unit, first item and end
+//! item: 3 × 8 bytes, little-endian), or tag [`TAG_STOP`]. Worker → rank 0: tag [`TAG_RESULT`],
+//! the unit's index, the piece's first item, one status byte (1: evaluated, 0: failed) and the
+//! encoded piece ([`super::engine::Job::encode_evaluated`]) or the error's text.
+//!
+//! Signals: Slurm sends SIGTERM to every rank (then SIGKILL after its `KillWait`); Open MPI's
+//! `mpirun`, on Ctrl-C or SIGTERM, sends the ranks SIGCONT, SIGTERM and one second
+//! (`odls_base_sigkill_timeout`) later SIGKILL. Workers note and ignore the signals (rank 0
+//! decides); rank 0 gives up the unit it is waiting for at once, checkpoints the units folded
+//! before it, then collects the pieces still out and stops the workers (exit 130), well inside
+//! that second. A rank that dies ends the job (MPI's default); the last checkpoint, written
+//! atomically at most a second before, stays, and `--resume` continues from it.
 //!
 //! A pareto search's generations depend on each other: rank 0 runs NSGA-II and hands out the
 //! candidates of each generation as tasks (tag [`TAG_TASK`]: the candidate's id and genes; back:
 //! its objectives and violation, every bit), evaluating candidates itself meanwhile.
 
 use super::ExecError;
-use super::engine::{Remote, Returned, Work, WorkerLink};
+use super::engine::{Piece, Remote, Returned, Traffic, Work, WorkerLink};
 use mpi::environment::Universe;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// A unit to evaluate.
+/// A piece of a unit to evaluate.
 pub const TAG_UNIT: i32 = 1;
 /// No more units.
 pub const TAG_STOP: i32 = 2;
@@ -92,6 +100,7 @@ impl Cluster {
             world: Mutex::new(World(self.universe.world())),
             workers: (self.size() - 1).max(0) as usize,
             stopped: Default::default(),
+            counters: Default::default(),
         }
     }
 
@@ -114,11 +123,35 @@ pub struct Coordinator {
     workers: usize,
     /// Whether the workers were told to stop (once: a later stop does nothing).
     stopped: std::sync::atomic::AtomicBool,
+    counters: Counters,
+}
+
+/// [`Traffic`] as it is counted.
+#[derive(Default)]
+struct Counters {
+    messages_out: AtomicU64,
+    bytes_out: AtomicU64,
+    messages_in: AtomicU64,
+    bytes_in: AtomicU64,
+    nanoseconds_in_mpi: AtomicU64,
 }
 
 impl Coordinator {
     fn lock(&self) -> std::sync::MutexGuard<'_, World> {
         self.world.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Send `message` to `worker` with `tag`, counted.
+    fn post(&self, worker: usize, message: &[u8], tag: i32) {
+        let started = std::time::Instant::now();
+        let world = self.lock();
+        world.0.process_at_rank(worker as i32 + 1).send_with_tag(message, tag);
+        drop(world);
+        let c = &self.counters;
+        c.messages_out.fetch_add(1, Ordering::Relaxed);
+        c.bytes_out.fetch_add(message.len() as u64, Ordering::Relaxed);
+        c.nanoseconds_in_mpi
+            .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
     }
 }
 
@@ -127,57 +160,79 @@ impl Remote for Coordinator {
         self.workers
     }
 
-    fn send(&self, worker: usize, unit: u64) -> Result<(), ExecError> {
-        let world = self.lock();
-        world
-            .0
-            .process_at_rank(worker as i32 + 1)
-            .send_with_tag(&unit.to_le_bytes()[..], TAG_UNIT);
+    fn send(&self, worker: usize, piece: &Piece) -> Result<(), ExecError> {
+        let message: Vec<u8> = [piece.unit, piece.items.start, piece.items.end]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        self.post(worker, &message, TAG_UNIT);
         Ok(())
     }
 
     fn send_task(&self, worker: usize, task: u64, payload: &[u8]) -> Result<(), ExecError> {
         let mut message = task.to_le_bytes().to_vec();
         message.extend_from_slice(payload);
-        let world = self.lock();
-        world
-            .0
-            .process_at_rank(worker as i32 + 1)
-            .send_with_tag(&message[..], TAG_TASK);
+        self.post(worker, &message, TAG_TASK);
         Ok(())
     }
 
     fn try_receive(&self) -> Result<Option<Returned>, ExecError> {
+        let started = std::time::Instant::now();
         let world = self.lock();
         // A probe, not a blocking receive: MPI libraries spin in one, taking a core from the
         // threads of this rank (the caller sleeps between probes).
-        let Some((message, status)) = world.0.any_process().immediate_matched_probe_with_tag(TAG_RESULT) else {
+        let probed = world.0.any_process().immediate_matched_probe_with_tag(TAG_RESULT);
+        let received = probed.map(|(message, status)| {
+            let mut bytes = vec![0u8; status.count(u8::equivalent_datatype()) as usize];
+            let status = message.matched_receive_into(&mut bytes[..]);
+            (bytes, status.source_rank())
+        });
+        drop(world);
+        let c = &self.counters;
+        c.nanoseconds_in_mpi
+            .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        let Some((bytes, source)) = received else {
             return Ok(None);
         };
-        let mut bytes = vec![0u8; status.count(u8::equivalent_datatype()) as usize];
-        let status = message.matched_receive_into(&mut bytes[..]);
-        let worker = (status.source_rank() - 1) as usize;
-        if bytes.len() < 9 {
+        c.messages_in.fetch_add(1, Ordering::Relaxed);
+        c.bytes_in.fetch_add(bytes.len() as u64, Ordering::Relaxed);
+        if bytes.len() < 17 {
             return Err(ExecError::Remote {
                 unit: 0,
-                reason: format!("rank {} sent {} bytes, not a unit", status.source_rank(), bytes.len()),
+                reason: format!("rank {source} sent {} bytes, not a piece", bytes.len()),
             });
         }
-        let unit = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
-        let result = match bytes[8] {
-            1 => Ok(bytes[9..].to_vec()),
-            _ => Err(String::from_utf8_lossy(&bytes[9..]).into_owned()),
+        let word = |i: usize| u64::from_le_bytes(bytes[8 * i..8 * i + 8].try_into().expect("8 bytes"));
+        let (unit, first_item) = (word(0), word(1));
+        let result = match bytes[16] {
+            1 => Ok(bytes[17..].to_vec()),
+            _ => Err(String::from_utf8_lossy(&bytes[17..]).into_owned()),
         };
-        Ok(Some(Returned { worker, unit, result }))
+        Ok(Some(Returned {
+            worker: (source - 1) as usize,
+            unit,
+            first_item,
+            result,
+        }))
     }
 
     fn stop(&self) {
         if self.stopped.swap(true, std::sync::atomic::Ordering::SeqCst) {
             return;
         }
-        let world = self.lock();
-        for rank in 1..=self.workers {
-            world.0.process_at_rank(rank as i32).send_with_tag(&[0u8][..], TAG_STOP);
+        for worker in 0..self.workers {
+            self.post(worker, &[0u8], TAG_STOP);
+        }
+    }
+
+    fn traffic(&self) -> Traffic {
+        let c = &self.counters;
+        Traffic {
+            messages_out: c.messages_out.load(Ordering::Relaxed),
+            bytes_out: c.bytes_out.load(Ordering::Relaxed),
+            messages_in: c.messages_in.load(Ordering::Relaxed),
+            bytes_in: c.bytes_in.load(Ordering::Relaxed),
+            seconds_in_mpi: c.nanoseconds_in_mpi.load(Ordering::Relaxed) as f64 * 1e-9,
         }
     }
 }
@@ -192,7 +247,13 @@ impl WorkerLink for Worker<'_> {
         let (bytes, status) = self.world.process_at_rank(0).receive_vec::<u8>();
         match status.tag() {
             TAG_STOP => Ok(Work::Stop),
-            TAG_UNIT if bytes.len() == 8 => Ok(Work::Unit(u64::from_le_bytes(bytes[..].try_into().expect("8 bytes")))),
+            TAG_UNIT if bytes.len() == 24 => {
+                let word = |i: usize| u64::from_le_bytes(bytes[8 * i..8 * i + 8].try_into().expect("8 bytes"));
+                Ok(Work::Piece(Piece {
+                    unit: word(0),
+                    items: word(1)..word(2),
+                }))
+            }
             TAG_TASK if bytes.len() >= 8 => Ok(Work::Task(
                 u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")),
                 bytes[8..].to_vec(),
@@ -204,8 +265,9 @@ impl WorkerLink for Worker<'_> {
         }
     }
 
-    fn give(&self, unit: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError> {
+    fn give(&self, unit: u64, first_item: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError> {
         let mut message = unit.to_le_bytes().to_vec();
+        message.extend_from_slice(&first_item.to_le_bytes());
         match result {
             Ok(bytes) => {
                 message.push(1);
@@ -233,7 +295,7 @@ pub fn serve_study(cluster: &Cluster, study_path: &std::path::Path) -> Result<()
         Ok(s) => s,
         Err(e) => {
             // Rank 0 reports the same error; wait for its stop so that the job ends cleanly.
-            while worker.next_unit()?.is_some() {}
+            while worker.next_piece()?.is_some() {}
             return Err(e.into());
         }
     };
@@ -253,7 +315,7 @@ pub fn serve_study(cluster: &Cluster, study_path: &std::path::Path) -> Result<()
             ))
         }),
         _ => {
-            while worker.next_unit()?.is_some() {}
+            while worker.next_piece()?.is_some() {}
             Ok(())
         }
     }

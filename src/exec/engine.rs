@@ -99,7 +99,9 @@ pub trait Job: Sync {
     fn open_stream(&self, resumed: Option<&Self::State>) -> Result<Option<Self::Stream>, ExecError>;
     /// Evaluate unit `unit` (in parallel inside; independent of the state when PIPELINED).
     fn evaluate(&self, unit: u64) -> Result<Self::Evaluated, ExecError>;
-    /// Fold an evaluated unit into the state; returns what to append to the stream.
+    /// Fold an evaluated unit into the state; returns what to append to the stream. A fold that
+    /// hands out work itself ([`map_tasks`]) and is interrupted returns
+    /// [`ExecError::Interrupted`] with the state as it was before.
     fn fold(
         &self,
         state: &mut Self::State,
@@ -137,13 +139,53 @@ pub trait Job: Sync {
     fn decode_evaluated(&self, _bytes: &[u8]) -> Option<Result<Self::Evaluated, ExecError>> {
         None
     }
+    /// Whether a unit can be cut into pieces of its items (samples, rows: what [`Job::weight`]
+    /// counts), evaluated in different processes and joined ([`Job::evaluate_piece`],
+    /// [`Job::join_pieces`]), so that a study of few long units still keeps many ranks busy.
+    const CUTS: bool = false;
+    /// Items `items` (of `0..weight(unit)`) of unit `unit`, evaluated alone: the unit's pieces,
+    /// joined in order, are its evaluation bit for bit. A job that does not cut is asked for whole
+    /// units only.
+    fn evaluate_piece(&self, unit: u64, items: Range<u64>) -> Result<Self::Evaluated, ExecError> {
+        debug_assert_eq!(items, 0..self.weight(unit), "a job that does not cut gets whole units");
+        self.evaluate(unit)
+    }
+    /// A unit's evaluated pieces, in order, as the unit's evaluation.
+    fn join_pieces(&self, mut pieces: Vec<Self::Evaluated>) -> Self::Evaluated {
+        assert_eq!(pieces.len(), 1, "a job that does not cut has one piece per unit");
+        pieces.pop().expect("one piece")
+    }
+}
+
+/// Items `items` of unit `unit`: what a remote worker is asked to evaluate.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Piece {
+    pub unit: u64,
+    pub items: Range<u64>,
+}
+
+/// What went between this process and its remote workers during a run (for the line an MPI run
+/// prints at its end, and the benches).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Traffic {
+    /// Messages sent to the workers (pieces, tasks, stops) and their bytes.
+    pub messages_out: u64,
+    pub bytes_out: u64,
+    /// Results that came back and their bytes.
+    pub messages_in: u64,
+    pub bytes_in: u64,
+    /// Seconds this process spent in MPI calls (sending, probing, receiving).
+    pub seconds_in_mpi: f64,
 }
 
 /// A unit another process returned: evaluated and encoded, or why it failed there.
 #[derive(Debug)]
 pub struct Returned {
     pub worker: usize,
+    /// The unit (or task) it belongs to.
     pub unit: u64,
+    /// Its piece's first item (0 for a whole unit or a task).
+    pub first_item: u64,
     pub result: Result<Vec<u8>, String>,
 }
 
@@ -154,8 +196,8 @@ pub struct Returned {
 pub trait Remote: Send + Sync {
     /// How many workers there are.
     fn workers(&self) -> usize;
-    /// Ask `worker` to evaluate `unit`.
-    fn send(&self, worker: usize, unit: u64) -> Result<(), ExecError>;
+    /// Ask `worker` to evaluate `piece`.
+    fn send(&self, worker: usize, piece: &Piece) -> Result<(), ExecError>;
     /// Ask `worker` to do task `task` described by `payload` (a pareto candidate); it comes back
     /// through [`Remote::try_receive`] with `unit` = `task`.
     fn send_task(&self, worker: usize, task: u64, payload: &[u8]) -> Result<(), ExecError>;
@@ -163,6 +205,8 @@ pub trait Remote: Send + Sync {
     fn try_receive(&self) -> Result<Option<Returned>, ExecError>;
     /// Tell every worker that no unit follows (they finish the one they have and exit).
     fn stop(&self);
+    /// What went to and came from the workers so far.
+    fn traffic(&self) -> Traffic;
 }
 
 /// The remote workers of this process, once set ([`set_remote`]).
@@ -198,6 +242,11 @@ pub fn map_tasks<T: Send>(
     let mut next = 0usize;
     let mut done = 0usize;
     while done < n {
+        // An MPI launcher kills the ranks soon after its SIGTERM: this generation is given up
+        // (the caller keeps its state as it was before) rather than finished.
+        if interrupt::requested() {
+            return Err(ExecError::Interrupted);
+        }
         for (worker, h) in held.iter_mut().enumerate() {
             while *h < UNITS_PER_WORKER && next < n {
                 remote.send_task(worker, next as u64, &payload(next))?;
@@ -205,24 +254,30 @@ pub fn map_tasks<T: Send>(
                 next += 1;
             }
         }
-        match remote.try_receive()? {
-            Some(r) => {
-                held[r.worker] -= 1;
-                let i = r.unit as usize;
-                let value = r
-                    .result
-                    .and_then(|bytes| decode(&bytes))
-                    .map_err(|reason| ExecError::Remote { unit: r.unit, reason })?;
-                if out[i].replace(value).is_none() {
-                    done += 1;
-                }
-            }
-            None if next < n => {
-                out[next] = Some(here(next));
-                next += 1;
+        // Every task that is back, then (the workers filled up again above on the next round)
+        // one task here, or a short sleep when none is left.
+        let mut received = false;
+        while let Some(r) = remote.try_receive()? {
+            received = true;
+            held[r.worker] -= 1;
+            let i = r.unit as usize;
+            let value = r
+                .result
+                .and_then(|bytes| decode(&bytes))
+                .map_err(|reason| ExecError::Remote { unit: r.unit, reason })?;
+            if out[i].replace(value).is_none() {
                 done += 1;
             }
-            None => std::thread::sleep(POLL),
+        }
+        if received {
+            continue;
+        }
+        if next < n {
+            out[next] = Some(here(next));
+            next += 1;
+            done += 1;
+        } else {
+            std::thread::sleep(POLL);
         }
     }
     Ok(out.into_iter().map(|v| v.expect("every task done")).collect())
@@ -236,26 +291,69 @@ pub fn stop_remote() {
     }
 }
 
-/// Units each worker holds at once (one evaluating, one waiting), so that no worker idles
-/// between units.
+/// Pieces each worker holds at once (one evaluating, one waiting), so that no worker idles
+/// between pieces.
 const UNITS_PER_WORKER: usize = 2;
 
 /// How long [`UnitSource`] sleeps between looks for a returned unit when it has nothing to
 /// evaluate itself.
 const POLL: Duration = Duration::from_micros(200);
 
-/// Where [`drive`] gets its evaluated units, in order: here, or from the remote workers (handed
-/// out ahead, dynamically: a worker gets a unit whenever it returns one, so uneven units
-/// balance). While the unit wanted next is out, this process evaluates the next unit nobody has
-/// rather than wait.
+/// The time one piece of a unit should take on a process's threads (jobs that cut their units,
+/// [`Job::CUTS`]): long enough that a message per piece costs nothing, short enough that many
+/// ranks share even one long unit and that rank 0 notices a stop within it.
+const PIECE_SECONDS: f64 = 0.1;
+
+/// Items of the first pieces, before this process has timed one.
+const FIRST_PIECE_ITEMS: u64 = 16;
+
+/// A piece that is back, not yet joined into its unit.
+enum Got<E> {
+    /// Evaluated in this process.
+    Here(E),
+    /// Evaluated by a worker, still encoded.
+    Away(Vec<u8>),
+}
+
+/// The pieces of one unit that are back.
+struct UnitPieces<E> {
+    /// By first item.
+    pieces: std::collections::BTreeMap<u64, Got<E>>,
+    items: u64,
+}
+
+impl<E> Default for UnitPieces<E> {
+    fn default() -> Self {
+        UnitPieces {
+            pieces: Default::default(),
+            items: 0,
+        }
+    }
+}
+
+/// Where [`drive`] gets its evaluated units, in order: here, or with remote workers. Units are
+/// cut into pieces (when the job cuts them) of about [`PIECE_SECONDS`] each, as timed on this
+/// process, and handed out dynamically: a worker gets a piece whenever it returns one, so
+/// uneven units balance. While a piece of the unit wanted next is out, this process evaluates
+/// the next piece nobody has rather than wait. Since a unit's pieces joined are the unit, bit for
+/// bit, how a unit was cut and who evaluated which piece never shows in the results.
 struct UnitSource<'a, J: Job> {
     job: &'a J,
     remote: Option<&'a dyn Remote>,
     end: u64,
-    next_out: u64,
+    /// The next piece nobody has: its unit and first item.
+    cursor: (u64, u64),
     held: Vec<usize>,
-    arrived: std::collections::BTreeMap<u64, Vec<u8>>,
-    here: std::collections::BTreeMap<u64, J::Evaluated>,
+    /// The pieces out, by unit and first item: their end.
+    out: std::collections::BTreeMap<(u64, u64), u64>,
+    back: std::collections::BTreeMap<u64, UnitPieces<J::Evaluated>>,
+    /// Seconds per item on this process's threads, as last timed.
+    seconds_per_item: Option<f64>,
+    /// Pieces evaluated here and away.
+    pieces_here: u64,
+    pieces_away: u64,
+    /// Time spent joining and decoding pieces that came back.
+    joining: Duration,
 }
 
 impl<'a, J: Job> UnitSource<'a, J> {
@@ -265,64 +363,144 @@ impl<'a, J: Job> UnitSource<'a, J> {
             job,
             remote,
             end,
-            next_out: start,
+            cursor: (start, 0),
             held: vec![0; workers],
-            arrived: Default::default(),
-            here: Default::default(),
+            out: Default::default(),
+            back: Default::default(),
+            seconds_per_item: None,
+            pieces_here: 0,
+            pieces_away: 0,
+            joining: Duration::ZERO,
         }
     }
 
-    /// Unit `unit` evaluated (units are asked for in increasing order).
+    /// The next piece nobody has, taken (`None`: every piece is out).
+    fn cut(&mut self) -> Option<Piece> {
+        let (unit, first) = self.cursor;
+        if unit >= self.end {
+            return None;
+        }
+        let weight = self.job.weight(unit);
+        let size = if J::CUTS {
+            let wanted = self.seconds_per_item.map_or(FIRST_PIECE_ITEMS, |s| {
+                (PIECE_SECONDS / s.max(1e-12)).clamp(1.0, 1e12) as u64
+            });
+            wanted.max(1).min(weight - first)
+        } else {
+            weight
+        };
+        let last = first + size;
+        self.cursor = if last >= weight { (unit + 1, 0) } else { (unit, last) };
+        Some(Piece {
+            unit,
+            items: first..last,
+        })
+    }
+
+    /// Evaluate `piece` on this process's threads and keep it.
+    fn evaluate_here(&mut self, piece: Piece) -> Result<(), ExecError> {
+        let started = Instant::now();
+        let evaluated = self.job.evaluate_piece(piece.unit, piece.items.clone())?;
+        let n = piece.items.end - piece.items.start;
+        if n > 0 {
+            self.seconds_per_item = Some(started.elapsed().as_secs_f64() / n as f64);
+        }
+        self.pieces_here += 1;
+        self.keep(piece.unit, piece.items.start, n, Got::Here(evaluated));
+        Ok(())
+    }
+
+    fn keep(&mut self, unit: u64, first_item: u64, items: u64, got: Got<J::Evaluated>) {
+        let entry = self.back.entry(unit).or_default();
+        entry.items += items;
+        entry.pieces.insert(first_item, got);
+    }
+
+    /// Whether every piece of `unit` is back.
+    fn complete(&self, unit: u64) -> bool {
+        self.cursor.0 > unit
+            && self
+                .back
+                .get(&unit)
+                .is_some_and(|p| !p.pieces.is_empty() && p.items == self.job.weight(unit))
+    }
+
+    /// Unit `unit`'s pieces joined.
+    fn take(&mut self, unit: u64) -> Result<J::Evaluated, ExecError> {
+        let started = Instant::now();
+        let back = self.back.remove(&unit).expect("a complete unit");
+        let mut pieces = Vec::with_capacity(back.pieces.len());
+        for got in back.pieces.into_values() {
+            pieces.push(match got {
+                Got::Here(e) => e,
+                Got::Away(bytes) => self.job.decode_evaluated(&bytes).unwrap_or(Err(ExecError::Remote {
+                    unit,
+                    reason: "this job's units cannot travel between processes".to_owned(),
+                }))?,
+            });
+        }
+        let joined = match pieces.len() {
+            1 => pieces.pop().expect("one piece"),
+            _ => self.job.join_pieces(pieces),
+        };
+        self.joining += started.elapsed();
+        Ok(joined)
+    }
+
+    /// Unit `unit` evaluated (units are asked for in increasing order); with remote workers,
+    /// [`ExecError::Interrupted`] as soon as a stop is asked for (an MPI launcher kills the
+    /// ranks soon after its SIGTERM: the units folded so far are checkpointed, the one wanted is
+    /// given up).
     fn get(&mut self, unit: u64) -> Result<J::Evaluated, ExecError> {
         let Some(remote) = self.remote else {
             return self.job.evaluate(unit);
         };
-        self.next_out = self.next_out.max(unit);
+        if self.cursor.0 < unit {
+            self.cursor = (unit, 0);
+        }
         loop {
-            if let Some(evaluated) = self.here.remove(&unit) {
-                return Ok(evaluated);
+            if self.complete(unit) {
+                return self.take(unit);
             }
-            if let Some(bytes) = self.arrived.remove(&unit) {
-                return self.job.decode_evaluated(&bytes).unwrap_or(Err(ExecError::Remote {
-                    unit,
-                    reason: "this job's units cannot travel between processes".to_owned(),
-                }));
+            if interrupt::requested() {
+                return Err(ExecError::Interrupted);
             }
-            for (worker, held) in self.held.iter_mut().enumerate() {
-                while *held < UNITS_PER_WORKER && self.next_out < self.end {
-                    remote.send(worker, self.next_out)?;
-                    *held += 1;
-                    self.next_out += 1;
+            // Every piece that is back first (one look per piece would leave workers idle while
+            // this process evaluates), then the workers filled up again.
+            while let Some(r) = remote.try_receive()? {
+                self.held[r.worker] -= 1;
+                self.pieces_away += 1;
+                let bytes = r.result.map_err(|reason| ExecError::Remote { unit: r.unit, reason })?;
+                let end = self
+                    .out
+                    .remove(&(r.unit, r.first_item))
+                    .ok_or_else(|| ExecError::Remote {
+                        unit: r.unit,
+                        reason: format!("a piece from item {} was never handed out", r.first_item),
+                    })?;
+                self.keep(r.unit, r.first_item, end - r.first_item, Got::Away(bytes));
+            }
+            if self.complete(unit) {
+                continue;
+            }
+            for worker in 0..self.held.len() {
+                while self.held[worker] < UNITS_PER_WORKER {
+                    let Some(piece) = self.cut() else { break };
+                    remote.send(worker, &piece)?;
+                    self.out.insert((piece.unit, piece.items.start), piece.items.end);
+                    self.held[worker] += 1;
                 }
             }
-            if unit >= self.next_out {
-                // Every worker is full: this process evaluates the unit itself.
-                self.next_out = unit + 1;
-                return self.job.evaluate(unit);
-            }
-            match remote.try_receive()? {
-                Some(r) => {
-                    self.held[r.worker] -= 1;
-                    match r.result {
-                        Ok(bytes) => {
-                            self.arrived.insert(r.unit, bytes);
-                        }
-                        Err(reason) => return Err(ExecError::Remote { unit: r.unit, reason }),
-                    }
-                }
-                // The unit wanted is out: evaluate the next one nobody has meanwhile.
-                None if self.next_out < self.end => {
-                    let next = self.next_out;
-                    self.next_out += 1;
-                    let evaluated = self.job.evaluate(next)?;
-                    self.here.insert(next, evaluated);
-                }
+            // Every worker is full: the next piece nobody has is evaluated here (of the unit
+            // wanted, or a later one while the wanted one's last pieces are out).
+            match self.cut() {
+                Some(piece) => self.evaluate_here(piece)?,
                 None => std::thread::sleep(POLL),
             }
         }
     }
 
-    /// Collect the units still out (their results are dropped: a resume evaluates them again)
+    /// Collect the pieces still out (their results are dropped: a resume evaluates them again)
     /// and stop the workers.
     fn finish(&mut self) {
         if let Some(remote) = self.remote {
@@ -338,20 +516,20 @@ impl<'a, J: Job> UnitSource<'a, J> {
     }
 }
 
-/// Evaluate the units `remote_units` hands this process (a worker rank of an MPI run) until told
-/// to stop: each evaluated, encoded and returned.
+/// Evaluate the pieces `link` hands this process (a worker rank of an MPI run) until told to
+/// stop: each evaluated, encoded and returned.
 pub fn serve<J: Job>(job: &J, link: &dyn WorkerLink) -> Result<(), ExecError> {
-    while let Some(unit) = link.next_unit()? {
+    while let Some(piece) = link.next_piece()? {
         let result = job
-            .evaluate(unit)
+            .evaluate_piece(piece.unit, piece.items.clone())
             .and_then(|e| {
                 job.encode_evaluated(&e).unwrap_or(Err(ExecError::Remote {
-                    unit,
+                    unit: piece.unit,
                     reason: "this job's units cannot travel between processes".to_owned(),
                 }))
             })
             .map_err(|e| e.to_string());
-        link.give(unit, result)?;
+        link.give(piece.unit, piece.items.start, result)?;
     }
     Ok(())
 }
@@ -362,9 +540,13 @@ pub fn serve_tasks(link: &dyn WorkerLink, task: impl Fn(&[u8]) -> Result<Vec<u8>
     loop {
         match link.next()? {
             Work::Stop => return Ok(()),
-            Work::Task(id, payload) => link.give(id, task(&payload))?,
-            Work::Unit(unit) => {
-                link.give(unit, Err("this job has no units to hand out".to_owned()))?;
+            Work::Task(id, payload) => link.give(id, 0, task(&payload))?,
+            Work::Piece(piece) => {
+                link.give(
+                    piece.unit,
+                    piece.items.start,
+                    Err("this job has no units to hand out".to_owned()),
+                )?;
             }
         }
     }
@@ -372,7 +554,7 @@ pub fn serve_tasks(link: &dyn WorkerLink, task: impl Fn(&[u8]) -> Result<Vec<u8>
 
 /// What a worker is given.
 pub enum Work {
-    Unit(u64),
+    Piece(Piece),
     Task(u64, Vec<u8>),
     Stop,
 }
@@ -381,10 +563,10 @@ pub enum Work {
 pub trait WorkerLink {
     /// The next piece of work.
     fn next(&self) -> Result<Work, ExecError>;
-    /// The next unit to evaluate; `None`: stop.
-    fn next_unit(&self) -> Result<Option<u64>, ExecError> {
+    /// The next piece of a unit to evaluate; `None`: stop.
+    fn next_piece(&self) -> Result<Option<Piece>, ExecError> {
         match self.next()? {
-            Work::Unit(u) => Ok(Some(u)),
+            Work::Piece(p) => Ok(Some(p)),
             Work::Stop => Ok(None),
             Work::Task(id, _) => Err(ExecError::Remote {
                 unit: id,
@@ -392,8 +574,8 @@ pub trait WorkerLink {
             }),
         }
     }
-    /// Return an evaluated unit (or why it failed).
-    fn give(&self, unit: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError>;
+    /// Return an evaluated piece (its unit and first item), or why it failed.
+    fn give(&self, unit: u64, first_item: u64, result: Result<Vec<u8>, String>) -> Result<(), ExecError>;
 }
 
 /// Where and how [`drive`] runs a job.
@@ -454,6 +636,30 @@ impl Header<'_> {
 struct Stored<P> {
     part: Option<P>,
     checkpoint: Option<Vec<u8>>,
+}
+
+/// The line an MPI run prints at its end: how the work went round and what it cost rank 0.
+fn traffic_line<J: Job>(workers: usize, t: &Traffic, source: &UnitSource<'_, J>) -> String {
+    let mut line = format!("MPI: {} ranks", workers + 1);
+    if source.pieces_here + source.pieces_away > 0 {
+        line += &format!(
+            "; {} pieces evaluated by rank 0, {} by the others",
+            thousands(source.pieces_here),
+            thousands(source.pieces_away)
+        );
+    }
+    let per = |bytes: u64, n: u64| if n == 0 { 0.0 } else { bytes as f64 / n as f64 };
+    line += &format!(
+        "; {} messages out ({:.0} bytes each), {} back ({:.0} bytes each); rank 0 spent {:.3} s in MPI calls and {:.3} \
+         s joining pieces",
+        thousands(t.messages_out),
+        per(t.bytes_out, t.messages_out),
+        thousands(t.messages_in),
+        per(t.bytes_in, t.messages_in),
+        t.seconds_in_mpi,
+        source.joining.as_secs_f64()
+    );
+    line
 }
 
 /// Run `job` as the module doc says.
@@ -557,6 +763,7 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
             Ok(Stored { part, checkpoint })
         };
         let mut outcome = Ok(());
+        let mut abandoned = false;
         let mut in_flight: Option<(u64, J::Evaluated)> = None;
         while next_unit < range.end {
             if interrupt::requested() || stop_after.is_some_and(|n| next_unit - first_unit_here >= n) {
@@ -579,6 +786,15 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
                         }
                         s
                     }
+                    (Err(ExecError::Interrupted), Ok(s)) => {
+                        // The unit before is folded; the one wanted is given up.
+                        if let Some(stored) = s {
+                            let _ = tx.send(stored);
+                        }
+                        stopped = true;
+                        abandoned = true;
+                        break;
+                    }
                     (Err(e), _) | (_, Err(e)) => {
                         outcome = Err(e);
                         break;
@@ -592,6 +808,12 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
                             last_checkpoint = Instant::now();
                         }
                         Some(s)
+                    }
+                    Err(ExecError::Interrupted) => {
+                        // The job left its state as before the unit (Job::fold).
+                        stopped = true;
+                        abandoned = true;
+                        break;
                     }
                     Err(e) => {
                         outcome = Err(e);
@@ -607,10 +829,11 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
             next_unit += 1;
             observer.advance(job.weight(unit));
         }
-        source.finish();
         // The unit still in flight (also after an interrupt: nothing computed is lost). A
         // checkpoint only when the run stops early: a finishing run writes its results next (and a
-        // run killed while finishing resumes from the checkpoint before).
+        // run killed while finishing resumes from the checkpoint before). It is written before
+        // the pieces still out are collected, since an MPI launcher kills the ranks soon after its
+        // SIGTERM.
         if let Some(last) = in_flight.take()
             && outcome.is_ok()
         {
@@ -620,8 +843,9 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
                 }
                 Err(e) => outcome = Err(e),
             }
-        } else if stopped && outcome.is_ok() && !J::PIPELINED && next_unit > first_unit_here {
-            // Units run one after the other were folded already: checkpoint what they hold.
+        } else if stopped && outcome.is_ok() && (!J::PIPELINED || abandoned) && next_unit > first_unit_here {
+            // Units run one after the other (or up to the one given up) were folded already:
+            // checkpoint what they hold.
             let _ = tx.send(Stored {
                 part: None,
                 checkpoint: Some(header.encode(&state, next_unit)?),
@@ -630,7 +854,24 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
         drop(tx);
         let stream = io.join().map_err(|_| ExecError::IoThread)?;
         outcome.and(stream)
-    })?;
+    });
+    // The pieces still out are collected and the workers stopped; after an interrupt only once
+    // the user has been told that the checkpoint is there, since an MPI launcher kills the ranks
+    // soon after its SIGTERM.
+    let stream = match stream {
+        Ok(stream) if stopped => stream,
+        stream => {
+            source.finish();
+            stream?
+        }
+    };
+    let traffic = |observer: &mut dyn Observer, source: &UnitSource<'_, J>| {
+        if let Some(r) = remote.filter(|r| r.workers() > 0)
+            && (distributed.is_some() || J::HANDS_OUT_TASKS)
+        {
+            observer.status(&traffic_line(r.workers(), &r.traffic(), source));
+        }
+    };
     if stopped {
         observer.finish(false);
         let text = if next_unit > first_unit_here || is_resumed {
@@ -650,12 +891,15 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
             )
         };
         observer.notice(&text);
+        source.finish();
+        traffic(observer, &source);
         let mut report = Report::new(Outcome::Interrupted);
         report.units_done = weight_of(first_unit_here..next_unit);
         report.seconds = started.elapsed().as_secs_f64();
         return Ok(report);
     }
     observer.finish(true);
+    traffic(observer, &source);
     if let Some(note) = job.finishing_note(&range) {
         observer.status(&note);
     }

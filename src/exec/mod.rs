@@ -161,6 +161,10 @@ impl Report {
 pub enum ExecError {
     #[error(transparent)]
     Study(#[from] StudyError),
+    /// A unit given up because the run was asked to stop in the middle of it (an MPI run, whose
+    /// launcher kills the ranks soon after its SIGTERM); the job's state is as before the unit.
+    #[error("interrupted in the middle of a unit of work")]
+    Interrupted,
     /// A unit evaluated in another process (an MPI rank) failed there, or could not come back.
     #[error("unit {unit} on another MPI rank: {reason}")]
     Remote { unit: u64, reason: String },

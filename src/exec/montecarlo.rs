@@ -158,8 +158,21 @@ impl Job for MonteCarloJob<'_> {
 
     fn evaluate(&self, unit: u64) -> Result<Vec<SampleRow>, ExecError> {
         let block = self.blocks[unit as usize];
+        self.evaluate_piece(unit, 0..block.end - block.start)
+    }
+
+    /// Sample i is drawn from (seed, i) and evaluated alone, so a block's samples can be cut
+    /// anywhere.
+    const CUTS: bool = true;
+
+    fn evaluate_piece(&self, unit: u64, items: Range<u64>) -> Result<Vec<SampleRow>, ExecError> {
+        let block = self.blocks[unit as usize];
         let ctx = self.context(block.design)?;
-        Ok(evaluate_block(&ctx, block.start..block.end))
+        Ok(evaluate_block(&ctx, block.start + items.start..block.start + items.end))
+    }
+
+    fn join_pieces(&self, pieces: Vec<Vec<SampleRow>>) -> Vec<SampleRow> {
+        pieces.concat()
     }
 
     fn fold(

@@ -106,16 +106,32 @@ impl Job for ParetoJob<'_> {
 
     fn fold(&self, state: &mut ParetoState, _unit: u64, _: ()) -> Result<Option<std::convert::Infallible>, ExecError> {
         let (study, spec) = (self.study, self.spec);
-        pareto::step(state, |base_id, xs| {
+        // With remote workers a generation can be given up half way (an MPI launcher's SIGTERM):
+        // the state before it is what the checkpoint then holds.
+        let before = super::engine::remote().map(|_| state.clone());
+        let mut interrupted = false;
+        let stepped = pareto::step(state, |base_id, xs| {
             super::engine::map_tasks(
                 xs.len(),
                 |i| encode_candidate(base_id + i as u64, &xs[i]),
                 |i| pareto::evaluate_candidate(study, spec, base_id + i as u64, &xs[i]).evaluation,
                 decode_evaluation,
             )
-            .map_err(|e| crate::study::RunError::Elsewhere(e.to_string()))
-        })?;
-        Ok(None)
+            .map_err(|e| {
+                interrupted = matches!(e, ExecError::Interrupted);
+                crate::study::RunError::Elsewhere(e.to_string())
+            })
+        });
+        match (stepped, before) {
+            (Err(_), Some(before)) if interrupted => {
+                *state = before;
+                Err(ExecError::Interrupted)
+            }
+            (stepped, _) => {
+                stepped?;
+                Ok(None)
+            }
+        }
     }
 
     fn finish(

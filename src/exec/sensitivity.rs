@@ -192,6 +192,22 @@ impl Job for SensitivityJob<'_> {
         )?)
     }
 
+    /// Every row of the Saltelli matrices is evaluated alone, so a chunk can be cut anywhere.
+    const CUTS: bool = true;
+
+    fn evaluate_piece(&self, unit: u64, items: Range<u64>) -> Result<Vec<RowOutputs>, ExecError> {
+        let first = self.chunk_rows(unit).start;
+        Ok(sensitivity::evaluate_rows(
+            self.study,
+            self.spec,
+            first + items.start as usize..first + items.end as usize,
+        )?)
+    }
+
+    fn join_pieces(&self, pieces: Vec<Vec<RowOutputs>>) -> Vec<RowOutputs> {
+        pieces.concat()
+    }
+
     fn fold(
         &self,
         state: &mut SensitivityState,
