@@ -7,8 +7,12 @@
 # instead, so the sharding itself is still checked, with the requeue simulated: one task killed in
 # its first second and started again, and one finished task run a second time.
 #
+# Then, when SEATOPT_MPI_BIN names a seatopt built with `--features mpi`, it runs the same study
+# as one MPI job of 2 tasks through studies/slurm/mpi.sh and checks its bytes too.
+#
 # Usage (from the repository root, as root, after `cargo build --release`):
 #     studies/slurm/test_cluster.sh
+#     SEATOPT_MPI_BIN=target/release/seatopt studies/slurm/test_cluster.sh   # built with --features mpi
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bin="$PWD/target/release/seatopt"
@@ -157,3 +161,42 @@ else
     echo "slurm test ($mode): merged designs.parquet DIFFERS from the single-process run" >&2
     exit 1
 fi
+
+# The same study through MPI (studies/slurm/mpi.sh) with 2 tasks, when SEATOPT_MPI_BIN names a
+# seatopt built with `--features mpi`: one allocation, rank 0 folding and writing, the bytes of the
+# single-process run.
+mpi_bin="${SEATOPT_MPI_BIN:-}"
+if [[ -z "$mpi_bin" ]]; then
+    echo "slurm test: SEATOPT_MPI_BIN not set, the MPI job (studies/slurm/mpi.sh) was not run"
+    exit 0
+fi
+mpi_bin="$(cd "$(dirname "$mpi_bin")" && pwd)/$(basename "$mpi_bin")"
+if [[ $(id -u) -eq 0 ]]; then
+    # Open MPI refuses to run as root unless told (CI runs as root).
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+fi
+if [[ "$mode" == slurm ]]; then
+    SEATOPT_BIN="$mpi_bin" sbatch --parsable --wait --nodes=1 --ntasks=2 --ntasks-per-node=2 --cpus-per-task=1 \
+        --chdir="$PWD" --output="$work/mpi.out" studies/slurm/mpi.sh "$study" "$work/mpi" >/dev/null \
+        || { cat "$work/mpi.out" >&2 || true; echo "sbatch studies/slurm/mpi.sh failed" >&2; exit 1; }
+    launched="sbatch of studies/slurm/mpi.sh, 2 tasks (srun --mpi=pmix)"
+else
+    echo "## SLURM NOT AVAILABLE: studies/slurm/mpi.sh runs its mpirun launcher here, 2 ranks, without Slurm" >&2
+    SLURM_JOB_ID=local SLURM_CPUS_PER_TASK=1 SEATOPT_BIN="$mpi_bin" SEATOPT_MPI_LAUNCH=mpirun \
+        OMPI_MCA_rmaps_base_oversubscribe=1 studies/slurm/mpi.sh "$study" "$work/mpi" >"$work/mpi.out" 2>&1 \
+        || { cat "$work/mpi.out" >&2; echo "studies/slurm/mpi.sh (mpirun) failed" >&2; exit 1; }
+    launched="studies/slurm/mpi.sh with mpirun, 2 ranks (no Slurm)"
+fi
+if ! grep -q "^MPI: 2 ranks" "$work/mpi.out"; then
+    cat "$work/mpi.out" >&2 || true
+    echo "slurm test ($mode): the MPI job did not run as one job of 2 ranks" >&2
+    exit 1
+fi
+for f in designs.parquet samples.parquet; do
+    if ! cmp -s "$work/single/$f" "$work/mpi/$f"; then
+        cat "$work/mpi.out" >&2 || true
+        echo "slurm test ($mode): $f of the MPI job DIFFERS from the single-process run" >&2
+        exit 1
+    fi
+done
+echo "slurm test ($mode): $launched: designs.parquet and samples.parquet byte-identical to the single-process run"
