@@ -229,3 +229,39 @@ fn a_run_stopped_on_rank_0_resumes_on_another_rank_count_to_the_same_bytes() {
     assert!(!out.join("designs.parquet").exists(), "stopped before the end");
     resume_gives_the_bytes_of_one_process(&study, dir.path(), &out, 2, "stopped on 3, resumed on 2");
 }
+
+#[test]
+fn a_pareto_search_stopped_in_a_generation_resumes_on_another_rank_count_to_the_same_bytes() {
+    // Time-domain candidates (shocks, nonlinear cushion), slow enough that the stop comes in the
+    // middle of a generation: rank 0 gives that generation up and checkpoints the one before.
+    let dir = tempfile::tempdir().unwrap();
+    let study = write_study(
+        dir.path(),
+        "shocks.toml",
+        &study_text(
+            "pareto_pothole.toml",
+            &[
+                ("size = 48", "size = 16"),
+                ("population = 20", "population = 8"),
+                ("generations = 10", "generations = 8"),
+            ],
+        ),
+    );
+    let one = dir.path().join("one");
+    assert_exit(&run(&study, &one, &["--quiet", "--no-plots"]), 0, "one process");
+    let out = dir.path().join("mpi");
+    let mut child = mpi_run_command(2, &study, &out, &[]).spawn().unwrap();
+    wait_for_checkpoint(&out);
+    let rank0 = ranks_of(&child).first().expect("mpirun's ranks").clone();
+    assert!(Command::new("kill").args(["-TERM", &rank0]).status().unwrap().success());
+    let _ = child.wait();
+    assert!(
+        out.join("checkpoint.json").exists(),
+        "the checkpoint must stay after the stop"
+    );
+    assert!(!out.join("front.parquet").exists(), "stopped before the end");
+    let files = &["front.parquet", "archive.parquet", "generations.parquet"];
+    let o = mpi_run(3, &study, &out, &["--resume"]);
+    assert_exit(&o, 0, "resume on 3 ranks");
+    assert_same_bytes(&one, &out, files, "pareto stopped on 2 ranks, resumed on 3");
+}

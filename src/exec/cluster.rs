@@ -28,8 +28,9 @@
 //! atomically at most a second before, stays, and `--resume` continues from it.
 //!
 //! A pareto search's generations depend on each other: rank 0 runs NSGA-II and hands out the
-//! candidates of each generation as tasks (tag [`TAG_TASK`]: the candidate's id and genes; back:
-//! its objectives and violation, every bit), evaluating candidates itself meanwhile.
+//! pieces of each generation's candidates as tasks (tag [`TAG_TASK`]: the candidate's id, a range
+//! of its occupants and its genes; back: those occupants' rows, every bit), evaluating pieces
+//! itself meanwhile, and folds each candidate's rows in order.
 
 use super::ExecError;
 use super::engine::{Piece, Remote, Returned, Traffic, Work, WorkerLink};
@@ -45,7 +46,7 @@ pub const TAG_UNIT: i32 = 1;
 pub const TAG_STOP: i32 = 2;
 /// An evaluated unit, or its failure.
 pub const TAG_RESULT: i32 = 3;
-/// A task: its id (8 bytes, little-endian) and its description (a pareto candidate).
+/// A task: its id (8 bytes, little-endian) and its description (a piece of a pareto candidate).
 pub const TAG_TASK: i32 = 4;
 
 /// Threads of this rank's pool: the cores of the node shared among its ranks
@@ -309,10 +310,8 @@ pub fn serve_study(cluster: &Cluster, study_path: &std::path::Path) -> Result<()
             &worker,
         ),
         StudyKind::Pareto(spec) => super::engine::serve_tasks(&worker, |payload| {
-            let (id, x) = super::pareto::decode_candidate(payload)?;
-            Ok(super::pareto::encode_evaluation(
-                &crate::study::pareto::evaluate_candidate(&study, spec, id, &x).evaluation,
-            ))
+            let (id, occupants, x) = super::pareto::decode_piece(payload)?;
+            super::pareto::encode_rows(&crate::study::pareto::candidate_rows(&study, spec, id, &x, occupants))
         }),
         _ => {
             while worker.next_piece()?.is_some() {}

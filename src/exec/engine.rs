@@ -352,8 +352,6 @@ struct UnitSource<'a, J: Job> {
     /// Pieces evaluated here and away.
     pieces_here: u64,
     pieces_away: u64,
-    /// Time spent joining and decoding pieces that came back.
-    joining: Duration,
 }
 
 impl<'a, J: Job> UnitSource<'a, J> {
@@ -370,7 +368,6 @@ impl<'a, J: Job> UnitSource<'a, J> {
             seconds_per_item: None,
             pieces_here: 0,
             pieces_away: 0,
-            joining: Duration::ZERO,
         }
     }
 
@@ -443,7 +440,7 @@ impl<'a, J: Job> UnitSource<'a, J> {
             1 => pieces.pop().expect("one piece"),
             _ => self.job.join_pieces(pieces),
         };
-        self.joining += started.elapsed();
+        note_joining(started.elapsed());
         Ok(joined)
     }
 
@@ -638,6 +635,15 @@ struct Stored<P> {
     checkpoint: Option<Vec<u8>>,
 }
 
+/// Nanoseconds this process spent joining and decoding what remote workers returned.
+static JOINING_NS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Count `time` spent joining what remote workers returned (for the line at the end of an MPI
+/// run).
+pub fn note_joining(time: Duration) {
+    JOINING_NS.fetch_add(time.as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// The line an MPI run prints at its end: how the work went round and what it cost rank 0.
 fn traffic_line<J: Job>(workers: usize, t: &Traffic, source: &UnitSource<'_, J>) -> String {
     let mut line = format!("MPI: {} ranks", workers + 1);
@@ -651,13 +657,13 @@ fn traffic_line<J: Job>(workers: usize, t: &Traffic, source: &UnitSource<'_, J>)
     let per = |bytes: u64, n: u64| if n == 0 { 0.0 } else { bytes as f64 / n as f64 };
     line += &format!(
         "; {} messages out ({:.0} bytes each), {} back ({:.0} bytes each); rank 0 spent {:.3} s in MPI calls and {:.3} \
-         s joining pieces",
+         s decoding and joining what came back",
         thousands(t.messages_out),
         per(t.bytes_out, t.messages_out),
         thousands(t.messages_in),
         per(t.bytes_in, t.messages_in),
         t.seconds_in_mpi,
-        source.joining.as_secs_f64()
+        JOINING_NS.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9
     );
     line
 }

@@ -1,58 +1,77 @@
 //! The pareto job: units are NSGA-II generations, each needing the one before (so they are not
 //! pipelined; the candidates of a generation, and each candidate's occupants, run in parallel
-//! inside it); the whole search state is the checkpoint, there is no stream.
+//! inside it); the whole search state is the checkpoint, there is no stream. Over MPI, a
+//! generation's candidates × pieces of their occupants are the tasks handed out.
 
 use super::ExecError;
 use super::engine::{Finished, Job, NoStream};
 use crate::output;
 use crate::study::Study;
 use crate::study::pareto::{self, ParetoSpec, ParetoState};
+#[cfg(feature = "mpi")]
+use crate::study::sample::SampleRow;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// A candidate as a task for another process: its id, then its genes (little-endian f64 bits).
-pub fn encode_candidate(id: u64, x: &[f64]) -> Vec<u8> {
-    let mut out = id.to_le_bytes().to_vec();
-    for v in x {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    out
-}
+/// Pieces each rank gets per generation: a generation's candidates are cut into pieces of their
+/// occupants so that, also with more ranks than candidates, every rank has work and the last
+/// pieces of a generation are short next to the whole.
+#[cfg(feature = "mpi")]
+const PIECES_PER_RANK: usize = 8;
 
-/// [`encode_candidate`]'s bytes back.
-pub fn decode_candidate(bytes: &[u8]) -> Result<(u64, Vec<f64>), String> {
-    if bytes.len() < 8 || !(bytes.len() - 8).is_multiple_of(8) {
-        return Err(format!("{} bytes are not a candidate", bytes.len()));
-    }
-    let id = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
-    let x = bytes[8..]
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-        .collect();
-    Ok((id, x))
-}
-
-/// A candidate's evaluation for the process that asked: the violation, then the objectives.
-pub fn encode_evaluation(e: &crate::algo::nsga2::Evaluation) -> Vec<u8> {
-    std::iter::once(e.violation)
-        .chain(e.objectives.iter().copied())
-        .flat_map(f64::to_le_bytes)
+/// A piece of a candidate as a task for another process: the candidate's id, its occupants (first
+/// and end), then its genes (little-endian f64 bits).
+pub fn encode_piece(id: u64, occupants: &Range<u64>, x: &[f64]) -> Vec<u8> {
+    [id, occupants.start, occupants.end]
+        .into_iter()
+        .flat_map(u64::to_le_bytes)
+        .chain(x.iter().flat_map(|v| v.to_le_bytes()))
         .collect()
 }
 
-/// [`encode_evaluation`]'s bytes back.
-pub fn decode_evaluation(bytes: &[u8]) -> Result<crate::algo::nsga2::Evaluation, String> {
-    if bytes.is_empty() || !bytes.len().is_multiple_of(8) {
-        return Err(format!("{} bytes are not an evaluation", bytes.len()));
+/// [`encode_piece`]'s bytes back.
+pub fn decode_piece(bytes: &[u8]) -> Result<(u64, Range<u64>, Vec<f64>), String> {
+    if bytes.len() < 24 || !bytes.len().is_multiple_of(8) {
+        return Err(format!("{} bytes are not a piece of a candidate", bytes.len()));
     }
-    let v: Vec<f64> = bytes
+    let words: Vec<u64> = bytes
         .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes")))
         .collect();
-    Ok(crate::algo::nsga2::Evaluation {
-        violation: v[0],
-        objectives: v[1..].to_vec(),
-    })
+    let x = words[3..].iter().map(|w| f64::from_bits(*w)).collect();
+    Ok((words[0], words[1]..words[2], x))
+}
+
+/// A piece's rows for the process that asked: 1 and the rows, every f64 bit kept, or 0 (the
+/// design could not be set up).
+#[cfg(feature = "mpi")]
+pub fn encode_rows(rows: &Option<Vec<SampleRow>>) -> Result<Vec<u8>, String> {
+    match rows {
+        None => Ok(vec![0]),
+        Some(rows) => {
+            let mut out = vec![1];
+            bincode::serialize_into(&mut out, rows).map_err(|e| format!("cannot encode the rows: {e}"))?;
+            Ok(out)
+        }
+    }
+}
+
+/// [`encode_rows`]'s bytes back.
+#[cfg(feature = "mpi")]
+pub fn decode_rows(bytes: &[u8]) -> Result<Option<Vec<SampleRow>>, String> {
+    match bytes.split_first() {
+        Some((0, _)) => Ok(None),
+        Some((1, rows)) => bincode::deserialize(rows)
+            .map(Some)
+            .map_err(|e| format!("rows do not decode: {e}")),
+        _ => Err(format!("{} bytes are not a piece's rows", bytes.len())),
+    }
+}
+
+/// The occupants `0..n` cut into `k` contiguous pieces.
+#[cfg(feature = "mpi")]
+fn occupant_pieces(n: u64, k: u64) -> Vec<Range<u64>> {
+    (0..k).map(|j| n * j / k..n * (j + 1) / k).collect()
 }
 
 /// A pareto study as a job.
@@ -69,6 +88,80 @@ impl<'a> ParetoJob<'a> {
             spec,
             dir: dir.to_owned(),
         }
+    }
+}
+
+impl ParetoJob<'_> {
+    /// A generation's candidates `xs` (ids from `base_id`) on this rank and `workers` others:
+    /// each candidate's occupants cut into pieces ([`PIECES_PER_RANK`]), handed out dynamically,
+    /// and each candidate's pieces folded in order here, so that its evaluation is the one of a
+    /// single process, bit for bit.
+    #[cfg(feature = "mpi")]
+    fn evaluate_across_ranks(
+        &self,
+        workers: usize,
+        base_id: u64,
+        xs: &[Vec<f64>],
+    ) -> Result<Vec<crate::algo::nsga2::Evaluation>, ExecError> {
+        use rayon::prelude::*;
+        let (study, spec) = (self.study, self.spec);
+        let n = spec.setup.population.size as u64;
+        let k = (PIECES_PER_RANK * (workers + 1))
+            .div_ceil(xs.len().max(1))
+            .clamp(1, n.max(1) as usize);
+        let cuts = occupant_pieces(n, k as u64);
+        let piece = |t: usize| (t / k, &cuts[t % k]);
+        // Pieces evaluated here, or the bytes of pieces evaluated elsewhere: decoded below, on
+        // every thread, not one by one as they arrive.
+        enum Rows {
+            Here(Option<Vec<SampleRow>>),
+            Away(Vec<u8>),
+        }
+        let rows = super::engine::map_tasks(
+            xs.len() * k,
+            |t| {
+                let (c, occupants) = piece(t);
+                encode_piece(base_id + c as u64, occupants, &xs[c])
+            },
+            |t| {
+                let (c, occupants) = piece(t);
+                Rows::Here(pareto::candidate_rows(
+                    study,
+                    spec,
+                    base_id + c as u64,
+                    &xs[c],
+                    occupants.clone(),
+                ))
+            },
+            |bytes| Ok(Rows::Away(bytes.to_vec())),
+        )?;
+        let started = std::time::Instant::now();
+        let evaluations = rows
+            .into_par_iter()
+            .chunks(k)
+            .enumerate()
+            .map(|(c, pieces)| {
+                let pieces = pieces
+                    .into_iter()
+                    .map(|r| match r {
+                        Rows::Here(rows) => Ok(rows),
+                        Rows::Away(bytes) => decode_rows(&bytes),
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+                    .map_err(|reason| ExecError::Remote {
+                        unit: base_id + c as u64,
+                        reason,
+                    })?;
+                Ok(pareto::evaluation_from_rows(
+                    spec,
+                    base_id + c as u64,
+                    &xs[c],
+                    pieces.iter().map(|r| r.as_deref()),
+                ))
+            })
+            .collect();
+        super::engine::note_joining(started.elapsed());
+        evaluations
     }
 }
 
@@ -111,13 +204,19 @@ impl Job for ParetoJob<'_> {
         let before = super::engine::remote().map(|_| state.clone());
         let mut interrupted = false;
         let stepped = pareto::step(state, |base_id, xs| {
-            super::engine::map_tasks(
-                xs.len(),
-                |i| encode_candidate(base_id + i as u64, &xs[i]),
-                |i| pareto::evaluate_candidate(study, spec, base_id + i as u64, &xs[i]).evaluation,
-                decode_evaluation,
-            )
-            .map_err(|e| {
+            let evaluated = match super::engine::remote() {
+                #[cfg(feature = "mpi")]
+                Some(remote) => self.evaluate_across_ranks(remote.workers(), base_id, xs),
+                _ => {
+                    use rayon::prelude::*;
+                    Ok(xs
+                        .par_iter()
+                        .enumerate()
+                        .map(|(i, x)| pareto::evaluate_candidate(study, spec, base_id + i as u64, x).evaluation)
+                        .collect())
+                }
+            };
+            evaluated.map_err(|e| {
                 interrupted = matches!(e, ExecError::Interrupted);
                 crate::study::RunError::Elsewhere(e.to_string())
             })

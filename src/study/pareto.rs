@@ -184,9 +184,8 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
     let design = spec.design(id, x);
     let setup = &spec.setup;
     let mut summary = DesignSummary::new(design.clone());
-    let m = spec.objectives.len();
     let evaluation = match DesignContext::new(study, setup, &design, true) {
-        Err(_) => Evaluation::failed(m),
+        Err(_) => Evaluation::failed(spec.objectives.len()),
         Ok(ctx) => {
             let mut reasons = std::collections::BTreeMap::new();
             let mut start = 0;
@@ -196,22 +195,7 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
                 sample::accumulate(&mut summary, &rows, &mut reasons);
                 start = end;
             }
-            let values: Vec<f64> = spec.objectives.iter().map(|o| o.value(&design, &summary)).collect();
-            if values.iter().any(|v| !v.is_finite()) {
-                Evaluation::failed(m)
-            } else {
-                let searched = spec
-                    .objectives
-                    .iter()
-                    .zip(&values)
-                    .map(|(o, v)| if o.maximise { -v } else { *v })
-                    .collect();
-                Evaluation {
-                    objectives: searched,
-                    violation: (spec.min_feasible_share - summary.feasible_share()).max(0.0)
-                        + setup.design_violation(&summary),
-                }
-            }
+            spec.evaluation_of(&design, &summary)
         }
     };
     let objectives = spec.objectives.iter().map(|o| o.value(&design, &summary)).collect();
@@ -220,6 +204,63 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
         summary,
         objectives,
         evaluation,
+    }
+}
+
+/// Occupants `occupants` of a candidate's population, evaluated alone (a piece of the candidate
+/// for another MPI rank); `None` when the design cannot be set up (the candidate fails). The
+/// pieces' rows in order are the rows [`evaluate_candidate`] folds.
+pub fn candidate_rows(
+    study: &Study,
+    spec: &ParetoSpec,
+    id: u64,
+    x: &[f64],
+    occupants: std::ops::Range<u64>,
+) -> Option<Vec<sample::SampleRow>> {
+    let design = spec.design(id, x);
+    let ctx = DesignContext::new(study, &spec.setup, &design, true).ok()?;
+    Some(sample::evaluate_block(&ctx, occupants))
+}
+
+/// A candidate's evaluation from its pieces' rows in order ([`candidate_rows`]; `None` for a
+/// piece whose design could not be set up): the evaluation [`evaluate_candidate`] gives, bit for
+/// bit.
+pub fn evaluation_from_rows<'r>(
+    spec: &ParetoSpec,
+    id: u64,
+    x: &[f64],
+    pieces: impl IntoIterator<Item = Option<&'r [sample::SampleRow]>>,
+) -> Evaluation {
+    let design = spec.design(id, x);
+    let mut summary = DesignSummary::new(design.clone());
+    let mut reasons = std::collections::BTreeMap::new();
+    for rows in pieces {
+        match rows {
+            Some(rows) => sample::accumulate(&mut summary, rows, &mut reasons),
+            None => return Evaluation::failed(spec.objectives.len()),
+        }
+    }
+    spec.evaluation_of(&design, &summary)
+}
+
+impl ParetoSpec {
+    /// What NSGA-II searches on from a design's statistics: the objectives (maximised ones
+    /// negated) and the violation of the constraints (failed when a value is not finite).
+    fn evaluation_of(&self, design: &Design, summary: &DesignSummary) -> Evaluation {
+        let values: Vec<f64> = self.objectives.iter().map(|o| o.value(design, summary)).collect();
+        if values.iter().any(|v| !v.is_finite()) {
+            return Evaluation::failed(self.objectives.len());
+        }
+        Evaluation {
+            objectives: self
+                .objectives
+                .iter()
+                .zip(&values)
+                .map(|(o, v)| if o.maximise { -v } else { *v })
+                .collect(),
+            violation: (self.min_feasible_share - summary.feasible_share()).max(0.0)
+                + self.setup.design_violation(summary),
+        }
     }
 }
 
