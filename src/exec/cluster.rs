@@ -190,11 +190,12 @@ impl Remote for Coordinator {
         });
         drop(world);
         let c = &self.counters;
-        c.nanoseconds_in_mpi
-            .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        // Only probes that found a message count: an empty probe is the wait of an idle rank 0.
         let Some((bytes, source)) = received else {
             return Ok(None);
         };
+        c.nanoseconds_in_mpi
+            .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
         c.messages_in.fetch_add(1, Ordering::Relaxed);
         c.bytes_in.fetch_add(bytes.len() as u64, Ordering::Relaxed);
         if bytes.len() < 17 {

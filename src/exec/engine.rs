@@ -174,7 +174,8 @@ pub struct Traffic {
     /// Results that came back and their bytes.
     pub messages_in: u64,
     pub bytes_in: u64,
-    /// Seconds this process spent in MPI calls (sending, probing, receiving).
+    /// Seconds this process spent sending and receiving messages (the probes that found
+    /// nothing, while it waited, not counted).
     pub seconds_in_mpi: f64,
 }
 
@@ -654,16 +655,21 @@ fn traffic_line<J: Job>(workers: usize, t: &Traffic, source: &UnitSource<'_, J>)
             thousands(source.pieces_away)
         );
     }
-    let per = |bytes: u64, n: u64| if n == 0 { 0.0 } else { bytes as f64 / n as f64 };
+    let per = |amount: f64, n: u64| if n == 0 { 0.0 } else { amount / n as f64 };
+    let messages = t.messages_out + t.messages_in;
+    let joining_s = JOINING_NS.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9;
     line += &format!(
-        "; {} messages out ({:.0} bytes each), {} back ({:.0} bytes each); rank 0 spent {:.3} s in MPI calls and {:.3} \
-         s decoding and joining what came back",
+        "; {} messages out ({:.0} bytes each), {} back ({:.0} bytes each); rank 0 spent {:.1} ms sending and \
+         receiving them ({:.1} µs per message) and {:.1} ms decoding and joining what came back ({:.1} µs per \
+         message back)",
         thousands(t.messages_out),
-        per(t.bytes_out, t.messages_out),
+        per(t.bytes_out as f64, t.messages_out),
         thousands(t.messages_in),
-        per(t.bytes_in, t.messages_in),
-        t.seconds_in_mpi,
-        JOINING_NS.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9
+        per(t.bytes_in as f64, t.messages_in),
+        t.seconds_in_mpi * 1e3,
+        per(t.seconds_in_mpi * 1e6, messages),
+        joining_s * 1e3,
+        per(joining_s * 1e6, t.messages_in),
     );
     line
 }

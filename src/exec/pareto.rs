@@ -68,10 +68,11 @@ pub fn decode_rows(bytes: &[u8]) -> Result<Option<Vec<SampleRow>>, String> {
     }
 }
 
-/// The occupants `0..n` cut into `k` contiguous pieces.
+/// The occupants `0..n` cut into `k` contiguous pieces of `piece` occupants (the last one the
+/// rest).
 #[cfg(feature = "mpi")]
-fn occupant_pieces(n: u64, k: u64) -> Vec<Range<u64>> {
-    (0..k).map(|j| n * j / k..n * (j + 1) / k).collect()
+fn occupant_pieces(n: u64, piece: u64, k: u64) -> Vec<Range<u64>> {
+    (0..k).map(|j| (j * piece).min(n)..((j + 1) * piece).min(n)).collect()
 }
 
 /// A pareto study as a job.
@@ -106,10 +107,15 @@ impl ParetoJob<'_> {
         use rayon::prelude::*;
         let (study, spec) = (self.study, self.spec);
         let n = spec.setup.population.size as u64;
-        let k = (PIECES_PER_RANK * (workers + 1))
+        let wanted = (PIECES_PER_RANK * (workers + 1))
             .div_ceil(xs.len().max(1))
-            .clamp(1, n.max(1) as usize);
-        let cuts = occupant_pieces(n, k as u64);
+            .clamp(1, n.max(1) as usize) as u64;
+        // Pieces of whole rounds of this rank's threads (the ranks are taken to be alike), so
+        // that no thread idles at the end of a piece.
+        let threads = rayon::current_num_threads().max(1) as u64;
+        let piece_len = (n.div_ceil(wanted).div_ceil(threads) * threads).max(1);
+        let k = n.div_ceil(piece_len).max(1) as usize;
+        let cuts = occupant_pieces(n, piece_len, k as u64);
         let piece = |t: usize| (t / k, &cuts[t % k]);
         // Pieces evaluated here, or the bytes of pieces evaluated elsewhere: decoded below, on
         // every thread, not one by one as they arrive.
