@@ -160,7 +160,7 @@ fn ctrl_c_to_mpirun_checkpoints_within_its_kill_timeout_and_resumes_to_the_same_
     // mpirun as a terminal's foreground job: a process group of its own, which Ctrl-C signals
     // as a whole (the ranks are in groups of their own: mpirun passes the stop on, as SIGTERM,
     // and SIGKILLs them a second later).
-    let mut child = mpi_run_command(2, &study, &out, &[])
+    let child = mpi_run_command(2, &study, &out, &[])
         .process_group(0)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -192,7 +192,7 @@ fn a_killed_rank_leaves_a_checkpoint_that_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let study = day_study(dir.path(), 150);
     let out = dir.path().join("mpi");
-    let mut child = mpi_run_command(3, &study, &out, &[])
+    let child = mpi_run_command(3, &study, &out, &[])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();

@@ -106,7 +106,7 @@ impl ParetoJob<'_> {
     ) -> Result<Vec<crate::algo::nsga2::Evaluation>, ExecError> {
         use rayon::prelude::*;
         let (study, spec) = (self.study, self.spec);
-        let n = spec.setup.population.size as u64;
+        let n = spec.setup.population.size;
         let wanted = (PIECES_PER_RANK * (workers + 1))
             .div_ceil(xs.len().max(1))
             .clamp(1, n.max(1) as usize) as u64;
