@@ -322,17 +322,20 @@ impl ModeSeries {
 
 /// The mode loop of [`ModeStepper::commit`]: q_j ← E_j q_j + r_j Δε, returning Σ E_j q_j (the
 /// decayed part of the next step's history). Separate slices as arguments tell the compiler they
-/// do not alias; the lane-wise loops on fixed-size chunks become vector operations.
+/// do not alias; the lane-wise loops on fixed-size chunks become vector operations. Each chunk is
+/// computed into a local array and stored whole: written lane by lane into `q`, the compiler kept
+/// the vector form in some builds and split it into scalar loads and stores in others (the same
+/// source, 8 % of a population's time in time).
 #[inline]
 #[allow(clippy::needless_range_loop)]
 fn advance(q: &mut [[f64; LANES]], decay: &[[f64; LANES]], gain: &[[f64; LANES]], de: f64) -> f64 {
     let mut acc = [0.0; LANES];
     for ((q, e), r) in q.iter_mut().zip(decay).zip(gain) {
+        let old = *q;
+        let next: [f64; LANES] = std::array::from_fn(|l| e[l] * old[l] + r[l] * de);
+        *q = next;
         for l in 0..LANES {
-            q[l] = e[l] * q[l] + r[l] * de;
-        }
-        for l in 0..LANES {
-            acc[l] += e[l] * q[l];
+            acc[l] += e[l] * next[l];
         }
     }
     acc.iter().sum()

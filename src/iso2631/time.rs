@@ -427,41 +427,51 @@ impl PreparedWeighting {
         })
     }
 
-    /// Weight `samples_m_s2` (exactly n of them) into `out`, using `buffer` as workspace.
+    /// Weight `samples_m_s2` (exactly n of them) into `out`, using `buffer` as workspace: the
+    /// spectrum and, after it, the FFTs' scratch (kept between calls, so that weighting one record
+    /// after another allocates nothing once `buffer` and `out` have grown).
     pub fn apply(&self, samples_m_s2: &[f64], buffer: &mut Vec<Complex64>, out: &mut Vec<f64>) -> TimeResult<()> {
         check_samples(samples_m_s2)?;
         assert_eq!(samples_m_s2.len(), self.n, "prepared for {} samples", self.n);
         out.clear();
         buffer.clear();
+        let zero = Complex64::new(0.0, 0.0);
+        let scratch_len = self
+            .forward
+            .get_inplace_scratch_len()
+            .max(self.inverse.get_inplace_scratch_len());
         if self.periodic {
             let n = self.n;
             buffer.extend(samples_m_s2.iter().map(|&x| Complex64::new(x, 0.0)));
-            self.forward.process(buffer);
-            buffer[0] = Complex64::new(0.0, 0.0);
+            buffer.resize(n + scratch_len, zero);
+            let (spectrum, scratch) = buffer.split_at_mut(n);
+            self.forward.process_with_scratch(spectrum, scratch);
+            spectrum[0] = zero;
             for k in 1..=n / 2 {
                 let h = self.response[k];
                 if 2 * k == n {
-                    buffer[k] *= h.re;
+                    spectrum[k] *= h.re;
                 } else {
-                    buffer[k] *= h;
-                    buffer[n - k] *= h.conj();
+                    spectrum[k] *= h;
+                    spectrum[n - k] *= h.conj();
                 }
             }
-            self.inverse.process(buffer);
+            self.inverse.process_with_scratch(spectrum, scratch);
             let scale = 1.0 / n as f64;
-            out.extend(buffer.iter().map(|c| c.re * scale));
+            out.extend(spectrum.iter().map(|c| c.re * scale));
             return Ok(());
         }
         let k_half = self.m / 2;
-        buffer.resize(k_half, Complex64::new(0.0, 0.0));
+        buffer.resize(k_half + scratch_len, zero);
+        let (spectrum, scratch) = buffer.split_at_mut(k_half);
         for (j, pair) in samples_m_s2.chunks(2).enumerate() {
-            buffer[j] = Complex64::new(pair[0], pair.get(1).copied().unwrap_or(0.0));
+            spectrum[j] = Complex64::new(pair[0], pair.get(1).copied().unwrap_or(0.0));
         }
-        self.forward.process(buffer);
-        filter_packed_spectrum(buffer, self.m, |k| self.response[k]);
-        self.inverse.process(buffer);
+        self.forward.process_with_scratch(spectrum, scratch);
+        filter_packed_spectrum(spectrum, self.m, |k| self.response[k]);
+        self.inverse.process_with_scratch(spectrum, scratch);
         let scale = 1.0 / k_half as f64;
-        for c in buffer.iter().take(self.n.div_ceil(2)) {
+        for c in spectrum.iter().take(self.n.div_ceil(2)) {
             out.push(c.re * scale);
             out.push(c.im * scale);
         }
@@ -568,23 +578,41 @@ pub fn metrics(weighted: &[f64], sample_rate_hz: f64) -> TimeResult<TimeMetrics>
     check_rate(sample_rate_hz)?;
     let dt = 1.0 / sample_rate_hz;
     let duration_s = weighted.len() as f64 * dt;
+    // One pass for every sum. The linear running r.m.s. of MTVV is `running_rms_linear`'s: its
+    // leading prefix sum is `sum2` (the same additions in the same order) and its trailing one is
+    // the leading one's value `window` samples earlier, kept in a ring; the largest mean square is
+    // taken and rooted once (√ is monotone and correctly rounded, so √max = max √: the same bits).
+    let window = ((MTVV_TAU_S * sample_rate_hz).round() as usize).max(1);
+    let inv_window = 1.0 / window as f64;
+    let mut ring = vec![DoubleDouble::default(); window.min(weighted.len())];
     let mut sum2 = DoubleDouble::default();
     let mut sum4 = DoubleDouble::default();
     let mut peak = 0.0f64;
-    for &a in weighted {
+    let mut max_mean_square = 0.0f64;
+    let mut slot = 0usize; // n mod window
+    for (n, &a) in weighted.iter().enumerate() {
         let a2 = a * a;
         sum2.add(a2);
         sum4.add(a2 * a2);
         peak = peak.max(a.abs());
+        let trail = if n >= window {
+            ring[slot]
+        } else {
+            DoubleDouble::default()
+        };
+        ring[slot] = sum2;
+        slot += 1;
+        if slot == ring.len() {
+            slot = 0;
+        }
+        max_mean_square = max_mean_square.max(sum2.minus(trail).max(0.0) * inv_window);
     }
     if peak == 0.0 {
         return Err(TimeError::ZeroSignal);
     }
     let weighted_rms_ms2 = (sum2.value() / weighted.len() as f64).sqrt();
     let vdv_m_s1_75 = (sum4.value() * dt).sqrt().sqrt();
-    let mtvv_ms2 = running_rms_linear(weighted, sample_rate_hz, MTVV_TAU_S)?
-        .into_iter()
-        .fold(0.0, f64::max);
+    let mtvv_ms2 = max_mean_square.sqrt();
     let crest_factor = peak / weighted_rms_ms2;
     let mtvv_ratio = mtvv_ms2 / weighted_rms_ms2;
     let vdv_ratio = vdv_m_s1_75 / (weighted_rms_ms2 * duration_s.sqrt().sqrt());
@@ -1019,6 +1047,33 @@ mod tests {
         for n in [0usize, 10, 199, 1999] {
             let want = (4.0 * -(-((n + 1) as f64) / (fs * 0.5)).exp_m1()).sqrt();
             assert!(rel(exp[n], want) < 1e-12, "{n}: {} vs {want}", exp[n]);
+        }
+    }
+
+    #[test]
+    fn metrics_mtvv_is_the_largest_linear_running_rms_bit_for_bit() {
+        // Source: the definition (MTVV = max of the linear running r.m.s., τ = 1 s): `metrics`
+        // folds it in its one pass; it must give running_rms_linear's largest value exactly, for
+        // records shorter than, equal to and longer than the window, a shock and a quiet tail.
+        let fs = 400.0; // window L = 400 samples
+        let mut rng = Gauss::new(11);
+        for n in [1usize, 7, 399, 400, 401, 1200, 5000] {
+            let mut x: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            if n > 100 {
+                x[n / 3] = 40.0;
+                x[n - n / 4..].iter_mut().for_each(|v| *v *= 1e-6);
+            }
+            let want = running_rms_linear(&x, fs, MTVV_TAU_S)
+                .unwrap()
+                .into_iter()
+                .fold(0.0, f64::max);
+            let m = metrics(&x, fs).unwrap();
+            assert_eq!(
+                m.mtvv_ms2.to_bits(),
+                want.to_bits(),
+                "n = {n}: {} vs {want}",
+                m.mtvv_ms2
+            );
         }
     }
 

@@ -29,9 +29,10 @@
 //!   passes and their SIMD variants;
 //! - `transient.rs`: the same system in time — a floor acceleration in, seat acceleration, cushion
 //!   strain and contact out; linear (Eq. 13 in time) or nonlinear cushion, Newmark integration
-//!   ([`Simulator`], [`TransientCushion`], [`FoamModel`], [`run_signal`], [`ContactSummary`]); the
+//!   ([`Simulator`], [`TransientCushion`], [`FoamModel`], [`run_signal`], [`ContactSummary`], folded
+//!   sample by sample by [`ContactFold`]); the
 //!   plate on the seat suspension as one more degree of freedom of the same stepper
-//!   ([`TransientSuspension`], [`SuspensionSummary`]);
+//!   ([`TransientSuspension`], [`SuspensionSummary`], [`SuspensionFold`]);
 //! - `suspension.rs`: the seat suspension below the plate ([`Suspension`]: spring, damper, friction,
 //!   damper curve, end stops, ride position), its frequency-domain factor T_s ([`LinearSuspension`])
 //!   and the statistical linearisation of its nonlinear parts;
@@ -56,8 +57,8 @@ pub use peak::{PEAK_TOLERANCE_HZ, Peak, Response, refine_peak};
 pub use suspension::{Clearances, DamperCurve, LinearSuspension, RidePosition, Suspension, SuspensionError};
 pub use system::{Cushion, ResponseParts, STANDARD_GRAVITY_M_PER_S2, SeatError, SeatSystem};
 pub use transient::{
-    ContactSummary, FoamModel, SampleState, Simulator, SuspensionSummary, TransientCushion, TransientSuspension,
-    run_signal,
+    ContactFold, ContactSummary, FoamModel, SampleState, Simulator, SuspensionFold, SuspensionSummary,
+    TransientCushion, TransientSuspension, run_signal,
 };
 
 /// The body and cushion the unit tests share: model.md §4's representative occupant and the foam

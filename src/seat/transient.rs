@@ -1012,26 +1012,59 @@ pub struct ContactSummary {
 impl ContactSummary {
     /// Fold the samples of one record (`dt_s` apart) with the cushion's bottoming strain.
     pub fn of(states: impl IntoIterator<Item = SampleState>, dt_s: f64, end_strain: f64) -> Self {
-        let mut out = ContactSummary {
-            max_cushion_strain: f64::NEG_INFINITY,
-            ..ContactSummary::default()
-        };
-        let (mut was_off, mut was_bottomed) = (false, false);
-        for s in states {
-            let off = !s.in_contact;
-            let bottomed = s.cushion_strain >= end_strain;
-            if off {
-                out.lift_off_s += dt_s;
-                out.lift_off_events += u64::from(!was_off);
-            }
-            if bottomed {
-                out.bottoming_s += dt_s;
-                out.bottoming_events += u64::from(!was_bottomed);
-            }
-            out.max_cushion_strain = out.max_cushion_strain.max(s.cushion_strain);
-            (was_off, was_bottomed) = (off, bottomed);
+        let mut fold = ContactFold::new(dt_s, end_strain);
+        states.into_iter().for_each(|s| fold.push(&s));
+        fold.finish()
+    }
+}
+
+/// [`ContactSummary::of`] one sample at a time, as a simulation produces them (a population
+/// sample keeps no record of its states): the same additions in the same order, so the same bits.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactFold {
+    out: ContactSummary,
+    dt_s: f64,
+    end_strain: f64,
+    was_off: bool,
+    was_bottomed: bool,
+}
+
+impl ContactFold {
+    /// An empty fold over samples `dt_s` apart, bottoming at or beyond `end_strain`.
+    pub fn new(dt_s: f64, end_strain: f64) -> Self {
+        ContactFold {
+            out: ContactSummary {
+                max_cushion_strain: f64::NEG_INFINITY,
+                ..ContactSummary::default()
+            },
+            dt_s,
+            end_strain,
+            was_off: false,
+            was_bottomed: false,
         }
-        out
+    }
+
+    /// Fold the next sample.
+    #[inline]
+    pub fn push(&mut self, s: &SampleState) {
+        let out = &mut self.out;
+        let off = !s.in_contact;
+        let bottomed = s.cushion_strain >= self.end_strain;
+        if off {
+            out.lift_off_s += self.dt_s;
+            out.lift_off_events += u64::from(!self.was_off);
+        }
+        if bottomed {
+            out.bottoming_s += self.dt_s;
+            out.bottoming_events += u64::from(!self.was_bottomed);
+        }
+        out.max_cushion_strain = out.max_cushion_strain.max(s.cushion_strain);
+        (self.was_off, self.was_bottomed) = (off, bottomed);
+    }
+
+    /// The summary of the samples folded so far.
+    pub fn finish(&self) -> ContactSummary {
+        self.out
     }
 }
 
@@ -1052,21 +1085,49 @@ impl SuspensionSummary {
     /// Fold the samples of one record (`dt_s` apart). A sample is on a stop when its end-stop
     /// force is not zero (it is exactly 0 off the stops).
     pub fn of(states: impl IntoIterator<Item = SampleState>, dt_s: f64) -> Self {
-        let mut out = SuspensionSummary::default();
-        let mut was_on = false;
-        for s in states {
-            let on = s.end_stop_force_n != 0.0;
-            if on {
-                out.end_stop_s += dt_s;
-                out.end_stop_impacts += u64::from(!was_on);
-                out.max_end_stop_force_n = out.max_end_stop_force_n.max(s.end_stop_force_n.abs());
-            }
-            if s.suspension_travel_m.is_finite() {
-                out.max_suspension_travel_m = out.max_suspension_travel_m.max(s.suspension_travel_m.abs());
-            }
-            was_on = on;
+        let mut fold = SuspensionFold::new(dt_s);
+        states.into_iter().for_each(|s| fold.push(&s));
+        fold.finish()
+    }
+}
+
+/// [`SuspensionSummary::of`] one sample at a time (as [`ContactFold`]; the same bits).
+#[derive(Debug, Clone, Copy)]
+pub struct SuspensionFold {
+    out: SuspensionSummary,
+    dt_s: f64,
+    was_on: bool,
+}
+
+impl SuspensionFold {
+    /// An empty fold over samples `dt_s` apart.
+    pub fn new(dt_s: f64) -> Self {
+        SuspensionFold {
+            out: SuspensionSummary::default(),
+            dt_s,
+            was_on: false,
         }
-        out
+    }
+
+    /// Fold the next sample.
+    #[inline]
+    pub fn push(&mut self, s: &SampleState) {
+        let out = &mut self.out;
+        let on = s.end_stop_force_n != 0.0;
+        if on {
+            out.end_stop_s += self.dt_s;
+            out.end_stop_impacts += u64::from(!self.was_on);
+            out.max_end_stop_force_n = out.max_end_stop_force_n.max(s.end_stop_force_n.abs());
+        }
+        if s.suspension_travel_m.is_finite() {
+            out.max_suspension_travel_m = out.max_suspension_travel_m.max(s.suspension_travel_m.abs());
+        }
+        self.was_on = on;
+    }
+
+    /// The summary of the samples folded so far.
+    pub fn finish(&self) -> SuspensionSummary {
+        self.out
     }
 }
 

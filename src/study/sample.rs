@@ -727,7 +727,6 @@ pub struct Scratch {
 /// One worker's buffers for simulating a sample in time.
 struct TimeScratch {
     weighting: crate::iso2631::time::PreparedWeighting,
-    states: Vec<crate::seat::SampleState>,
     seat: Vec<f64>,
     weighted: Vec<f64>,
     spectrum: Vec<num_complex::Complex64>,
@@ -754,7 +753,6 @@ impl Scratch {
                 .ok()
                 .map(|weighting| TimeScratch {
                     weighting,
-                    states: Vec::with_capacity(s.acceleration_m_s2.len()),
                     seat: Vec::with_capacity(s.acceleration_m_s2.len()),
                     weighted: Vec::new(),
                     spectrum: Vec::new(),
@@ -1149,9 +1147,7 @@ fn simulate_in_time(
     mount: Option<&amplitude::Mount>,
     obj: &mut Objectives,
 ) -> Result<(), String> {
-    use crate::seat::{
-        ContactSummary, Simulator, SuspensionSummary, TransientCushion, TransientSuspension, run_signal,
-    };
+    use crate::seat::{ContactFold, Simulator, SuspensionFold, TransientCushion, TransientSuspension, run_signal};
     let signal = ctx.signal.as_ref().unwrap_or(&td.signal);
     let rate = signal.sample_rate_hz;
     let factor = ctx
@@ -1167,17 +1163,24 @@ fn simulate_in_time(
         .map_err(|e| format!("suspension: {e}"))?;
     let suspended = suspension.is_some();
     let mut sim = Simulator::with_suspension(body, Some(transient), suspension, rate, td.settings.substeps(rate));
-    ts.states.clear();
-    run_signal(&mut sim, &signal.acceleration_m_s2, td.preroll_samples(), |s| {
-        ts.states.push(s)
-    });
+    // The states are folded as they come (no record of them is kept): the seat acceleration for the
+    // weighting, the contact and the stops.
+    let dt_s = 1.0 / rate;
+    let mut contact = ContactFold::new(dt_s, end_strain);
+    let mut stops = SuspensionFold::new(dt_s);
     ts.seat.clear();
-    ts.seat.extend(ts.states.iter().map(|s| s.seat_acceleration_m_s2));
+    run_signal(&mut sim, &signal.acceleration_m_s2, td.preroll_samples(), |s| {
+        ts.seat.push(s.seat_acceleration_m_s2);
+        contact.push(&s);
+        if suspended {
+            stops.push(&s);
+        }
+    });
     ts.weighting
         .apply(&ts.seat, &mut ts.spectrum, &mut ts.weighted)
         .map_err(|e| e.to_string())?;
     let m = crate::iso2631::time::metrics(&ts.weighted, rate).map_err(|e| e.to_string())?;
-    let contact = ContactSummary::of(ts.states.iter().copied(), 1.0 / rate, end_strain);
+    let contact = contact.finish();
     obj.seat_weighted_rms_time_ms2 = m.weighted_rms_ms2;
     obj.seat_vdv_m_s1_75 = m.vdv_m_s1_75;
     obj.seat_mtvv_ms2 = m.mtvv_ms2;
@@ -1186,7 +1189,7 @@ fn simulate_in_time(
     obj.lift_off_s = contact.lift_off_s;
     obj.bottoming_s = contact.bottoming_s;
     if suspended {
-        let stops = SuspensionSummary::of(ts.states.iter().copied(), 1.0 / rate);
+        let stops = stops.finish();
         obj.end_stop_impacts = stops.end_stop_impacts as f64;
         obj.max_suspension_travel_m = stops.max_suspension_travel_m;
     }
