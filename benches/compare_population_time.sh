@@ -14,7 +14,11 @@
 # population size).
 #
 # Environment: RUNS (timed `seatopt run`s, default 3; the median is reported and every run
-# printed), SEATOPT_BENCH_SMOKE=1 (as .ci/run does: criterion's --quick, 8 occupants on a 4 s
+# printed), SEATOPT_BIN (time this seatopt binary instead of the tree's target/release/seatopt, e.g.
+# a copy of the build before a change, to compare builds in one session), POPULATION_STEPPER=1
+# (also time the stepper-only population of benches/transient.rs, `population_2000x60s_1khz`, on
+# one thread: the same 2 000 × 60 s at 1 kHz with 2 substeps, from rest, no pre-roll, 240 M steps;
+# about 15 s), SEATOPT_BENCH_SMOKE=1 (as .ci/run does: criterion's --quick, 8 occupants on a 4 s
 # record with a 1 s pre-roll, one run, some seconds; it checks that the script and the study still
 # run, not the speed).
 set -euo pipefail
@@ -35,7 +39,7 @@ if [ "$smoke" = 1 ]; then
 fi
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores; load $(cut -d' ' -f1-3 /proc/loadavg)"
 cargo build --release --quiet
-seatopt="${CARGO_TARGET_DIR:-target}/release/seatopt"
+seatopt="${SEATOPT_BIN:-${CARGO_TARGET_DIR:-target}/release/seatopt}"
 
 # The stepper alone.
 crit_log="$work/criterion.log"
@@ -56,6 +60,17 @@ if [ -z "$stepper_rate" ]; then
     exit 1
 fi
 grep -E "^transient_em6_300s_2khz/nonlinear_one_thread|thrpt|time:" "$crit_log" | sed 's/^/  /'
+population_rate=""
+if [ "${POPULATION_STEPPER:-0}" = 1 ]; then
+    pop_log="$work/population.log"
+    if ! RAYON_NUM_THREADS=1 cargo bench --bench transient -- population_2000x60s_1khz > "$pop_log" 2>&1; then
+        tail -30 "$pop_log"
+        echo "cargo bench (population) failed" >&2
+        exit 1
+    fi
+    grep -E "^population_" "$pop_log" | sed 's/^/  /'
+    population_rate="$(awk '/^population_2000x60s_1khz/ { for (i = 1; i < NF; i++) if ($(i + 1) == "M" && $(i + 2) == "steps/s" && $(i + 3) == "per") { print $i * 1e6; exit } }' "$pop_log")"
+fi
 
 # The whole process, one thread, each run into an empty folder.
 for r in $(seq "$runs"); do
@@ -70,9 +85,9 @@ for r in $(seq "$runs"); do
     echo "seatopt run, 1 thread, run $r/$runs: $seconds s, max RSS $((rss / 1024)) MiB"
     echo "$seconds" >> "$work/seconds"
 done
-python3 - "$study" "$work/out/samples.parquet" "$stepper_rate" "$work/seconds" <<'PY'
+python3 - "$study" "$work/out/samples.parquet" "$stepper_rate" "$work/seconds" "$population_rate" <<'PY'
 import math, sys, tomllib
-study_path, samples_path, stepper_rate, seconds_path = sys.argv[1:]
+study_path, samples_path, stepper_rate, seconds_path, population_rate = sys.argv[1:]
 study = tomllib.load(open(study_path, "rb"))
 signal, sim = study["signal"], study.get("simulation", {})
 rate = signal["sample_rate_hz"]
@@ -97,5 +112,14 @@ print(f"steps: {occupants} occupants ({counted}) x ({samples} + {preroll} pre-ro
 print(f"stepper alone (criterion, 1 thread): {stepper / 1e6:.2f} M steps/s")
 print(f"seatopt run, whole process, 1 thread: median {median:.2f} s of {len(times)} ({', '.join(f'{t:.2f}' for t in times)}): "
       f"{whole / 1e6:.2f} M steps/s, {median / occupants * 1e3:.2f} ms per occupant")
-print(f"whole process / stepper = {whole / stepper:.2f}x (target >= 0.5x)")
+record_only = occupants * samples * substeps / median
+print(f"whole process / stepper = {whole / stepper:.2f}x (target >= 0.5x); counting only the record's steps "
+      f"(no pre-roll): {record_only / 1e6:.2f} M steps/s, {record_only / stepper:.2f}x")
+if population_rate:
+    population = float(population_rate)
+    print(f"stepper-only population (benches/transient.rs, 1 thread): {population / 1e6:.2f} M steps/s; "
+          f"whole process / it = {whole / population:.2f}x")
 PY
+if [ "$smoke" = 1 ]; then
+    echo "(smoke mode: tiny sizes; the figures above check that the script runs, not the speed)"
+fi
