@@ -5,7 +5,7 @@ from per-item costs measured on the 2-core host here (benches/compare_mpi.sh and
 the README's "MPI: scaling model" names each figure's run).
 
 Per generation, as seatopt's MPI pareto hands it out (src/exec/pareto.rs):
-  - every candidate's occupants are cut into about clamp(ceil(8 R / C), 1, N) pieces (8 per
+  - every candidate's occupants are cut into about clamp(ceil(16 R / C), 1, N) pieces (16 per
     rank), each of whole rounds of a node's 64 threads;
   - a piece of N/k occupants runs on one rank's 64 threads: ceil(N / k / 64) occupant times;
   - the C k pieces go out in order, each to the first rank that is free (rank 0 evaluates pieces
@@ -74,7 +74,7 @@ def main():
         f"{'efficiency':>10} {'candidates only':>16}"
     )
     for r in a.nodes:
-        ev, se, ideal, k = generation_seconds(r, a, 8)
+        ev, se, ideal, k = generation_seconds(r, a, 16)
         ev0, se0, _, _ = generation_seconds(r, a, 0)
         hours = (ev + se) * a.generations / 3600
         print(
@@ -84,7 +84,7 @@ def main():
     # Where the serial part reaches the evaluation's time.
     r = 1
     while r < 1 << 20:
-        ev, se, _, _ = generation_seconds(r, a, 8)
+        ev, se, _, _ = generation_seconds(r, a, 16)
         if se >= ev:
             print(f"the serial part of a generation reaches its evaluation at about {r} nodes")
             break

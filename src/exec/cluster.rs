@@ -93,15 +93,30 @@ impl Cluster {
         self.world.size()
     }
 
-    /// Rank 0's side: the other ranks as workers.
+    /// Rank 0's side: the other ranks as workers (it starts the thread that receives their
+    /// results).
     pub fn coordinator(&self) -> Coordinator {
-        Coordinator {
+        let shared = std::sync::Arc::new(Shared {
             // MPI_COMM_WORLD itself (a duplicate would be another communicator than the
             // workers'): a second handle to it, which frees nothing when dropped.
             world: Mutex::new(World(self.universe.world())),
+            counters: Default::default(),
+            closing: Default::default(),
+        });
+        let (tx, rx) = std::sync::mpsc::channel();
+        let listener = {
+            let shared = shared.clone();
+            std::thread::Builder::new()
+                .name("seatopt-mpi-listener".to_owned())
+                .spawn(move || shared.listen(tx))
+                .ok()
+        };
+        Coordinator {
+            shared,
             workers: (self.size() - 1).max(0) as usize,
             stopped: Default::default(),
-            counters: Default::default(),
+            inbox: Mutex::new(rx),
+            listener: Mutex::new(listener),
         }
     }
 
@@ -114,18 +129,35 @@ impl Cluster {
 /// The communicator, used by one thread at a time (MPI initialised as `Serialized`).
 struct World(SimpleCommunicator);
 
-// SAFETY: MPI was initialised with MPI_THREAD_SERIALIZED and every call goes through the mutex
-// around this value, so no two threads call MPI at once.
+// SAFETY: MPI was initialised with MPI_THREAD_SERIALIZED and every call of rank 0's threads (the
+// one folding units, the listener) goes through the mutex around this value, so no two threads
+// call MPI at once.
 unsafe impl Send for World {}
 
-/// Rank 0: [`Remote`] over the other ranks.
+/// Rank 0: [`Remote`] over the other ranks. A thread of its own receives what the workers send
+/// back as soon as it arrives, also while rank 0's compute threads evaluate a piece: a large result
+/// goes by rendezvous, and its sender would otherwise wait for rank 0's next look instead of
+/// evaluating its next piece.
 pub struct Coordinator {
-    world: Mutex<World>,
+    shared: std::sync::Arc<Shared>,
     workers: usize,
     /// Whether the workers were told to stop (once: a later stop does nothing).
     stopped: std::sync::atomic::AtomicBool,
-    counters: Counters,
+    /// What the listener received.
+    inbox: Mutex<std::sync::mpsc::Receiver<Result<Returned, ExecError>>>,
+    listener: Mutex<Option<std::thread::JoinHandle<()>>>,
 }
+
+/// What rank 0's threads share: the communicator (one MPI call at a time), the counts, and
+/// whether the listener is to stop.
+struct Shared {
+    world: Mutex<World>,
+    counters: Counters,
+    closing: std::sync::atomic::AtomicBool,
+}
+
+/// How long the listener sleeps when nothing has come back.
+const LISTEN_POLL: std::time::Duration = std::time::Duration::from_micros(100);
 
 /// [`Traffic`] as it is counted.
 #[derive(Default)]
@@ -137,7 +169,7 @@ struct Counters {
     nanoseconds_in_mpi: AtomicU64,
 }
 
-impl Coordinator {
+impl Shared {
     fn lock(&self) -> std::sync::MutexGuard<'_, World> {
         self.world.lock().unwrap_or_else(|p| p.into_inner())
     }
@@ -154,34 +186,31 @@ impl Coordinator {
         c.nanoseconds_in_mpi
             .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
     }
-}
 
-impl Remote for Coordinator {
-    fn workers(&self) -> usize {
-        self.workers
+    /// The listener's loop: every result that comes back, into `inbox`, until closing.
+    fn listen(&self, inbox: std::sync::mpsc::Sender<Result<Returned, ExecError>>) {
+        while !self.closing.load(Ordering::Acquire) {
+            match self.receive() {
+                Ok(Some(r)) => {
+                    if inbox.send(Ok(r)).is_err() {
+                        return;
+                    }
+                }
+                Ok(None) => std::thread::sleep(LISTEN_POLL),
+                Err(e) => {
+                    let _ = inbox.send(Err(e));
+                    return;
+                }
+            }
+        }
     }
 
-    fn send(&self, worker: usize, piece: &Piece) -> Result<(), ExecError> {
-        let message: Vec<u8> = [piece.unit, piece.items.start, piece.items.end]
-            .iter()
-            .flat_map(|v| v.to_le_bytes())
-            .collect();
-        self.post(worker, &message, TAG_UNIT);
-        Ok(())
-    }
-
-    fn send_task(&self, worker: usize, task: u64, payload: &[u8]) -> Result<(), ExecError> {
-        let mut message = task.to_le_bytes().to_vec();
-        message.extend_from_slice(payload);
-        self.post(worker, &message, TAG_TASK);
-        Ok(())
-    }
-
-    fn try_receive(&self) -> Result<Option<Returned>, ExecError> {
+    /// A result any worker sent, if one is there (does not wait).
+    fn receive(&self) -> Result<Option<Returned>, ExecError> {
         let started = std::time::Instant::now();
         let world = self.lock();
         // A probe, not a blocking receive: MPI libraries spin in one, taking a core from the
-        // threads of this rank (the caller sleeps between probes).
+        // threads of this rank (the listener sleeps between probes).
         let probed = world.0.any_process().immediate_matched_probe_with_tag(TAG_RESULT);
         let received = probed.map(|(message, status)| {
             let mut bytes = vec![0u8; status.count(u8::equivalent_datatype()) as usize];
@@ -217,18 +246,58 @@ impl Remote for Coordinator {
             result,
         }))
     }
+}
 
+impl Remote for Coordinator {
+    fn workers(&self) -> usize {
+        self.workers
+    }
+
+    fn send(&self, worker: usize, piece: &Piece) -> Result<(), ExecError> {
+        let message: Vec<u8> = [piece.unit, piece.items.start, piece.items.end]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        self.shared.post(worker, &message, TAG_UNIT);
+        Ok(())
+    }
+
+    fn send_task(&self, worker: usize, task: u64, payload: &[u8]) -> Result<(), ExecError> {
+        let mut message = task.to_le_bytes().to_vec();
+        message.extend_from_slice(payload);
+        self.shared.post(worker, &message, TAG_TASK);
+        Ok(())
+    }
+
+    fn try_receive(&self) -> Result<Option<Returned>, ExecError> {
+        use std::sync::mpsc::TryRecvError;
+        let inbox = self.inbox.lock().unwrap_or_else(|p| p.into_inner());
+        match inbox.try_recv() {
+            Ok(returned) => returned.map(Some),
+            Err(TryRecvError::Empty) => Ok(None),
+            Err(TryRecvError::Disconnected) => Err(ExecError::Remote {
+                unit: 0,
+                reason: "rank 0's listener for the workers' results has stopped".to_owned(),
+            }),
+        }
+    }
+
+    /// Tell every worker to stop, then stop the listener (before MPI is finalised).
     fn stop(&self) {
-        if self.stopped.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        if self.stopped.swap(true, Ordering::SeqCst) {
             return;
         }
         for worker in 0..self.workers {
-            self.post(worker, &[0u8], TAG_STOP);
+            self.shared.post(worker, &[0u8], TAG_STOP);
+        }
+        self.shared.closing.store(true, Ordering::Release);
+        if let Some(listener) = self.listener.lock().unwrap_or_else(|p| p.into_inner()).take() {
+            let _ = listener.join();
         }
     }
 
     fn traffic(&self) -> Traffic {
-        let c = &self.counters;
+        let c = &self.shared.counters;
         Traffic {
             messages_out: c.messages_out.load(Ordering::Relaxed),
             bytes_out: c.bytes_out.load(Ordering::Relaxed),
@@ -310,10 +379,15 @@ pub fn serve_study(cluster: &Cluster, study_path: &std::path::Path) -> Result<()
             &super::sensitivity::SensitivityJob::new(&study, spec, dir, None),
             &worker,
         ),
-        StudyKind::Pareto(spec) => super::engine::serve_tasks(&worker, |payload| {
-            let (id, occupants, x) = super::pareto::decode_piece(payload)?;
-            super::pareto::encode_rows(&crate::study::pareto::candidate_rows(&study, spec, id, &x, occupants))
-        }),
+        StudyKind::Pareto(spec) => {
+            let contexts = crate::study::pareto::CandidateContexts::default();
+            super::engine::serve_tasks(&worker, |payload| {
+                let (id, occupants, x) = super::pareto::decode_piece(payload)?;
+                super::pareto::encode_rows(&crate::study::pareto::candidate_rows(
+                    &study, spec, &contexts, id, &x, occupants,
+                ))
+            })
+        }
         _ => {
             while worker.next_piece()?.is_some() {}
             Ok(())

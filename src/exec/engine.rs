@@ -241,6 +241,8 @@ pub fn map_tasks<T: Send>(
     let mut out: Vec<Option<T>> = (0..n).map(|_| None).collect();
     let mut held = vec![0usize; remote.workers()];
     let mut next = 0usize;
+    // Tasks end together (a generation waits for its last one), so a worker holds two, not
+    // three: a task queued behind others at the end is time the rest wait.
     let mut done = 0usize;
     while done < n {
         // An MPI launcher kills the ranks soon after its SIGTERM: this generation is given up
@@ -249,7 +251,7 @@ pub fn map_tasks<T: Send>(
             return Err(ExecError::Interrupted);
         }
         for (worker, h) in held.iter_mut().enumerate() {
-            while *h < UNITS_PER_WORKER && next < n {
+            while *h < TASKS_PER_WORKER && next < n {
                 remote.send_task(worker, next as u64, &payload(next))?;
                 *h += 1;
                 next += 1;
@@ -292,9 +294,12 @@ pub fn stop_remote() {
     }
 }
 
-/// Pieces each worker holds at once (one evaluating, one waiting), so that no worker idles
-/// between pieces.
-const UNITS_PER_WORKER: usize = 2;
+/// Pieces each worker holds at once (one evaluating, two waiting), so that no worker idles
+/// while rank 0 evaluates a piece of its own before it hands out the next.
+const UNITS_PER_WORKER: usize = 3;
+
+/// Tasks each worker holds at once in [`map_tasks`].
+const TASKS_PER_WORKER: usize = 2;
 
 /// How long [`UnitSource`] sleeps between looks for a returned unit when it has nothing to
 /// evaluate itself.
@@ -535,10 +540,28 @@ pub fn serve<J: Job>(job: &J, link: &dyn WorkerLink) -> Result<(), ExecError> {
 /// Do the tasks `link` hands this process (a worker rank of a pareto search over MPI) with `task`,
 /// until told to stop.
 pub fn serve_tasks(link: &dyn WorkerLink, task: impl Fn(&[u8]) -> Result<Vec<u8>, String>) -> Result<(), ExecError> {
+    // SEATOPT_MPI_TRACE: where a worker's time went, on stderr at the end (for the benches).
+    let trace = std::env::var_os("SEATOPT_MPI_TRACE").is_some();
+    let (mut waiting, mut working, mut giving) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
     loop {
-        match link.next()? {
-            Work::Stop => return Ok(()),
-            Work::Task(id, payload) => link.give(id, 0, task(&payload))?,
+        let t0 = Instant::now();
+        let work = link.next()?;
+        waiting += t0.elapsed();
+        match work {
+            Work::Stop => {
+                if trace {
+                    eprintln!("worker: waiting {waiting:?}, working {working:?}, giving {giving:?}");
+                }
+                return Ok(());
+            }
+            Work::Task(id, payload) => {
+                let t1 = Instant::now();
+                let result = task(&payload);
+                working += t1.elapsed();
+                let t2 = Instant::now();
+                link.give(id, 0, result)?;
+                giving += t2.elapsed();
+            }
             Work::Piece(piece) => {
                 link.give(
                     piece.unit,

@@ -13,11 +13,11 @@ use crate::study::sample::SampleRow;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// Pieces each rank gets per generation: a generation's candidates are cut into pieces of their
-/// occupants so that, also with more ranks than candidates, every rank has work and the last
-/// pieces of a generation are short next to the whole.
+/// Pieces each rank gets per generation (at least): a generation's candidates are cut into pieces
+/// of their occupants so that, also with more ranks than candidates, every rank has work and the
+/// last pieces of a generation, which the others wait for, are short next to the whole.
 #[cfg(feature = "mpi")]
-const PIECES_PER_RANK: usize = 8;
+const PIECES_PER_RANK: usize = 16;
 
 /// A piece of a candidate as a task for another process: the candidate's id, its occupants (first
 /// and end), then its genes (little-endian f64 bits).
@@ -101,14 +101,13 @@ impl ParetoJob<'_> {
     fn evaluate_across_ranks(
         &self,
         workers: usize,
-        base_id: u64,
-        xs: &[Vec<f64>],
-    ) -> Result<Vec<crate::algo::nsga2::Evaluation>, ExecError> {
+        designs: &[(u64, &[f64])],
+    ) -> Result<Vec<pareto::Candidate>, ExecError> {
         use rayon::prelude::*;
         let (study, spec) = (self.study, self.spec);
         let n = spec.setup.population.size;
         let wanted = (PIECES_PER_RANK * (workers + 1))
-            .div_ceil(xs.len().max(1))
+            .div_ceil(designs.len().max(1))
             .clamp(1, n.max(1) as usize) as u64;
         // Pieces of whole rounds of this rank's threads (the ranks are taken to be alike), so
         // that no thread idles at the end of a piece.
@@ -117,6 +116,7 @@ impl ParetoJob<'_> {
         let k = n.div_ceil(piece_len).max(1) as usize;
         let cuts = occupant_pieces(n, piece_len, k as u64);
         let piece = |t: usize| (t / k, &cuts[t % k]);
+        let contexts = pareto::CandidateContexts::default();
         // Pieces evaluated here, or the bytes of pieces evaluated elsewhere: decoded below, on
         // every thread, not one by one as they arrive.
         enum Rows {
@@ -124,25 +124,20 @@ impl ParetoJob<'_> {
             Away(Vec<u8>),
         }
         let rows = super::engine::map_tasks(
-            xs.len() * k,
+            designs.len() * k,
             |t| {
                 let (c, occupants) = piece(t);
-                encode_piece(base_id + c as u64, occupants, &xs[c])
+                encode_piece(designs[c].0, occupants, designs[c].1)
             },
             |t| {
                 let (c, occupants) = piece(t);
-                Rows::Here(pareto::candidate_rows(
-                    study,
-                    spec,
-                    base_id + c as u64,
-                    &xs[c],
-                    occupants.clone(),
-                ))
+                let (id, x) = designs[c];
+                Rows::Here(pareto::candidate_rows(study, spec, &contexts, id, x, occupants.clone()))
             },
             |bytes| Ok(Rows::Away(bytes.to_vec())),
         )?;
         let started = std::time::Instant::now();
-        let evaluations = rows
+        let candidates = rows
             .into_par_iter()
             .chunks(k)
             .enumerate()
@@ -155,19 +150,19 @@ impl ParetoJob<'_> {
                     })
                     .collect::<Result<Vec<_>, String>>()
                     .map_err(|reason| ExecError::Remote {
-                        unit: base_id + c as u64,
+                        unit: designs[c].0,
                         reason,
                     })?;
-                Ok(pareto::evaluation_from_rows(
+                Ok(pareto::candidate_from_rows(
                     spec,
-                    base_id + c as u64,
-                    &xs[c],
+                    designs[c].0,
+                    designs[c].1,
                     pieces.iter().map(|r| r.as_deref()),
                 ))
             })
             .collect();
         super::engine::note_joining(started.elapsed());
-        evaluations
+        candidates
     }
 }
 
@@ -212,7 +207,15 @@ impl Job for ParetoJob<'_> {
         let stepped = pareto::step(state, |base_id, xs| {
             let evaluated = match super::engine::remote() {
                 #[cfg(feature = "mpi")]
-                Some(remote) => self.evaluate_across_ranks(remote.workers(), base_id, xs),
+                Some(remote) => {
+                    let designs: Vec<(u64, &[f64])> = xs
+                        .iter()
+                        .enumerate()
+                        .map(|(i, x)| (base_id + i as u64, x.as_slice()))
+                        .collect();
+                    self.evaluate_across_ranks(remote.workers(), &designs)
+                        .map(|c| c.into_iter().map(|c| c.evaluation).collect())
+                }
                 _ => {
                     use rayon::prelude::*;
                     Ok(xs
@@ -246,7 +249,16 @@ impl Job for ParetoJob<'_> {
         _: Range<u64>,
         _: &(dyn Fn(u64) + Sync),
     ) -> Result<Finished, ExecError> {
-        let (front, archive) = output::pareto::members(self.study, self.spec, &state);
+        // The front's and the archive's designs are evaluated once more for their statistics:
+        // across the ranks too.
+        let (front, archive) = match super::engine::remote() {
+            #[cfg(feature = "mpi")]
+            Some(remote) => {
+                let evaluate = |designs: &[(u64, &[f64])]| self.evaluate_across_ranks(remote.workers(), designs);
+                output::pareto::members_with(&state, &evaluate)?
+            }
+            _ => output::pareto::members(self.study, self.spec, &state),
+        };
         let written = output::pareto::write(self.study, self.spec, &state, &front, &archive, &self.dir)?;
         Ok(Finished {
             written,

@@ -27,6 +27,24 @@ pub struct Member {
 
 /// The final front (rank 1 of the last population) and the archive, re-evaluated on the population.
 pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Member>, Vec<Member>) {
+    let evaluate = |designs: &[(u64, &[f64])]| -> Result<Vec<Candidate>, std::convert::Infallible> {
+        Ok(designs
+            .par_iter()
+            .map(|(id, x)| evaluate_candidate(study, spec, *id, x))
+            .collect())
+    };
+    match members_with(state, &evaluate) {
+        Ok(members) => members,
+        Err(never) => match never {},
+    }
+}
+
+/// [`members`], the designs evaluated by `evaluate` (each `(id, genes)` to its candidate, in order:
+/// on this process's threads, or across MPI ranks).
+pub fn members_with<E>(
+    state: &ParetoState,
+    evaluate: &dyn Fn(&[(u64, &[f64])]) -> Result<Vec<Candidate>, E>,
+) -> Result<(Vec<Member>, Vec<Member>), E> {
     let pop = state.optimiser.population();
     let fronts = constrained_fronts(pop);
     // Each design once: copies in the population are one design on the front (its crowding
@@ -35,31 +53,39 @@ pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Me
     let first: Vec<usize> = distinct.iter().map(|(i, _)| *i).collect();
     let objs: Vec<Vec<f64>> = pop.iter().map(|p| p.objectives.clone()).collect();
     let crowd = crowding_distance(&objs, &first);
-    let eval = |ind: &Individual, id: u64| evaluate_candidate(study, spec, id, &ind.design);
-    let front = distinct
-        .par_iter()
-        .zip(crowd)
+    // Every member evaluated in one call (so that ranks share the whole set), the front first.
+    let archive = state.optimiser.archive();
+    let designs: Vec<(u64, &[f64])> = distinct
+        .iter()
         .enumerate()
-        .map(|(id, (&(i, copies), c))| Member {
-            candidate: eval(&pop[i], id as u64),
+        .map(|(id, &(i, _))| (id as u64, pop[i].design.as_slice()))
+        .chain(
+            archive
+                .iter()
+                .enumerate()
+                .map(|(id, ind): (usize, &Individual)| (id as u64, ind.design.as_slice())),
+        )
+        .collect();
+    let mut candidates = evaluate(&designs)?.into_iter();
+    let front = distinct
+        .iter()
+        .zip(crowd)
+        .map(|(&(_, copies), c)| Member {
+            candidate: candidates.next().expect("a candidate per design"),
             rank: 1,
             crowding: c,
             copies: copies as u32,
         })
         .collect();
-    let archive = state
-        .optimiser
-        .archive()
-        .par_iter()
-        .enumerate()
-        .map(|(id, ind)| Member {
-            candidate: eval(ind, id as u64),
+    let archive = candidates
+        .map(|candidate| Member {
+            candidate,
             rank: 1,
             crowding: f64::NAN,
             copies: 1,
         })
         .collect();
-    (front, archive)
+    Ok((front, archive))
 }
 
 fn members_frame(

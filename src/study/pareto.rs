@@ -207,40 +207,89 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
     }
 }
 
+/// The set-up of the candidates whose pieces a process evaluated last (a candidate's pieces
+/// mostly follow each other on one process), so that a candidate cut into pieces is set up once
+/// per process rather than once per piece.
+pub struct CandidateContexts<'a> {
+    recent: std::sync::Mutex<std::collections::VecDeque<(u64, Option<std::sync::Arc<DesignContext<'a>>>)>>,
+}
+
+impl Default for CandidateContexts<'_> {
+    fn default() -> Self {
+        CandidateContexts {
+            recent: Default::default(),
+        }
+    }
+}
+
+/// Candidates whose set-up [`CandidateContexts`] keeps.
+const RECENT_CANDIDATES: usize = 4;
+
 /// Occupants `occupants` of a candidate's population, evaluated alone (a piece of the candidate
 /// for another MPI rank); `None` when the design cannot be set up (the candidate fails). The
 /// pieces' rows in order are the rows [`evaluate_candidate`] folds.
-pub fn candidate_rows(
-    study: &Study,
-    spec: &ParetoSpec,
+pub fn candidate_rows<'a>(
+    study: &'a Study,
+    spec: &'a ParetoSpec,
+    contexts: &CandidateContexts<'a>,
     id: u64,
     x: &[f64],
     occupants: std::ops::Range<u64>,
 ) -> Option<Vec<sample::SampleRow>> {
-    let design = spec.design(id, x);
-    let ctx = DesignContext::new(study, &spec.setup, &design, true).ok()?;
+    let known = {
+        let recent = contexts.recent.lock().unwrap_or_else(|p| p.into_inner());
+        recent.iter().find(|(i, _)| *i == id).map(|(_, ctx)| ctx.clone())
+    };
+    let ctx = match known {
+        Some(ctx) => ctx,
+        None => {
+            let design = spec.design(id, x);
+            let ctx = DesignContext::new(study, &spec.setup, &design, true)
+                .ok()
+                .map(std::sync::Arc::new);
+            let mut recent = contexts.recent.lock().unwrap_or_else(|p| p.into_inner());
+            if recent.len() == RECENT_CANDIDATES {
+                recent.pop_front();
+            }
+            recent.push_back((id, ctx.clone()));
+            ctx
+        }
+    };
+    let ctx = ctx?;
     Some(sample::evaluate_block(&ctx, occupants))
 }
 
-/// A candidate's evaluation from its pieces' rows in order ([`candidate_rows`]; `None` for a
-/// piece whose design could not be set up): the evaluation [`evaluate_candidate`] gives, bit for
-/// bit.
-pub fn evaluation_from_rows<'r>(
+/// A candidate from its pieces' rows in order ([`candidate_rows`]; `None` for a piece whose
+/// design could not be set up): the candidate [`evaluate_candidate`] gives, bit for bit.
+pub fn candidate_from_rows<'r>(
     spec: &ParetoSpec,
     id: u64,
     x: &[f64],
     pieces: impl IntoIterator<Item = Option<&'r [sample::SampleRow]>>,
-) -> Evaluation {
+) -> Candidate {
     let design = spec.design(id, x);
     let mut summary = DesignSummary::new(design.clone());
     let mut reasons = std::collections::BTreeMap::new();
+    let mut failed = false;
     for rows in pieces {
         match rows {
             Some(rows) => sample::accumulate(&mut summary, rows, &mut reasons),
-            None => return Evaluation::failed(spec.objectives.len()),
+            None => failed = true,
         }
     }
-    spec.evaluation_of(&design, &summary)
+    let evaluation = if failed {
+        summary = DesignSummary::new(design.clone());
+        Evaluation::failed(spec.objectives.len())
+    } else {
+        spec.evaluation_of(&design, &summary)
+    };
+    let objectives = spec.objectives.iter().map(|o| o.value(&design, &summary)).collect();
+    Candidate {
+        design,
+        summary,
+        objectives,
+        evaluation,
+    }
 }
 
 impl ParetoSpec {
