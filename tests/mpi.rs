@@ -243,7 +243,7 @@ fn a_pareto_search_stopped_in_a_generation_resumes_on_another_rank_count_to_the_
             &[
                 ("size = 48", "size = 16"),
                 ("population = 20", "population = 8"),
-                ("generations = 10", "generations = 8"),
+                ("generations = 10", "generations = 16"),
             ],
         ),
     );

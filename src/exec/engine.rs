@@ -522,7 +522,14 @@ impl<'a, J: Job> UnitSource<'a, J> {
 /// Evaluate the pieces `link` hands this process (a worker rank of an MPI run) until told to
 /// stop: each evaluated, encoded and returned.
 pub fn serve<J: Job>(job: &J, link: &dyn WorkerLink) -> Result<(), ExecError> {
-    while let Some(piece) = link.next_piece()? {
+    // SEATOPT_MPI_TRACE: where a worker's time went, on stderr at the end (for the benches).
+    let trace = std::env::var_os("SEATOPT_MPI_TRACE").is_some();
+    let (mut waiting, mut working) = (Duration::ZERO, Duration::ZERO);
+    loop {
+        let t0 = Instant::now();
+        let Some(piece) = link.next_piece()? else { break };
+        waiting += t0.elapsed();
+        let t1 = Instant::now();
         let result = job
             .evaluate_piece(piece.unit, piece.items.clone())
             .and_then(|e| {
@@ -533,6 +540,10 @@ pub fn serve<J: Job>(job: &J, link: &dyn WorkerLink) -> Result<(), ExecError> {
             })
             .map_err(|e| e.to_string());
         link.give(piece.unit, piece.items.start, result)?;
+        working += t1.elapsed();
+    }
+    if trace {
+        eprintln!("worker: waiting {waiting:?}, working and sending {working:?}");
     }
     Ok(())
 }
@@ -947,6 +958,19 @@ pub fn drive<J: Job>(job: &J, run: Run<'_>) -> Result<Report, ExecError> {
     let finished = job.finish(state, stream, range.clone(), &*tick);
     if work > 0 {
         observer.end_phase();
+    }
+    if let Err(ExecError::Interrupted) = finished {
+        // Stopped while the results were being computed across MPI ranks (a pareto search's
+        // final evaluations): the checkpoint of the last units stays for --resume.
+        observer.notice(&format!(
+            "interrupted while the results were being written: {} is kept; continue with {}",
+            checkpoint_path.display(),
+            run.resume_hint
+        ));
+        let mut report = Report::new(Outcome::Interrupted);
+        report.units_done = weight_of(first_unit_here..range.end);
+        report.seconds = started.elapsed().as_secs_f64();
+        return Ok(report);
     }
     let finished = finished?;
     let _ = std::fs::remove_file(&checkpoint_path);

@@ -211,7 +211,9 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
 /// mostly follow each other on one process), so that a candidate cut into pieces is set up once
 /// per process rather than once per piece.
 pub struct CandidateContexts<'a> {
-    recent: std::sync::Mutex<std::collections::VecDeque<(u64, Option<std::sync::Arc<DesignContext<'a>>>)>>,
+    /// By candidate id and genes (ids alone repeat: the front's and the archive's members are
+    /// numbered from 0 each).
+    recent: std::sync::Mutex<std::collections::VecDeque<RecentContext<'a>>>,
 }
 
 impl Default for CandidateContexts<'_> {
@@ -221,6 +223,8 @@ impl Default for CandidateContexts<'_> {
         }
     }
 }
+
+type RecentContext<'a> = ((u64, Vec<u64>), Option<std::sync::Arc<DesignContext<'a>>>);
 
 /// Candidates whose set-up [`CandidateContexts`] keeps.
 const RECENT_CANDIDATES: usize = 4;
@@ -236,9 +240,10 @@ pub fn candidate_rows<'a>(
     x: &[f64],
     occupants: std::ops::Range<u64>,
 ) -> Option<Vec<sample::SampleRow>> {
+    let key = (id, x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>());
     let known = {
         let recent = contexts.recent.lock().unwrap_or_else(|p| p.into_inner());
-        recent.iter().find(|(i, _)| *i == id).map(|(_, ctx)| ctx.clone())
+        recent.iter().find(|(k, _)| *k == key).map(|(_, ctx)| ctx.clone())
     };
     let ctx = match known {
         Some(ctx) => ctx,
@@ -251,7 +256,7 @@ pub fn candidate_rows<'a>(
             if recent.len() == RECENT_CANDIDATES {
                 recent.pop_front();
             }
-            recent.push_back((id, ctx.clone()));
+            recent.push_back((key, ctx.clone()));
             ctx
         }
     };
