@@ -39,12 +39,12 @@ pub fn members(study: &Study, spec: &ParetoSpec, state: &ParetoState) -> (Vec<Me
     }
 }
 
+/// What evaluates designs for [`members_with`]: each `(id, genes)` to its candidate, in order.
+pub type Evaluator<'f, E> = dyn Fn(&[(u64, &[f64])]) -> Result<Vec<Candidate>, E> + 'f;
+
 /// [`members`], the designs evaluated by `evaluate` (each `(id, genes)` to its candidate, in order:
 /// on this process's threads, or across MPI ranks).
-pub fn members_with<E>(
-    state: &ParetoState,
-    evaluate: &dyn Fn(&[(u64, &[f64])]) -> Result<Vec<Candidate>, E>,
-) -> Result<(Vec<Member>, Vec<Member>), E> {
+pub fn members_with<E>(state: &ParetoState, evaluate: &Evaluator<'_, E>) -> Result<(Vec<Member>, Vec<Member>), E> {
     let pop = state.optimiser.population();
     let fronts = constrained_fronts(pop);
     // Each design once: copies in the population are one design on the front (its crowding

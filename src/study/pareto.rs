@@ -210,18 +210,11 @@ pub fn evaluate_candidate(study: &Study, spec: &ParetoSpec, id: u64, x: &[f64]) 
 /// The set-up of the candidates whose pieces a process evaluated last (a candidate's pieces
 /// mostly follow each other on one process), so that a candidate cut into pieces is set up once
 /// per process rather than once per piece.
+#[derive(Default)]
 pub struct CandidateContexts<'a> {
     /// By candidate id and genes (ids alone repeat: the front's and the archive's members are
     /// numbered from 0 each).
     recent: std::sync::Mutex<std::collections::VecDeque<RecentContext<'a>>>,
-}
-
-impl Default for CandidateContexts<'_> {
-    fn default() -> Self {
-        CandidateContexts {
-            recent: Default::default(),
-        }
-    }
 }
 
 type RecentContext<'a> = ((u64, Vec<u64>), Option<std::sync::Arc<DesignContext<'a>>>);
